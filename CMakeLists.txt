@@ -1,0 +1,28 @@
+cmake_minimum_required(VERSION 3.18)
+project(rotblend VERSION 0.1.0 DESCRIPTION "Smooth rotation baking for Blender" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ROTBLEND_TESTS "Build and register the tests" ON)
+option(ROTBLEND_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" ON)
+find_program(ROTBLEND_BLENDER_DEFAULT blender)
+set(ROTBLEND_BLENDER "${ROTBLEND_BLENDER_DEFAULT}" CACHE FILEPATH
+    "The Blender the add-on is built for: its Python decides the native module's ABI")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(RotblendBlender)
+
+if(ROTBLEND_TESTS)
+  enable_testing()
+endif()
+add_subdirectory(native)
+add_subdirectory(addon)
+if(ROTBLEND_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,60 @@
+"""rotblend.resample against scipy on the same work, in one run: 1,000 keys, 1,000,000 samples, one
+thread. Prints the median of several runs of each and the ratio. Speed is shown here, never asserted
+in a test.
+
+    python3 native/bench/resample_vs_scipy.py [--repeat N] [--samples S]
+"""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+from scipy.spatial.transform import Rotation, RotationSpline, Slerp
+
+sys.path.insert(0, os.environ.get("ROTBLEND_PYTHON_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "python")))
+import rotblend  # noqa: E402
+
+
+def median_seconds(f, repeat):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--keys", type=int, default=1000)
+    ap.add_argument("--samples", type=int, default=1_000_000)
+    a = ap.parse_args()
+    key_times = np.arange(a.keys, dtype=float)
+    rots = Rotation.random(a.keys, random_state=1)
+    key_quats = rots.as_quat()[:, [3, 0, 1, 2]]
+    samples = np.linspace(0, a.keys - 1, a.samples)
+    rows = [
+        ("geodesic/linear", "scipy Slerp", lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "linear"),
+         lambda: Slerp(key_times, rots)(samples)),
+        ("geodesic/catmull_rom", "scipy RotationSpline",
+         lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "catmull_rom"),
+         lambda: RotationSpline(key_times, rots)(samples)),
+        ("geodesic/bspline", "scipy RotationSpline",
+         lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "bspline"),
+         lambda: RotationSpline(key_times, rots)(samples)),
+        ("geodesic/squad", "scipy RotationSpline",
+         lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "squad"),
+         lambda: RotationSpline(key_times, rots)(samples)),
+    ]
+    print(f"{a.keys} keys, {a.samples} samples, one thread, median of {a.repeat} runs")
+    print(f"{'rotblend':22} {'ms':>8}   {'peer':22} {'ms':>8}   {'ratio':>6}")
+    for name, peer, ours, theirs in rows:
+        t_ours, t_peer = median_seconds(ours, a.repeat), median_seconds(theirs, a.repeat)
+        print(f"{name:22} {1e3 * t_ours:8.1f}   {peer:22} {1e3 * t_peer:8.1f}   {t_peer / t_ours:5.1f}x")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+// Resampling key rotations: `method` is what gets blended, `scheme` how, `knots` on which scale.
+//
+// End keys: the cubic schemes need a key before the first and after the last. rotblend adds phantom
+// keys that continue the first and last segment backwards and forwards (P[-1] = P[0] moved away from
+// P[1] by lambda times the step P[0] -> P[1], on the sphere for geodesic), with knots one end
+// interval further out. lambda is 1 (a reflection) except for bspline, where it is chosen so that
+// the curve starts at P[0] and ends at P[K-1]. Outside [t_0, t_{K-1}] the end rotation is held.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string_view>
+
+#include "rotblend/euler.hpp"
+
+namespace rotblend {
+
+enum class Method { quaternion, expmap, euler, matrix, geodesic };
+enum class Scheme { linear, catmull_rom, bspline, squad };
+enum class Knots { uniform, time };
+
+inline constexpr std::array<std::string_view, 5> method_names = {"quaternion", "expmap", "euler", "matrix", "geodesic"};
+inline constexpr std::array<std::string_view, 4> scheme_names = {"linear", "catmull_rom", "bspline", "squad"};
+inline constexpr std::array<std::string_view, 2> knots_names = {"uniform", "time"};
+
+Method parse_method(std::string_view name);
+Scheme parse_scheme(std::string_view name);
+Knots parse_knots(std::string_view name);
+
+struct Options {
+    Method method = Method::geodesic;
+    Scheme scheme = Scheme::catmull_rom;
+    Knots knots = Knots::time;
+    euler::Order order = euler::Order::XYZ;  // for method euler
+};
+
+// Throws InputError where the pair cannot go together (squad is geodesic only).
+void check_options(const Options& options);
+
+// One track. key_times (K) strictly increasing, key_quats (K x 4, w x y z, any non-zero norm and
+// sign), sample_times (S) finite; see validate_track. out: S x 4 unit quaternions, each sample's sign
+// agreeing with the previous sample's.
+void resample(const double* key_times, const double* key_quats, std::size_t K, const double* sample_times,
+              std::size_t S, const Options& options, double* out);
+
+// Throws InputError naming the argument and first offending index. `base` is added to the indexes
+// reported (the track's offset in a batch), `where` prefixes the message ("track 3: ").
+void validate_track(const double* key_times, const double* key_quats, std::size_t K, const double* sample_times,
+                    std::size_t S, std::size_t key_base = 0, std::size_t sample_base = 0, std::string_view where = "");
+
+// Many tracks in one call: track n has keys key_offsets[n] .. key_offsets[n+1] and samples
+// sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
+// track uses options.order). Tracks are spread over `threads` threads (0: all cores). Validates
+// every track before any work.
+void resample_many(std::size_t tracks, const std::size_t* key_offsets, const double* key_times, const double* key_quats,
+                   const std::size_t* sample_offsets, const double* sample_times, const Options& options,
+                   const euler::Order* orders, double* out, unsigned threads = 0);
+
+}  // namespace rotblend

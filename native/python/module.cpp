@@ -1,0 +1,375 @@
+// The Python module `rotblend`: numpy arrays in, numpy arrays out. Every argument is checked here
+// (shape, dtype) or in the core (values); bad input raises ValueError naming the argument.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "rotblend/errors.hpp"
+#include "rotblend/euler.hpp"
+#include "rotblend/matrix_functions.hpp"
+#include "rotblend/quaternion.hpp"
+#include "rotblend/resample.hpp"
+#include "rotblend/so3.hpp"
+#include "rotblend/tracks.hpp"
+
+namespace py = pybind11;
+using rotblend::InputError;
+using rotblend::quat::Quat;
+using rotblend::so3::Mat3;
+using rotblend::so3::Vec3;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+std::string shape_of(const py::array& a) {
+    std::string s = "(";
+    for (py::ssize_t d = 0; d < a.ndim(); ++d) s += (d ? ", " : "") + std::to_string(a.shape(d));
+    return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// obj as a C-contiguous float64 array of the given shape (-1: any length), or a ValueError that says
+// what `name` should have been.
+Array as_array(const py::handle& obj, const char* name, std::vector<py::ssize_t> shape) {
+    py::array a;
+    try {
+        a = py::array::ensure(obj);
+    } catch (const py::error_already_set&) {
+    }
+    if (!a) throw InputError(std::string(name) + ": expected an array of numbers");
+    const char kind = a.dtype().kind();
+    if (kind != 'f' && kind != 'i' && kind != 'u')
+        throw InputError(std::string(name) + ": expected real numbers, got dtype " + std::string(py::str(a.dtype())));
+    std::string want = "(";
+    for (std::size_t d = 0; d < shape.size(); ++d)
+        want += (d ? ", " : "") + (shape[d] < 0 ? std::string(d == 0 ? "N" : "M") : std::to_string(shape[d]));
+    want += shape.size() == 1 ? ",)" : ")";
+    bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+    for (std::size_t d = 0; ok && d < shape.size(); ++d) ok = shape[d] < 0 || a.shape(d) == shape[d];
+    if (!ok) throw InputError(std::string(name) + ": expected shape " + want + ", got " + shape_of(a));
+    return Array::ensure(a);
+}
+
+void check_finite(const Array& a, const char* name) {
+    const double* p = a.data();
+    for (py::ssize_t n = 0; n < a.size(); ++n)
+        if (!std::isfinite(p[n])) throw InputError(std::string(name) + " has a non-finite value at flat index " + std::to_string(n));
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> vec(const py::handle& obj, const char* name) {
+    const Array a = as_array(obj, name, {N});
+    check_finite(a, name);
+    return Eigen::Map<const Eigen::Matrix<double, N, 1>>(a.data());
+}
+
+Quat nonzero_quat(const py::handle& obj, const char* name) {
+    const Quat q = vec<4>(obj, name);
+    if (!(q.squaredNorm() > 0.0)) throw InputError(std::string(name) + " is a zero quaternion");
+    return q;
+}
+
+Mat3 rotation_or_matrix(const py::handle& obj, const char* name) {
+    const Array a = as_array(obj, name, {3, 3});
+    check_finite(a, name);
+    return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(a.data());
+}
+
+Eigen::MatrixXd square(const py::handle& obj, const char* name) {
+    const Array a = as_array(obj, name, {-1, -1});
+    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a.data(), a.shape(0),
+                                                                                                   a.shape(1));
+}
+
+template <int N>
+py::array_t<double> out_vec(const Eigen::Matrix<double, N, 1>& v) {
+    py::array_t<double> a(N);
+    std::copy(v.data(), v.data() + N, a.mutable_data());
+    return a;
+}
+
+py::array_t<double> out_mat(const Eigen::MatrixXd& m) {
+    py::array_t<double> a({m.rows(), m.cols()});
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a.mutable_data(), m.rows(), m.cols()) = m;
+    return a;
+}
+
+rotblend::Options options(const std::string& method, const std::string& scheme, const std::string& knots,
+                          const std::string& order) {
+    rotblend::Options o;
+    o.method = rotblend::parse_method(method);
+    o.scheme = rotblend::parse_scheme(scheme);
+    o.knots = rotblend::parse_knots(knots);
+    o.order = rotblend::euler::parse_order(order);
+    rotblend::check_options(o);
+    return o;
+}
+
+py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
+                             const std::string& method, const std::string& scheme, const std::string& knots,
+                             const std::string& order) {
+    const rotblend::Options o = options(method, scheme, knots, order);
+    const Array kt = as_array(key_times, "key_times", {-1});
+    const Array kq = as_array(key_quats, "key_quats", {-1, 4});
+    const Array st = as_array(sample_times, "sample_times", {-1});
+    if (kq.shape(0) != kt.shape(0))
+        throw InputError("key_quats: " + std::to_string(kq.shape(0)) + " quaternions for " +
+                         std::to_string(kt.shape(0)) + " key_times");
+    const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
+    rotblend::validate_track(kt.data(), kq.data(), K, st.data(), S);
+    py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
+    double* o_ptr = out.mutable_data();
+    {
+        py::gil_scoped_release release;
+        rotblend::resample(kt.data(), kq.data(), K, st.data(), S, o, o_ptr);
+    }
+    return out;
+}
+
+std::vector<std::size_t> offsets(const py::handle& obj, const char* name, py::ssize_t total) {
+    py::array a;
+    try {
+        a = py::array::ensure(obj);
+    } catch (const py::error_already_set&) {
+    }
+    if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+        throw InputError(std::string(name) + ": expected an array of integers");
+    if (a.ndim() != 1 || a.shape(0) < 1) throw InputError(std::string(name) + ": expected shape (T + 1,), got " + shape_of(a));
+    const auto i = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
+    std::vector<std::size_t> r(static_cast<std::size_t>(i.shape(0)));
+    for (py::ssize_t n = 0; n < i.shape(0); ++n) {
+        const long long v = i.data()[n];
+        if (v < 0 || v > total || (n == 0 && v != 0) || (n > 0 && v < i.data()[n - 1]))
+            throw InputError(std::string(name) + "[" + std::to_string(n) + "] = " + std::to_string(v) +
+                             ": offsets must start at 0, never decrease and end at " + std::to_string(total));
+        r[static_cast<std::size_t>(n)] = static_cast<std::size_t>(v);
+    }
+    if (r.back() != static_cast<std::size_t>(total))
+        throw InputError(std::string(name) + ": the last offset is " + std::to_string(r.back()) + ", expected " +
+                         std::to_string(total));
+    return r;
+}
+
+py::array_t<double> resample_many(const py::handle& key_offsets, const py::handle& key_times,
+                                  const py::handle& key_quats, const py::handle& sample_offsets,
+                                  const py::handle& sample_times, const std::string& method, const std::string& scheme,
+                                  const std::string& knots, const py::object& order, unsigned threads) {
+    const Array kt = as_array(key_times, "key_times", {-1});
+    const Array kq = as_array(key_quats, "key_quats", {-1, 4});
+    const Array st = as_array(sample_times, "sample_times", {-1});
+    if (kq.shape(0) != kt.shape(0))
+        throw InputError("key_quats: " + std::to_string(kq.shape(0)) + " quaternions for " +
+                         std::to_string(kt.shape(0)) + " key_times");
+    const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
+    const std::vector<std::size_t> so = offsets(sample_offsets, "sample_offsets", st.shape(0));
+    if (ko.size() != so.size())
+        throw InputError("sample_offsets: " + std::to_string(so.size() - 1) + " tracks, but key_offsets has " +
+                         std::to_string(ko.size() - 1));
+    const std::size_t tracks = ko.size() - 1;
+    std::vector<rotblend::euler::Order> orders;
+    rotblend::Options o;
+    if (py::isinstance<py::str>(order)) {
+        o = options(method, scheme, knots, order.cast<std::string>());
+    } else {
+        o = options(method, scheme, knots, "XYZ");
+        std::vector<std::string> names;
+        try {
+            names = order.cast<std::vector<std::string>>();
+        } catch (const py::cast_error&) {
+            throw InputError("order: expected an Euler order or a list of one per track");
+        }
+        if (names.size() != tracks)
+            throw InputError("order: " + std::to_string(names.size()) + " orders for " + std::to_string(tracks) + " tracks");
+        for (std::size_t n = 0; n < tracks; ++n)
+            orders.push_back(rotblend::euler::parse_order(names[n], "order[" + std::to_string(n) + "]"));
+    }
+    py::array_t<double> out({st.shape(0), py::ssize_t{4}});
+    double* o_ptr = out.mutable_data();
+    {
+        py::gil_scoped_release release;
+        rotblend::resample_many(tracks, ko.data(), kt.data(), kq.data(), so.data(), st.data(), o,
+                                orders.empty() ? nullptr : orders.data(), o_ptr, threads);
+    }
+    return out;
+}
+
+const double* optional_row(const py::object& obj, const char* name, int n, Array& keep) {
+    if (obj.is_none()) return nullptr;
+    keep = as_array(obj, name, {n});
+    check_finite(keep, name);
+    return keep.data();
+}
+
+template <class Names>
+py::tuple names_tuple(const Names& names) {
+    py::list l;
+    for (const auto& n : names) l.append(py::str(std::string(n)));
+    return py::tuple(l);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(rotblend, m) {
+    m.doc() = "Rotation blending for animation: quaternions, SO(3) exp/log, Euler angles, and resampling of key "
+              "rotations by quaternion, expmap, euler, matrix or geodesic blends.";
+    py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+    m.attr("__version__") = ROTBLEND_VERSION;
+    m.attr("METHODS") = names_tuple(rotblend::method_names);
+    m.attr("SCHEMES") = names_tuple(rotblend::scheme_names);
+    m.attr("KNOTS") = names_tuple(rotblend::knots_names);
+    m.attr("ORDERS") = names_tuple(rotblend::euler::order_names);
+
+    namespace so3 = rotblend::so3;
+    namespace q = rotblend::quat;
+    namespace eu = rotblend::euler;
+
+    m.def("cross", [](py::handle a, py::handle b) { return out_vec<3>(so3::cross(vec<3>(a, "a"), vec<3>(b, "b"))); },
+          py::arg("a"), py::arg("b"), "a x b");
+    m.def("hat", [](py::handle w) { return out_mat(so3::hat(vec<3>(w, "w"))); }, py::arg("w"),
+          "The skew-symmetric matrix of w: hat(w) @ v == cross(w, v).");
+    m.def("vee", [](py::handle mat) { return out_vec<3>(so3::vee(rotation_or_matrix(mat, "m"))); }, py::arg("m"),
+          "Inverse of hat (reads the skew-symmetric part of m).");
+    m.def("is_symmetric", [](py::handle mat, double tol) { return so3::is_symmetric(square(mat, "m"), tol); },
+          py::arg("m"), py::arg("tol") = 1e-12);
+    m.def("is_skew_symmetric", [](py::handle mat, double tol) { return so3::is_skew_symmetric(square(mat, "m"), tol); },
+          py::arg("m"), py::arg("tol") = 1e-12);
+
+    m.def("quat_mul", [](py::handle a, py::handle b) { return out_vec<4>(q::mul(vec<4>(a, "p"), vec<4>(b, "q"))); },
+          py::arg("p"), py::arg("q"), "Hamilton product p q of (w, x, y, z) quaternions, in components.");
+    m.def("quat_mul_scalar_vector",
+          [](py::handle a, py::handle b) { return out_vec<4>(q::mul_scalar_vector(vec<4>(a, "p"), vec<4>(b, "q"))); },
+          py::arg("p"), py::arg("q"), "The same product in scalar/vector form: (a1 a2 - v1.v2, a1 v2 + a2 v1 + v1 x v2).");
+    m.def("quat_conjugate", [](py::handle a) { return out_vec<4>(q::conjugate(vec<4>(a, "q"))); }, py::arg("q"));
+    m.def("quat_norm", [](py::handle a) { return q::norm(vec<4>(a, "q")); }, py::arg("q"));
+    m.def("quat_reciprocal", [](py::handle a) { return out_vec<4>(q::reciprocal(nonzero_quat(a, "q"))); }, py::arg("q"),
+          "q^-1 = conj(q) / |q|^2.");
+    m.def("quat_to_matrix", [](py::handle a) { return out_mat(q::to_matrix(nonzero_quat(a, "q"))); }, py::arg("q"),
+          "R(q / |q|).");
+    m.def("matrix_to_quat", [](py::handle r) { return out_vec<4>(q::from_matrix(rotation_or_matrix(r, "r"))); },
+          py::arg("r"), "Unit quaternion (w >= 0) of a rotation matrix, by the largest-pivot method.");
+    m.def("quat_exp", [](py::handle v) { return out_vec<4>(q::exp(vec<3>(v, "v"))); }, py::arg("v"),
+          "exp of the pure quaternion (0, v).");
+    m.def("quat_log", [](py::handle a) { return out_vec<3>(q::log(nonzero_quat(a, "q").normalized())); }, py::arg("q"),
+          "log of q / |q|: v with exp(v) = q / |q|, |v| in [0, pi].");
+    m.def("axis_angle_to_quat",
+          [](py::handle axis, double angle) { return out_vec<4>(q::from_axis_angle(vec<3>(axis, "axis"), angle)); },
+          py::arg("axis"), py::arg("angle"), "A zero axis gives the identity, as in Blender.");
+    m.def("quat_to_axis_angle",
+          [](py::handle a) {
+              const q::AxisAngle aa = q::to_axis_angle(nonzero_quat(a, "q").normalized());
+              return py::make_tuple(out_vec<3>(aa.axis), aa.angle);
+          },
+          py::arg("q"), "(axis, angle) with angle in [0, 2 pi] by q's sign; identity gives axis +Y.");
+    m.def("slerp",
+          [](py::handle a, py::handle b, double u) {
+              return out_vec<4>(q::slerp(nonzero_quat(a, "a").normalized(), nonzero_quat(b, "b").normalized(), u));
+          },
+          py::arg("a"), py::arg("b"), py::arg("u"), "Great-arc interpolation, the short way.");
+
+    m.def("so3_exp", [](py::handle w) { return out_mat(so3::exp(vec<3>(w, "omega"))); }, py::arg("omega"),
+          "Rotation matrix exp(hat(omega)) (Rodrigues).");
+    m.def("so3_log", [](py::handle r) { return out_vec<3>(so3::log(rotation_or_matrix(r, "r"))); }, py::arg("r"),
+          "Rotation vector of a rotation matrix, angle in [0, pi].");
+    m.def("expm", [](py::handle a) { return out_mat(rotblend::matrix::expm(square(a, "a"))); }, py::arg("a"),
+          "Matrix exponential of any square matrix (Taylor series, scaling and squaring).");
+    m.def("logm", [](py::handle a) { return out_mat(rotblend::matrix::logm(square(a, "a"))); }, py::arg("a"),
+          "Principal matrix logarithm (inverse scaling and squaring, Taylor series).");
+    m.def("nearest_rotation", [](py::handle a) { return out_mat(rotblend::matrix::nearest_rotation(rotation_or_matrix(a, "m"))); },
+          py::arg("m"), "The rotation closest to m (SVD, determinant +1).");
+
+    m.def("euler_to_matrix",
+          [](py::handle e, const std::string& order) { return out_mat(eu::to_matrix(vec<3>(e, "euler"), eu::parse_order(order))); },
+          py::arg("euler"), py::arg("order") = "XYZ", "Blender's meaning: 'XYZ' applies X first.");
+    m.def("euler_to_quat",
+          [](py::handle e, const std::string& order) { return out_vec<4>(eu::to_quat(vec<3>(e, "euler"), eu::parse_order(order))); },
+          py::arg("euler"), py::arg("order") = "XYZ");
+    m.def("matrix_to_euler",
+          [](py::handle r, const std::string& order, const py::object& compatible) {
+              const Mat3 mat = rotation_or_matrix(r, "r");
+              const eu::Order o = eu::parse_order(order);
+              if (compatible.is_none()) return out_vec<3>(eu::from_matrix(mat, o));
+              return out_vec<3>(eu::from_matrix(mat, o, vec<3>(compatible, "compatible")));
+          },
+          py::arg("r"), py::arg("order") = "XYZ", py::arg("compatible") = py::none(),
+          "Euler angles of a rotation matrix; with `compatible`, the equivalent angles closest to it.");
+    m.def("quat_to_euler",
+          [](py::handle a, const std::string& order, const py::object& compatible) {
+              const Quat x = nonzero_quat(a, "q");
+              const eu::Order o = eu::parse_order(order);
+              if (compatible.is_none()) return out_vec<3>(eu::from_quat(x, o));
+              return out_vec<3>(eu::from_quat(x, o, vec<3>(compatible, "compatible")));
+          },
+          py::arg("q"), py::arg("order") = "XYZ", py::arg("compatible") = py::none());
+
+    m.def("quats_to_eulers",
+          [](py::handle qs, const std::string& order, const py::object& compatible) {
+              const eu::Order o = eu::parse_order(order);
+              const Array a = as_array(qs, "quats", {-1, 4});
+              check_finite(a, "quats");
+              Array keep;
+              const double* c = optional_row(compatible, "compatible", 3, keep);
+              py::array_t<double> out({a.shape(0), py::ssize_t{3}});
+              rotblend::tracks::quats_to_eulers(a.data(), static_cast<std::size_t>(a.shape(0)), o, c, out.mutable_data());
+              return out;
+          },
+          py::arg("quats"), py::arg("order") = "XYZ", py::arg("compatible") = py::none(),
+          "(N, 4) quaternions to (N, 3) continuous Euler angles: each closest to the previous, the first to "
+          "`compatible` where given.");
+    m.def("eulers_to_quats",
+          [](py::handle es, const std::string& order) {
+              const eu::Order o = eu::parse_order(order);
+              const Array a = as_array(es, "eulers", {-1, 3});
+              check_finite(a, "eulers");
+              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              rotblend::tracks::eulers_to_quats(a.data(), static_cast<std::size_t>(a.shape(0)), o, out.mutable_data());
+              return out;
+          },
+          py::arg("eulers"), py::arg("order") = "XYZ", "(N, 3) Euler angles to (N, 4) sign-continuous unit quaternions.");
+    m.def("axis_angles_to_quats",
+          [](py::handle aa) {
+              const Array a = as_array(aa, "axis_angles", {-1, 4});
+              check_finite(a, "axis_angles");
+              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              rotblend::tracks::axis_angles_to_quats(a.data(), static_cast<std::size_t>(a.shape(0)), out.mutable_data());
+              return out;
+          },
+          py::arg("axis_angles"), "(N, 4) (angle, x, y, z) to (N, 4) sign-continuous unit quaternions.");
+    m.def("quats_to_axis_angles",
+          [](py::handle qs, const py::object& compatible) {
+              const Array a = as_array(qs, "quats", {-1, 4});
+              check_finite(a, "quats");
+              for (py::ssize_t n = 0; n < a.shape(0); ++n)
+                  if (!(Eigen::Map<const Quat>(a.data() + 4 * n).squaredNorm() > 0.0))
+                      throw InputError("quats[" + std::to_string(n) + "] is a zero quaternion");
+              Array keep;
+              const double* c = optional_row(compatible, "compatible", 4, keep);
+              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              rotblend::tracks::quats_to_axis_angles(a.data(), static_cast<std::size_t>(a.shape(0)), c, out.mutable_data());
+              return out;
+          },
+          py::arg("quats"), py::arg("compatible") = py::none(),
+          "(N, 4) quaternions to (N, 4) continuous (angle, x, y, z).");
+
+    m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
+          py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
+          py::arg("order") = "XYZ",
+          R"(Rotations between keys, blended properly.
+
+key_times (K,) strictly increasing frames; key_quats (K, 4) (w, x, y, z), any non-zero norm and sign;
+sample_times (S,) any frames (outside the keys the end rotation is held).
+method: what is blended (quaternion, expmap, euler, matrix, geodesic); scheme: how (linear,
+catmull_rom, bspline, squad - geodesic only); knots: uniform (each segment on [0, 1]) or time (the key
+times); order: the Euler order for method euler.
+Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
+    m.def("resample_many", &resample_many, py::arg("key_offsets"), py::arg("key_times"), py::arg("key_quats"),
+          py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
+          py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
+          py::arg("threads") = 0,
+          R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
+threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
+sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track.
+Returns (len(sample_times), 4).)");
+}

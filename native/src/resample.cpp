@@ -1,0 +1,353 @@
+#include "rotblend/resample.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "rotblend/errors.hpp"
+#include "rotblend/matrix_functions.hpp"
+#include "rotblend/quaternion.hpp"
+#include "rotblend/weights.hpp"
+
+namespace rotblend {
+namespace {
+
+using quat::Arc;
+using quat::Quat;
+using so3::Mat3;
+using so3::Vec3;
+
+template <class Enum, std::size_t N>
+Enum parse(std::string_view name, const std::array<std::string_view, N>& names, const char* argument) {
+    for (std::size_t n = 0; n < N; ++n)
+        if (names[n] == name) return static_cast<Enum>(n);
+    std::string choices;
+    for (std::size_t n = 0; n < N; ++n) choices += (n ? ", " : "") + std::string(names[n]);
+    throw InputError(std::string(argument) + ": unknown " + argument + " '" + std::string(name) +
+                     "' (expected one of " + choices + ")");
+}
+
+std::string number(double x) {
+    std::ostringstream s;
+    s.precision(17);
+    s << x;
+    return s.str();
+}
+
+// The keys of one track, normalized and sign-aligned, with their knots and the phantom keys past
+// both ends. Index k runs from -1 to K for keys and -2 to K+1 for knots.
+class Keys {
+public:
+    Keys(const double* times, const double* quats, std::size_t count, const Options& o)
+        : K(count), t(times), knot_(count + 4), q_(count + 2) {
+        for (std::size_t k = 0; k < K; ++k) {
+            Quat x = Eigen::Map<const Quat>(quats + 4 * k).normalized();
+            q_[k + 1] = k ? quat::aligned(x, q_[k]) : x;
+        }
+        for (std::size_t k = 0; k < K; ++k) knot_[k + 2] = o.knots == Knots::time ? t[k] : static_cast<double>(k);
+        if (K < 2) {  // a constant rotation; phantoms only keep the per-method set-up defined
+            q_[0] = q_[2] = q_[1];
+            return;
+        }
+        const double h0 = knot(1) - knot(0), h1 = knot(K - 1) - knot(K - 2);
+        for (int m = 1; m <= 2; ++m) {
+            knot_[2 - m] = knot(0) - m * h0;
+            knot_[K + 1 + m] = knot(K - 1) + m * h1;
+        }
+        if (o.scheme == Scheme::bspline) {  // the lambdas that make the spline start at P[0], end at P[K-1]
+            const weights::W4 a = weights::bspline(&knot(0), knot(0));
+            const weights::W4 b = weights::bspline(&knot(K - 2), knot(K - 1));
+            lambda_start = a[2] / a[0];
+            lambda_end = b[1] / b[3];
+        }
+        // Phantom keys on the sphere, for geodesic; vector methods make their own from their points.
+        q_[0] = quat::mul(q(0), quat::exp(-lambda_start * quat::log(quat::mul(quat::conjugate(q(0)), q(1)))));
+        q_[K + 1] = quat::mul(q(K - 1), quat::exp(lambda_end * quat::log(quat::mul(quat::conjugate(q(K - 2)), q(K - 1)))));
+    }
+
+    const double& knot(long k) const { return knot_[static_cast<std::size_t>(k + 2)]; }
+    const Quat& q(long k) const { return q_[static_cast<std::size_t>(k + 1)]; }
+
+    const std::size_t K;
+    const double* const t;
+    double lambda_start = 1.0, lambda_end = 1.0;
+
+private:
+    std::vector<double> knot_;
+    std::vector<Quat> q_;
+};
+
+// Finds the segment of each sample; sorted samples cost O(1) each.
+class SegmentFinder {
+public:
+    SegmentFinder(const double* t, std::size_t K) : t_(t), K_(K) {}
+    // i with t[i] <= x < t[i+1], for t[0] < x < t[K-1]
+    std::size_t operator()(double x) {
+        if (t_[i_] <= x && x < t_[i_ + 1]) return i_;
+        if (i_ + 2 < K_ && t_[i_ + 1] <= x && x < t_[i_ + 2]) return ++i_;
+        i_ = static_cast<std::size_t>(std::upper_bound(t_, t_ + K_, x) - t_) - 1;
+        return i_;
+    }
+
+private:
+    const double* t_;
+    std::size_t K_, i_ = 0;
+};
+
+// Runs eval(i, u, tau) for each sample inside the keys (u in [0, 1) on segment i, tau the same time
+// on the knots' scale; eval returns a unit quaternion), holds the end keys outside, and writes
+// quaternions whose signs follow each other.
+template <class Eval>
+void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, Eval&& eval) {
+    const std::size_t K = keys.K;
+    SegmentFinder find(keys.t, K);
+    Quat prev = keys.q(0);
+    for (std::size_t s = 0; s < S; ++s) {
+        const double x = st[s];
+        Quat r;
+        if (K == 1 || x <= keys.t[0]) {
+            r = keys.q(0);
+        } else if (x >= keys.t[K - 1]) {
+            r = keys.q(static_cast<long>(K) - 1);
+        } else {
+            const std::size_t i = find(x);
+            const double u = (x - keys.t[i]) / (keys.t[i + 1] - keys.t[i]);
+            const double* kn = &keys.knot(static_cast<long>(i));
+            r = eval(static_cast<long>(i), u, kn[0] + u * (kn[1] - kn[0]));
+            if (s == 0) prev = keys.q(static_cast<long>(i));
+        }
+        r = quat::aligned(r, prev);
+        Eigen::Map<Quat>(out + 4 * s) = r;
+        prev = r;
+    }
+}
+
+weights::W4 scheme_weights(Scheme scheme, const double* kn, double tau) {
+    switch (scheme) {
+        case Scheme::linear: return weights::linear(kn, tau);
+        case Scheme::catmull_rom: return weights::catmull_rom(kn, tau);
+        default: return weights::bspline(kn, tau);
+    }
+}
+
+// The lecture's blends in a vector space: each key becomes a point, the points are blended with the
+// scheme's weights, and the blend goes back to a rotation.
+template <int N, class ToPoint, class FromPoint>
+void resample_vector(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out,
+                     ToPoint&& to_point, FromPoint&& from_point) {
+    using Point = Eigen::Matrix<double, N, 1>;
+    const long K = static_cast<long>(keys.K);
+    std::vector<Point> p(keys.K + 2);  // p[k + 1] is key k
+    for (long k = 0; k < K; ++k) p[k + 1] = to_point(keys.q(k), k ? &p[k] : nullptr);
+    if (K >= 2) {
+        p[0] = p[1] + keys.lambda_start * (p[1] - p[2]);
+        p[K + 1] = p[K] + keys.lambda_end * (p[K] - p[K - 1]);
+    }
+    sample_all(keys, st, S, out, [&](long i, double u, double tau) {
+        const weights::W4 w = scheme_weights(o.scheme, &keys.knot(i), tau);
+        const Point v = w[0] * p[i] + w[1] * p[i + 1] + w[2] * p[i + 2] + w[3] * p[i + 3];
+        return from_point(v, i, u);
+    });
+}
+
+void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out) {
+    const long K = static_cast<long>(keys.K);
+    std::vector<Arc> arc(keys.K + 1);  // arc[j + 1]: key j to key j + 1, j = -1 .. K-1
+    for (long j = -1; j < K; ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1));
+    auto arc_at = [&](long j, double u) { return arc[j + 1](u); };
+
+    switch (o.scheme) {
+        case Scheme::linear:
+            return sample_all(keys, st, S, out, [&](long i, double u, double) { return arc_at(i, u); });
+
+        case Scheme::catmull_rom:  // Barry-Goldman pyramid of slerps
+            return sample_all(keys, st, S, out, [&](long i, double, double tau) {
+                const double* kn = &keys.knot(i);
+                const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+                const Quat a1 = arc_at(i - 1, (tau - t0) / (t1 - t0));
+                const Quat a2 = arc_at(i, (tau - t1) / (t2 - t1));
+                const Quat a3 = arc_at(i + 1, (tau - t2) / (t3 - t2));
+                const Quat b1 = quat::slerp(a1, a2, (tau - t0) / (t2 - t0));
+                const Quat b2 = quat::slerp(a2, a3, (tau - t1) / (t3 - t1));
+                return quat::slerp(b1, b2, (tau - t1) / (t2 - t1));
+            });
+
+        case Scheme::bspline: {  // cumulative: q[i-1] exp(c1 w[i]) exp(c2 w[i+1]) exp(c3 w[i+2])
+            std::vector<Vec3> w(keys.K + 1);  // w[j]: log(q[j-1]^-1 q[j]), j = 0 .. K
+            for (long j = 0; j <= K; ++j) w[j] = quat::log(quat::mul(quat::conjugate(keys.q(j - 1)), keys.q(j)));
+            return sample_all(keys, st, S, out, [&](long i, double, double tau) {
+                const weights::W4 c = weights::cumulative(weights::bspline(&keys.knot(i), tau));
+                Quat r = quat::mul(keys.q(i - 1), quat::exp(c[1] * w[i]));
+                r = quat::mul(r, quat::exp(c[2] * w[i + 1]));
+                return quat::mul(r, quat::exp(c[3] * w[i + 2]));
+            });
+        }
+
+        case Scheme::squad: {
+            // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key on these
+            // knots: v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1, with L+- the logs towards the next and
+            // previous key and h0, h1 the knot intervals before and after. Key k leaves towards s_out
+            // and arrives from s_in; with uniform knots both are Shoemake's q exp(-(L+ + L-)/4).
+            std::vector<Quat> s_in(keys.K), s_out(keys.K);
+            for (long k = 0; k < K; ++k) {
+                const Quat& q = keys.q(k);
+                const Vec3 lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
+                const Vec3 lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
+                const double h0 = keys.knot(k) - keys.knot(k - 1), h1 = keys.knot(k + 1) - keys.knot(k);
+                const Vec3 v = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1;
+                s_out[k] = quat::mul(q, quat::exp(0.5 * (v * h1 - lp)));
+                s_in[k] = quat::mul(q, quat::exp(-0.5 * (lm + v * h0)));
+            }
+            std::vector<Arc> inner(keys.K > 0 ? keys.K - 1 : 0);
+            for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1]);
+            return sample_all(keys, st, S, out, [&](long i, double u, double) {
+                return quat::slerp(arc_at(i, u), inner[i](u), 2.0 * u * (1.0 - u));
+            });
+        }
+    }
+}
+
+void resample_track(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
+                    const Options& o, double* out) {
+    const Keys keys(kt, kq, K, o);
+    if (K == 1)  // one key: a constant rotation, nothing to blend
+        return sample_all(keys, st, S, out, [](long, double, double) { return quat::identity(); });
+    switch (o.method) {
+        case Method::geodesic:
+            return resample_geodesic(keys, st, S, o, out);
+
+        case Method::quaternion:
+            return resample_vector<4>(
+                keys, st, S, o, out, [](const Quat& q, const Eigen::Vector4d*) { return q; },
+                [&](const Eigen::Vector4d& v, long i, double u) -> Quat {
+                    // A blend this short of unit length (possible only with cubic weights far from the
+                    // keys) has no direction to keep: fall back to the segment's linear blend, which
+                    // aligned keys keep above norm 1/sqrt(2).
+                    if (v.squaredNorm() > 1e-18) return v.normalized();
+                    return ((1.0 - u) * keys.q(i) + u * keys.q(i + 1)).normalized();
+                });
+
+        case Method::expmap:
+            // Rotation vectors unwrapped along the keys: of the equivalent (angle + 2 pi n) * axis,
+            // the one nearest the previous key's, so no blend takes the long way.
+            return resample_vector<3>(
+                keys, st, S, o, out,
+                [](const Quat& q, const Vec3* prev) -> Vec3 {
+                    const Vec3 r = quat::to_rotvec(q);
+                    if (!prev) return r;
+                    const double angle = r.norm();
+                    if (angle < 1e-12) {  // identity: any axis
+                        const double turns = std::round(prev->norm() / (2.0 * so3::pi));
+                        return turns == 0.0 ? r : Vec3(2.0 * so3::pi * turns * prev->normalized());
+                    }
+                    const Vec3 axis = r / angle;
+                    const double n = std::round((axis.dot(*prev) - angle) / (2.0 * so3::pi));
+                    return (angle + 2.0 * so3::pi * n) * axis;
+                },
+                [](const Vec3& v, long, double) { return quat::from_rotvec(v); });
+
+        case Method::euler:
+            return resample_vector<3>(
+                keys, st, S, o, out,
+                [&](const Quat& q, const Vec3* prev) {
+                    return prev ? euler::from_quat(q, o.order, *prev) : euler::from_quat(q, o.order);
+                },
+                [&](const Vec3& v, long, double) { return euler::to_quat(v, o.order); });
+
+        case Method::matrix:
+            return resample_vector<9>(
+                keys, st, S, o, out,
+                [](const Quat& q, const Eigen::Matrix<double, 9, 1>*) {
+                    const Mat3 r = quat::to_matrix(q);
+                    return Eigen::Map<const Eigen::Matrix<double, 9, 1>>(r.data()).eval();
+                },
+                [](const Eigen::Matrix<double, 9, 1>& v, long, double) {
+                    return quat::from_matrix(matrix::nearest_rotation(Eigen::Map<const Mat3>(v.data())));
+                });
+    }
+}
+
+}  // namespace
+
+Method parse_method(std::string_view name) { return parse<Method>(name, method_names, "method"); }
+Scheme parse_scheme(std::string_view name) { return parse<Scheme>(name, scheme_names, "scheme"); }
+Knots parse_knots(std::string_view name) { return parse<Knots>(name, knots_names, "knots"); }
+
+void check_options(const Options& o) {
+    if (o.scheme == Scheme::squad && o.method != Method::geodesic)
+        throw InputError("scheme: 'squad' works only with method 'geodesic' (got method '" +
+                         std::string(method_names[static_cast<std::size_t>(o.method)]) + "')");
+}
+
+void validate_track(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
+                    std::size_t key_base, std::size_t sample_base, std::string_view where) {
+    const std::string at(where);
+    if (K == 0) throw InputError(at + "key_times: no keys (K = 0); at least one key is needed");
+    for (std::size_t k = 0; k < K; ++k) {
+        const std::string idx = std::to_string(key_base + k);
+        if (!std::isfinite(kt[k])) throw InputError(at + "key_times[" + idx + "] is not finite (" + number(kt[k]) + ")");
+        if (k > 0 && !(kt[k] > kt[k - 1]))
+            throw InputError(at + "key_times[" + idx + "] = " + number(kt[k]) + " is not greater than key_times[" +
+                             std::to_string(key_base + k - 1) + "] = " + number(kt[k - 1]) +
+                             " (key times must be strictly increasing)");
+        const Eigen::Map<const Quat> q(kq + 4 * k);
+        if (!q.allFinite()) throw InputError(at + "key_quats[" + idx + "] has a non-finite component");
+        if (!(q.squaredNorm() > 0.0) || !std::isfinite(q.squaredNorm()))
+            throw InputError(at + "key_quats[" + idx + "] is a zero quaternion (or too small or large to normalize)");
+    }
+    for (std::size_t s = 0; s < S; ++s)
+        if (!std::isfinite(st[s]))
+            throw InputError(at + "sample_times[" + std::to_string(sample_base + s) + "] is not finite (" +
+                             number(st[s]) + ")");
+}
+
+void resample(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
+              const Options& o, double* out) {
+    check_options(o);
+    validate_track(kt, kq, K, st, S);
+    resample_track(kt, kq, K, st, S, o, out);
+}
+
+void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, const double* kq,
+                   const std::size_t* so, const double* st, const Options& o, const euler::Order* orders,
+                   double* out, unsigned threads) {
+    check_options(o);
+    for (std::size_t n = 0; n < tracks; ++n) {
+        if (ko[n + 1] < ko[n]) throw InputError("key_offsets[" + std::to_string(n + 1) + "] is less than key_offsets[" + std::to_string(n) + "]");
+        if (so[n + 1] < so[n]) throw InputError("sample_offsets[" + std::to_string(n + 1) + "] is less than sample_offsets[" + std::to_string(n) + "]");
+        validate_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], ko[n], so[n],
+                       "track " + std::to_string(n) + ": ");
+    }
+    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+    threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(tracks, 1)));
+
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto work = [&] {
+        for (std::size_t n; (n = next++) < tracks;) {
+            try {
+                Options track = o;
+                if (orders) track.order = orders[n];
+                resample_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], track,
+                               out + 4 * so[n]);
+            } catch (...) {  // only bad_alloc can reach here: the input was validated
+                const std::lock_guard<std::mutex> lock(error_mutex);
+                if (!error) error = std::current_exception();
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned n = 1; n < threads; ++n) pool.emplace_back(work);
+    work();
+    for (std::thread& t : pool) t.join();
+    if (error) std::rethrow_exception(error);
+}
+
+}  // namespace rotblend

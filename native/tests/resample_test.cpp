@@ -1,0 +1,232 @@
+#include "rotblend/resample.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "rotblend/weights.hpp"
+#include "test_util.hpp"
+
+using namespace rotblend;
+using quat::Quat;
+
+namespace {
+
+struct Track {
+    std::vector<double> times, quats;
+};
+
+Track random_track(std::mt19937_64& rng, int K, double max_step = 1.5, bool uneven = true) {
+    Track tr;
+    std::uniform_real_distribution<double> gap(0.3, 4.0);
+    Quat q = test::random_quat(rng);
+    double t = 1.0;
+    for (int k = 0; k < K; ++k) {
+        tr.times.push_back(t);
+        t += uneven ? gap(rng) : 1.0;
+        const Quat stored = (k % 3 == 1) ? Quat(-2.0 * q) : q;  // other signs and norms on purpose
+        tr.quats.insert(tr.quats.end(), stored.data(), stored.data() + 4);
+        q = quat::mul(q, quat::exp(0.5 * max_step * test::random_axis(rng)));
+    }
+    return tr;
+}
+
+std::vector<Quat> run(const Track& tr, const std::vector<double>& st, Options o) {
+    std::vector<double> out(4 * st.size());
+    resample(tr.times.data(), tr.quats.data(), tr.times.size(), st.data(), st.size(), o, out.data());
+    std::vector<Quat> r;
+    for (std::size_t s = 0; s < st.size(); ++s) r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
+    return r;
+}
+
+Quat key(const Track& tr, std::size_t k) { return Quat(&tr.quats[4 * k]).normalized(); }
+
+std::vector<Options> every_pair() {
+    std::vector<Options> all;
+    for (std::size_t m = 0; m < method_names.size(); ++m)
+        for (std::size_t s = 0; s < scheme_names.size(); ++s)
+            for (std::size_t k = 0; k < knots_names.size(); ++k) {
+                Options o{static_cast<Method>(m), static_cast<Scheme>(s), static_cast<Knots>(k), euler::Order::ZXY};
+                if (o.scheme == Scheme::squad && o.method != Method::geodesic) continue;
+                all.push_back(o);
+            }
+    return all;
+}
+
+std::string name(const Options& o) {
+    return std::string(method_names[int(o.method)]) + "/" + std::string(scheme_names[int(o.scheme)]) + "/" +
+           std::string(knots_names[int(o.knots)]);
+}
+
+}  // namespace
+
+TEST(Weights, AreTheLecturesAtUniformKnotsAndSumToOne) {
+    const double kn_storage[] = {-2, -1, 0, 1, 2, 3};
+    const double* kn = kn_storage + 2;
+    for (double u : {0.0, 0.25, 0.5, 0.8, 1.0}) {
+        const weights::W4 cr = weights::catmull_rom(kn, u), bs = weights::bspline(kn, u);
+        const double u2 = u * u, u3 = u2 * u;
+        const weights::W4 cr_lecture{(-u3 + 2 * u2 - u) / 2, (3 * u3 - 5 * u2 + 2) / 2, (-3 * u3 + 4 * u2 + u) / 2,
+                                     (u3 - u2) / 2};
+        const weights::W4 bs_lecture{(1 - u) * (1 - u) * (1 - u) / 6, (3 * u3 - 6 * u2 + 4) / 6,
+                                     (-3 * u3 + 3 * u2 + 3 * u + 1) / 6, u3 / 6};
+        for (int n = 0; n < 4; ++n) {
+            EXPECT_NEAR(cr[n], cr_lecture[n], 1e-15);
+            EXPECT_NEAR(bs[n], bs_lecture[n], 1e-15);
+        }
+    }
+    const double uneven_storage[] = {-3, -1, 0, 0.5, 4, 4.2};
+    for (double t : {0.0, 0.1, 0.3, 0.5}) {
+        double sum_cr = 0, sum_bs = 0;
+        for (double w : weights::catmull_rom(uneven_storage + 2, t)) sum_cr += w;
+        for (double w : weights::bspline(uneven_storage + 2, t)) sum_bs += w;
+        EXPECT_NEAR(sum_cr, 1.0, 1e-14);
+        EXPECT_NEAR(sum_bs, 1.0, 1e-14);
+    }
+}
+
+TEST(Resample, EveryPairGivesUnitSignContinuousRotationsAndHoldsTheEnds) {
+    std::mt19937_64 rng(20);
+    const Track tr = random_track(rng, 9);
+    std::vector<double> st;
+    for (double t = tr.times.front() - 2; t < tr.times.back() + 2; t += 0.05) st.push_back(t);
+    for (const Options& o : every_pair()) {
+        const std::vector<Quat> r = run(tr, st, o);
+        for (std::size_t s = 0; s < r.size(); ++s) {
+            ASSERT_TRUE(r[s].allFinite()) << name(o);
+            EXPECT_NEAR(r[s].norm(), 1.0, 1e-14) << name(o);
+            if (s) {
+                EXPECT_GE(r[s].dot(r[s - 1]), 0.0) << name(o);
+            }
+            if (st[s] <= tr.times.front()) {
+                EXPECT_LT(test::rotation_angle(r[s], key(tr, 0)), 1e-7) << name(o);
+            }
+            if (st[s] >= tr.times.back()) {
+                EXPECT_LT(test::rotation_angle(r[s], key(tr, 8)), 1e-7) << name(o);
+            }
+        }
+    }
+}
+
+TEST(Resample, InterpolatingSchemesHitEveryKey) {
+    std::mt19937_64 rng(21);
+    const Track tr = random_track(rng, 12, 2.0);
+    for (const Options& o : every_pair()) {
+        if (o.scheme == Scheme::bspline) continue;
+        const std::vector<Quat> r = run(tr, tr.times, o);
+        for (std::size_t k = 0; k < tr.times.size(); ++k) {
+            const Quat q = key(tr, k);
+            EXPECT_LT((quat::aligned(r[k], q) - q).norm(), 1e-12) << name(o) << " key " << k;
+        }
+    }
+}
+
+TEST(Resample, BsplineStartsAndEndsAtTheEndKeysAndIsSmooth) {
+    std::mt19937_64 rng(22);
+    const Track tr = random_track(rng, 7, 1.0);
+    for (Method m : {Method::geodesic, Method::quaternion, Method::expmap, Method::matrix}) {
+        for (Knots k : {Knots::uniform, Knots::time}) {
+            const Options o{m, Scheme::bspline, k, euler::Order::XYZ};
+            const double t0 = tr.times.front(), t1 = tr.times.back();
+            const std::vector<Quat> r = run(tr, {t0, t0 + 1e-7, t1 - 1e-7, t1}, o);
+            EXPECT_LT(test::rotation_angle(r[1], key(tr, 0)), 1e-5) << name(o);  // continuous into the hold
+            EXPECT_LT(test::rotation_angle(r[2], key(tr, 6)), 1e-5) << name(o);
+        }
+    }
+}
+
+TEST(Resample, GeodesicLinearIsSlerpAtConstantSpeed) {
+    const double times[] = {0.0, 10.0};
+    const Quat a = quat::identity(), b = quat::exp(Eigen::Vector3d(0, 0, 0.5 * 170.0 * so3::pi / 180.0));
+    const double quats[] = {a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]};
+    std::vector<double> st;
+    for (int n = 0; n <= 100; ++n) st.push_back(0.1 * n);
+    std::vector<double> out(4 * st.size());
+    resample(times, quats, 2, st.data(), st.size(), Options{Method::geodesic, Scheme::linear, Knots::time, {}}, out.data());
+    for (std::size_t s = 1; s < st.size(); ++s) {
+        const double step = test::rotation_angle(Quat(&out[4 * s]), Quat(&out[4 * (s - 1)]));
+        EXPECT_NEAR(step, 1.7 * so3::pi / 180.0, 1e-12);
+    }
+}
+
+TEST(Resample, AntipodalKeysAndOneKeyAreDefined) {
+    const double times[] = {0.0, 1.0, 2.0};
+    const double quats[] = {1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0};  // 180 degrees apart, then back
+    const std::vector<double> st = {-1, 0, 0.25, 0.5, 1, 1.5, 2, 3};
+    for (const Options& o : every_pair()) {
+        std::vector<double> out(4 * st.size());
+        resample(times, quats, 3, st.data(), st.size(), o, out.data());
+        for (double v : out) ASSERT_TRUE(std::isfinite(v)) << name(o);
+        std::vector<double> one(4 * st.size());
+        resample(times, quats + 4, 1, st.data(), st.size(), o, one.data());
+        for (std::size_t s = 0; s < st.size(); ++s) EXPECT_LT((Quat(&one[4 * s]) - Quat(0, 1, 0, 0)).norm(), 1e-15);
+    }
+}
+
+TEST(Resample, BadInputIsAnInputErrorNamingTheIndex) {
+    const double t[] = {0, 1, 1, 2}, q[16] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    const double st[] = {0.5};
+    double out[4];
+    const Options o;
+    auto message = [&](auto&& f) {
+        try {
+            f();
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_NE(message([&] { resample(t, q, 4, st, 1, o, out); }).find("key_times[2]"), std::string::npos);
+    EXPECT_NE(message([&] { resample(t, q, 0, st, 1, o, out); }).find("no keys"), std::string::npos);
+    const double zero[8] = {1, 0, 0, 0, 0, 0, 0, 0};
+    EXPECT_NE(message([&] { resample(t, zero, 2, st, 1, o, out); }).find("key_quats[1]"), std::string::npos);
+    const double nan_t[] = {0, NAN};
+    EXPECT_NE(message([&] { resample(nan_t, q, 2, st, 1, o, out); }).find("key_times[1]"), std::string::npos);
+    EXPECT_NE(message([&] { resample(t, q, 2, nan_t, 2, o, out); }).find("sample_times[1]"), std::string::npos);
+    Options bad;
+    bad.method = Method::matrix;
+    bad.scheme = Scheme::squad;
+    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, bad, out); }).find("squad"), std::string::npos);
+    EXPECT_THROW(parse_method("slerp"), InputError);
+    EXPECT_THROW(parse_scheme("hermite"), InputError);
+    EXPECT_THROW(parse_knots("chordal"), InputError);
+}
+
+TEST(Resample, ManyTracksMatchOneByOne) {
+    std::mt19937_64 rng(23);
+    std::vector<std::size_t> ko{0}, so{0};
+    std::vector<double> kt, kq, st;
+    std::vector<Track> tracks;
+    std::vector<std::vector<double>> samples;
+    for (int n = 0; n < 13; ++n) {
+        tracks.push_back(random_track(rng, 1 + n % 6));
+        const Track& tr = tracks.back();
+        kt.insert(kt.end(), tr.times.begin(), tr.times.end());
+        kq.insert(kq.end(), tr.quats.begin(), tr.quats.end());
+        ko.push_back(kt.size());
+        samples.emplace_back();
+        for (double t = 0; t < tr.times.back() + 1; t += 0.3) samples.back().push_back(t);
+        st.insert(st.end(), samples.back().begin(), samples.back().end());
+        so.push_back(st.size());
+    }
+    const euler::Order orders[13] = {};
+    for (unsigned threads : {1u, 2u, 5u}) {
+        std::vector<double> out(4 * st.size());
+        const Options o{Method::euler, Scheme::catmull_rom, Knots::time, euler::Order::XYZ};
+        resample_many(13, ko.data(), kt.data(), kq.data(), so.data(), st.data(), o, orders, out.data(), threads);
+        for (int n = 0; n < 13; ++n) {
+            const std::vector<Quat> one = run(tracks[n], samples[n], o);
+            for (std::size_t s = 0; s < one.size(); ++s)
+                EXPECT_EQ(Quat(&out[4 * (so[n] + s)]), one[s]) << "track " << n;
+        }
+    }
+    kt[ko[4] + 1] = kt[ko[4]];  // a bad track is reported with its number and global index
+    std::vector<double> out(4 * st.size());
+    try {
+        resample_many(13, ko.data(), kt.data(), kq.data(), so.data(), st.data(), Options{}, nullptr, out.data());
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("track 4: key_times[" + std::to_string(ko[4] + 1) + "]"), std::string::npos)
+            << e.what();
+    }
+}

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian packages rotblend builds, tests and runs with, where any is missing.
+# Quiet and quick when all are there. Uses sudo where not root.
+set -euo pipefail
+
+packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-numpy python3-scipy
+          python3-pytest python3-hypothesis python3-matplotlib libgtest-dev libbenchmark-dev)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+if ! command -v apt-get >/dev/null; then
+  echo "rotblend: missing ${missing[*]}, and this is no Debian/Ubuntu system (no apt-get): install them by hand" >&2
+  exit 1
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "rotblend: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,191 @@
+"""Independent reference blends, written with numpy, scipy.spatial.transform and scipy.interpolate:
+the oracle for rotblend.resample. The specification is rotblend's (see native/include/rotblend/
+resample.hpp): phantom keys continue the end segments, bspline's phantoms make it start and end on
+the end keys, knots extend by the end intervals."""
+import numpy as np
+from scipy.interpolate import BSpline
+from scipy.spatial.transform import Rotation, Slerp
+
+
+def as_rotation(wxyz):
+    return Rotation.from_quat(np.asarray(wxyz)[..., [1, 2, 3, 0]])
+
+
+def angle_between(a_wxyz, b_wxyz):
+    """Rotation angle between two arrays of quaternions, in radians (q ~ -q)."""
+    return (as_rotation(a_wxyz).inv() * as_rotation(b_wxyz)).magnitude()
+
+
+def extended_knots(times, knots, extra=3):
+    """Knots t[-extra] .. t[K-1+extra] (index 0 is t[-extra])."""
+    base = np.arange(len(times), dtype=float) if knots == "uniform" else np.asarray(times, float)
+    h0, h1 = base[1] - base[0], base[-1] - base[-2]
+    before = base[0] - h0 * np.arange(extra, 0, -1)
+    after = base[-1] + h1 * np.arange(1, extra + 1)
+    return np.concatenate([before, base, after])
+
+
+def bspline_basis(kv, tau):
+    """All cubic B-spline basis values at tau for the knot vector kv (scipy's BSpline)."""
+    n = len(kv) - 4
+    return BSpline(kv, np.eye(n), 3, extrapolate=False)(tau)
+
+
+def catmull_rom_weights(t0, t1, t2, t3, tau):
+    def lerp(a, b, ta, tb):
+        u = (tau - ta) / (tb - ta)
+        return (1 - u) * a + u * b
+    e = np.eye(4)
+    a1, a2, a3 = lerp(e[0], e[1], t0, t1), lerp(e[1], e[2], t1, t2), lerp(e[2], e[3], t2, t3)
+    return lerp(lerp(a1, a2, t0, t2), lerp(a2, a3, t1, t3), t1, t2)
+
+
+class Track:
+    """Keys with their segments and knots; index k of a key is k + 1 in arrays with phantoms."""
+
+    def __init__(self, times, quats, scheme, knots):
+        self.t = np.asarray(times, float)
+        q = np.asarray(quats, float)
+        q = q / np.linalg.norm(q, axis=1)[:, None]
+        for k in range(1, len(q)):  # each key the sign nearest the previous
+            if np.dot(q[k], q[k - 1]) < 0:
+                q[k] = -q[k]
+        self.q = q
+        self.scheme = scheme
+        self.kv = extended_knots(self.t, knots)  # kv[3] is key 0's knot
+        self.lam_start = self.lam_end = 1.0
+        if scheme == "bspline":
+            K = len(self.t)
+            n0 = bspline_basis(self.kv, self.kv[3])  # basis of P[-1], P[0], ... at the first key
+            n1 = bspline_basis(self.kv, self.kv[3 + K - 1])
+            self.lam_start = n0[2] / n0[0]
+            self.lam_end = n1[K - 1] / n1[K + 1]
+
+    def segment(self, t):
+        i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2))
+        u = (t - self.t[i]) / (self.t[i + 1] - self.t[i])
+        kn = self.kv[3 + i - 2: 3 + i + 4]  # knots of keys i-2 .. i+3
+        return i, u, kn[2] + u * (kn[3] - kn[2]), kn
+
+    def weights(self, i, u, tau, kn):
+        if self.scheme == "linear":
+            return np.array([0, 1 - u, u, 0])
+        if self.scheme == "catmull_rom":
+            return catmull_rom_weights(kn[1], kn[2], kn[3], kn[4], tau)
+        return bspline_basis(self.kv, tau)[i: i + 4]
+
+    def sample(self, sample_times, inside):
+        """inside(i, u, tau, kn) -> wxyz for samples between the keys; the end keys are held."""
+        out = []
+        for t in sample_times:
+            if len(self.t) == 1 or t <= self.t[0]:
+                out.append(self.q[0])
+            elif t >= self.t[-1]:
+                out.append(self.q[-1])
+            else:
+                out.append(np.asarray(inside(*self.segment(t)), float))
+        return np.array(out)
+
+
+def vector_blend(track, points, back):
+    p = np.vstack([points[0] + track.lam_start * (points[0] - points[1]), points,
+                   points[-1] + track.lam_end * (points[-1] - points[-2])])
+
+    def inside(i, u, tau, kn):
+        w = track.weights(i, u, tau, kn)
+        return back(w @ p[i: i + 4])
+    return inside
+
+
+def unwrap_rotvecs(rv):
+    out = [rv[0]]
+    for r in rv[1:]:
+        angle = np.linalg.norm(r)
+        axis = r / angle
+        n = np.round((axis @ out[-1] - angle) / (2 * np.pi))
+        out.append((angle + 2 * np.pi * n) * axis)
+    return np.array(out)
+
+
+def to_wxyz(rot):
+    return rot.as_quat()[..., [3, 0, 1, 2]]
+
+
+def relative_rotvec(a, b):
+    return (a.inv() * b).as_rotvec()
+
+
+def slerp(a, b, u):
+    return a * Rotation.from_rotvec(u * relative_rotvec(a, b))
+
+
+def resample(times, quats, sample_times, method, scheme, knots, order="XYZ"):
+    tr = Track(times, quats, scheme, knots)
+    if len(tr.t) == 1:
+        return tr.sample(sample_times, None)
+    if method == "quaternion":
+        inside = vector_blend(tr, tr.q, lambda v: v / np.linalg.norm(v))
+    elif method == "expmap":
+        inside = vector_blend(tr, unwrap_rotvecs(as_rotation(tr.q).as_rotvec()),
+                              lambda v: to_wxyz(Rotation.from_rotvec(v)))
+    elif method == "euler":
+        seq = order.lower()  # Blender 'XYZ' applies X first: scipy's extrinsic 'xyz'
+        idx = ["xyz".index(c) for c in seq]
+        angles = as_rotation(tr.q).as_euler(seq)  # in application order
+        angles = np.unwrap(angles, axis=0)
+        xyz = np.empty_like(angles)
+        xyz[:, idx] = angles
+        inside = vector_blend(tr, xyz, lambda v: to_wxyz(Rotation.from_euler(seq, v[idx])))
+    elif method == "matrix":
+        def project(v):
+            u, _, vt = np.linalg.svd(v.reshape(3, 3))
+            d = np.sign(np.linalg.det(u @ vt))
+            return to_wxyz(Rotation.from_matrix(u @ np.diag([1, 1, d]) @ vt))
+        inside = vector_blend(tr, as_rotation(tr.q).as_matrix().reshape(-1, 9), project)
+    else:
+        inside = geodesic(tr)
+    return tr.sample(sample_times, inside)
+
+
+def geodesic(tr):
+    keys = as_rotation(tr.q)
+    first = keys[0] * Rotation.from_rotvec(-tr.lam_start * relative_rotvec(keys[0], keys[1]))
+    last = keys[-1] * Rotation.from_rotvec(tr.lam_end * relative_rotvec(keys[-2], keys[-1]))
+    r = Rotation.concatenate([first, keys, last])  # r[k + 1] is key k
+    if tr.scheme == "linear":
+        slerp_scipy = Slerp(tr.t, keys)
+        return lambda i, u, tau, kn: to_wxyz(slerp_scipy([tr.t[i] + u * (tr.t[i + 1] - tr.t[i])]))[0]
+    if tr.scheme == "catmull_rom":
+        def inside(i, u, tau, kn):
+            t0, t1, t2, t3 = kn[1:5]
+            a1 = slerp(r[i], r[i + 1], (tau - t0) / (t1 - t0))
+            a2 = slerp(r[i + 1], r[i + 2], (tau - t1) / (t2 - t1))
+            a3 = slerp(r[i + 2], r[i + 3], (tau - t2) / (t3 - t2))
+            b1 = slerp(a1, a2, (tau - t0) / (t2 - t0))
+            b2 = slerp(a2, a3, (tau - t1) / (t3 - t1))
+            return to_wxyz(slerp(b1, b2, (tau - t1) / (t2 - t1)))
+        return inside
+    if tr.scheme == "bspline":
+        def inside(i, u, tau, kn):
+            n = bspline_basis(tr.kv, tau)[i: i + 4]
+            c = [1, n[1] + n[2] + n[3], n[2] + n[3], n[3]]
+            out = r[i]
+            for j in range(1, 4):
+                out = out * Rotation.from_rotvec(c[j] * relative_rotvec(r[i + j - 1], r[i + j]))
+            return to_wxyz(out)
+        return inside
+    # squad: Shoemake's inner points from the Catmull-Rom tangent on the knots (rotation vectors)
+    K = len(tr.t)
+    knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K
+    s_in, s_out = [], []
+    for k in range(K):
+        lp = relative_rotvec(r[k + 1], r[k + 2])
+        lm = relative_rotvec(r[k + 1], r[k])
+        h0, h1 = knot[k + 1] - knot[k], knot[k + 2] - knot[k + 1]
+        v = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1
+        s_out.append(r[k + 1] * Rotation.from_rotvec(0.5 * (v * h1 - lp)))
+        s_in.append(r[k + 1] * Rotation.from_rotvec(-0.5 * (lm + v * h0)))
+
+    def inside(i, u, tau, kn):
+        return to_wxyz(slerp(slerp(r[i + 1], r[i + 2], u), slerp(s_out[i], s_in[i + 1], u), 2 * u * (1 - u)))
+    return inside
