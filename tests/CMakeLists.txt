@@ -7,3 +7,27 @@ foreach(file ${ROTBLEND_PY_TESTS})
   set_tests_properties(python.${name} PROPERTIES LABELS python
                        ENVIRONMENT "ROTBLEND_PYTHON_DIR=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endforeach()
+
+# The add-on's tests, in real headless Blender (no mock of bpy), one ctest test per file.
+if(ROTBLEND_BLENDER_MODULE)
+  file(GLOB ROTBLEND_BLENDER_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/blender/test_*.py)
+  foreach(file ${ROTBLEND_BLENDER_TESTS})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME blender.${name}
+             COMMAND ${ROTBLEND_RUN_BLENDER} --python-exit-code 1
+                     --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/run_pytest.py -- ${file})
+    set_tests_properties(blender.${name} PROPERTIES LABELS blender
+                         ENVIRONMENT "ROTBLEND_ADDON_DIR=${ROTBLEND_ADDON_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
+
+# The command line and the installable zips, each in fresh Blender processes.
+if(ROTBLEND_BLENDER_MODULE)
+  file(GLOB ROTBLEND_CLI_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.py)
+  foreach(file ${ROTBLEND_CLI_TESTS})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME cli.${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(cli.${name} PROPERTIES LABELS cli
+                         ENVIRONMENT "ROTBLEND_ADDON_DIR=${ROTBLEND_ADDON_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

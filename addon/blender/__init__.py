@@ -1,0 +1,1 @@
+"""The bpy glue: reading rotation F-curves, writing baked keys, the operator, panels and menus."""

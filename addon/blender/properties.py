@@ -1,0 +1,52 @@
+"""The bake options as Blender properties, declared once for the operator and the scene settings
+that the panel shows."""
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty
+
+from ..core import options as opts
+
+
+def _items(d):
+    return [(name, name, text) for name, text in d.items()]
+
+
+def bake_properties():
+    return {
+        "method": EnumProperty(name="Method", items=_items(opts.METHODS), default="geodesic",
+                               description="What is blended between the keys"),
+        "scheme": EnumProperty(name="Scheme", items=_items(opts.SCHEMES), default="catmull_rom",
+                               description="How the keys are blended"),
+        "knots": EnumProperty(name="Knots", items=_items(opts.KNOTS), default="time",
+                              description="On which scale the cubic schemes place the keys"),
+        "order": EnumProperty(name="Order", items=[(o, o, f"Euler order {o}") for o in opts.ORDERS], default="XYZ",
+                              description="Euler order for method 'euler' on targets not in an Euler mode"),
+        "target_order": BoolProperty(name="Target's Own Order", default=True,
+                                     description="Method 'euler': Euler-mode targets blend in their own order"),
+        "use_frame_range": BoolProperty(name="Frame Range", default=False,
+                                        description="Bake only this range (off: each target's own keys' range)"),
+        "frame_start": FloatProperty(name="Start", default=1.0, description="First frame to bake"),
+        "frame_end": FloatProperty(name="End", default=250.0, description="Last frame to bake"),
+        "step": FloatProperty(name="Step", default=1.0, min=0.01, soft_max=10.0,
+                              description="Frames between baked keys (0.5 for sub-frame keys, e.g. motion blur)"),
+        "in_place": BoolProperty(name="In Place", default=False,
+                                 description="Overwrite the original action (off: bake into a copy and keep the "
+                                             "original with a fake user)"),
+        "output_mode": EnumProperty(name="Output", items=_items(opts.OUTPUT_MODES), default="KEEP",
+                                    description="Rotation mode of the baked channels"),
+        "bake_modifiers": BoolProperty(name="Bake Modifiers", default=False,
+                                       description="Bake through F-curve modifiers on rotation channels (they are "
+                                                   "removed from the baked curves)"),
+    }
+
+
+def to_options(p):
+    """A core BakeOptions from an operator or the scene settings."""
+    return opts.BakeOptions(
+        method=p.method, scheme=p.scheme, knots=p.knots, order=p.order, target_order=p.target_order,
+        frame_start=p.frame_start if p.use_frame_range else None,
+        frame_end=p.frame_end if p.use_frame_range else None,
+        step=p.step, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers)
+
+
+class RotblendSettings(bpy.types.PropertyGroup):
+    __annotations__ = bake_properties()

@@ -1,0 +1,20 @@
+"""Checks of key values before anything is baked: each problem names the target, channel and frame."""
+import numpy as np
+
+
+class Refusal(Exception):
+    """A bake that must not happen; nothing has been changed. The message says what and where."""
+
+
+def check_key_values(target_name, data_path, frames, values, is_quaternion):
+    """values: (K, channels) as read at the key frames."""
+    bad = ~np.isfinite(values)
+    if bad.any():
+        k, c = np.argwhere(bad)[0]
+        raise Refusal(f"{target_name}: {data_path}[{c}] is {values[k, c]} at frame {frames[k]:g}: not a finite number")
+    if is_quaternion:
+        zero = ~(np.sum(values * values, axis=1) > 0)
+        if zero.any():
+            k = int(np.flatnonzero(zero)[0])
+            raise Refusal(f"{target_name}: {data_path} is the zero quaternion (0, 0, 0, 0) at frame {frames[k]:g}: "
+                          "not a rotation")

@@ -1,0 +1,66 @@
+"""The bake's options: the names are rotblend.resample's, shared by the operator, the command line,
+the panel and the reports."""
+from dataclasses import asdict, dataclass, field
+from typing import Optional
+
+METHODS = {
+    "geodesic": "Along great arcs on the rotation sphere (slerp family): even speed, shortest paths",
+    "quaternion": "Blend quaternion components, then normalize (Blender's own idea, sign-aligned)",
+    "expmap": "Blend rotation vectors (logarithms), then exponentiate",
+    "euler": "Blend Euler angles, unwrapped to be continuous",
+    "matrix": "Blend rotation matrices, then take the nearest rotation (SVD)",
+}
+SCHEMES = {
+    "catmull_rom": "Interpolating cubic: passes through every key, smooth (C1)",
+    "linear": "Between neighbouring keys only (geodesic: slerp)",
+    "bspline": "Cubic B-spline: passes near the keys, smoother still (C2); starts and ends on the end keys",
+    "squad": "Shoemake's spherical cubic (geodesic only): interpolating, C1",
+}
+KNOTS = {
+    "time": "Key times as knots: unevenly spaced keys cause no speed jumps",
+    "uniform": "Every segment on [0, 1], as in the lecture's weights",
+}
+ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+OUTPUT_MODES = {
+    "KEEP": "Keep each target's rotation mode (Euler written continuous, quaternions sign-continuous)",
+    "QUATERNION": "Switch every target to quaternion rotation",
+}
+
+
+class OptionError(ValueError):
+    """An option with a value rotblend does not know."""
+
+
+@dataclass
+class BakeOptions:
+    method: str = "geodesic"
+    scheme: str = "catmull_rom"
+    knots: str = "time"
+    order: str = "XYZ"  # for method euler, on targets not in an Euler mode (or all, see target_order)
+    target_order: bool = True  # Euler-mode targets blend in their own order
+    frame_start: Optional[float] = None  # None: each target's first key
+    frame_end: Optional[float] = None  # None: each target's last key
+    step: float = 1.0
+    in_place: bool = False
+    output_mode: str = "KEEP"
+    bake_modifiers: bool = False  # evaluate through F-curve modifiers (then drop them from the output)
+    extra: dict = field(default_factory=dict)
+
+    def check(self):
+        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("order", ORDERS),
+                              ("output_mode", OUTPUT_MODES)):
+            value = getattr(self, name)
+            if value not in allowed:
+                raise OptionError(f"{name}: unknown {name} {value!r} (expected one of {', '.join(allowed)})")
+        if self.scheme == "squad" and self.method != "geodesic":
+            raise OptionError(f"scheme: 'squad' works only with method 'geodesic' (got method {self.method!r})")
+        if not self.step > 0:
+            raise OptionError(f"step: must be positive (got {self.step})")
+        if self.frame_start is not None and self.frame_end is not None and self.frame_end < self.frame_start:
+            raise OptionError(f"frame_end ({self.frame_end}) is before frame_start ({self.frame_start})")
+        return self
+
+    def as_dict(self):
+        d = asdict(self)
+        d.pop("extra")
+        return d

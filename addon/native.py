@@ -1,0 +1,30 @@
+"""Loads the native rotblend module bundled beside this file, or says why it cannot."""
+import glob
+import os
+import sys
+import sysconfig
+
+
+class NativeModuleError(ImportError):
+    pass
+
+
+def load():
+    try:
+        from . import rotblend  # the compiled module, bundled in this package
+        return rotblend
+    except ImportError as e:
+        here = os.path.dirname(os.path.abspath(__file__))
+        found = [os.path.basename(p) for p in glob.glob(os.path.join(here, "rotblend*.so")) +
+                 glob.glob(os.path.join(here, "rotblend*.pyd"))]
+        running = f"Python {sys.version_info.major}.{sys.version_info.minor}"
+        wanted = "rotblend" + (sysconfig.get_config_var("EXT_SUFFIX") or ".so")
+        if not found:
+            why = f"no native module in {here}"
+        else:
+            built = [f.split(".")[1] if f.count(".") >= 2 else f for f in found]
+            why = (f"the bundled module ({', '.join(found)}) was built for another Python "
+                   f"({', '.join(built)}) or does not load ({e})")
+        raise NativeModuleError(
+            f"rotblend: {why}. This Blender runs {running} and needs {wanted}: build the add-on for it with "
+            f"cmake -DROTBLEND_BLENDER=/path/to/blender (see README, 'Official Blender builds').") from e

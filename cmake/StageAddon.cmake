@@ -1,0 +1,28 @@
+# cmake -DSRC=<addon dir> -DMODULE=<native module file> -DMANIFEST=<blender_manifest.toml> -DOUT=<dir>
+#       -DVERSION=<x.y.z> -P StageAddon.cmake
+# Lays out OUT/rotblend_addon (the package, with the native module inside) and makes
+# OUT/rotblend-<version>-legacy.zip (Blender 3.x: Preferences > Add-ons > Install) and
+# OUT/rotblend-<version>-extension.zip (Blender 4.2+: manifest at the root).
+set(pkg ${OUT}/rotblend_addon)
+file(REMOVE_RECURSE ${pkg} ${OUT}/extension)
+file(GLOB_RECURSE sources RELATIVE ${SRC} ${SRC}/*.py)
+foreach(f ${sources})
+  if(NOT f MATCHES "__pycache__")
+    get_filename_component(dir ${f} DIRECTORY)
+    file(COPY ${SRC}/${f} DESTINATION ${pkg}/${dir})
+  endif()
+endforeach()
+file(COPY ${MODULE} DESTINATION ${pkg})
+file(COPY ${pkg}/ DESTINATION ${OUT}/extension)
+file(COPY ${MANIFEST} DESTINATION ${OUT}/extension)
+execute_process(COMMAND ${CMAKE_COMMAND} -E tar cf ${OUT}/rotblend-${VERSION}-legacy.zip --format=zip rotblend_addon
+                WORKING_DIRECTORY ${OUT} RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "could not make the legacy zip")
+endif()
+file(GLOB ext_files RELATIVE ${OUT}/extension ${OUT}/extension/*)
+execute_process(COMMAND ${CMAKE_COMMAND} -E tar cf ${OUT}/rotblend-${VERSION}-extension.zip --format=zip ${ext_files}
+                WORKING_DIRECTORY ${OUT}/extension RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "could not make the extension zip")
+endif()

@@ -1,0 +1,118 @@
+"""Small rigs keyed the way an animator would (keyframe_insert), for the tests."""
+import math
+
+import bpy
+from mathutils import Euler, Quaternion
+
+EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+MODES = EULER_MODES + ("QUATERNION", "AXIS_ANGLE")
+PROP = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle"}
+
+
+def key_rotations():
+    """Large-angle keys (90-160 degrees apart) at uneven frames, as quaternions."""
+    frames = [1.0, 9.0, 13.0, 30.0, 36.0]
+    axes = [(0, 0, 1), (1, 0.3, 0), (0.2, 1, 0.5), (1, 1, 1), (0, 0.4, 1)]
+    angles = [0.0, 1.9, 2.6, 1.2, 2.8]
+    q = [Quaternion()]
+    for ax, a in zip(axes[1:], angles[1:]):
+        q.append(q[-1] @ Quaternion(ax, a))
+    return frames, q
+
+
+def set_rotation(holder, mode, q, prev=None):
+    holder.rotation_mode = mode
+    if mode == "QUATERNION":
+        holder.rotation_quaternion = q
+    elif mode == "AXIS_ANGLE":
+        axis, angle = q.to_axis_angle()
+        holder.rotation_axis_angle = (angle, *axis)
+    else:
+        holder.rotation_euler = q.to_euler(mode, prev) if prev is not None else q.to_euler(mode)
+
+
+def key(holder, mode, frames, quats, interpolation="LINEAR", group=None):
+    """Keys the rotation channels of mode at frames; Euler keys continuous, as Blender's UI makes them."""
+    prev = None
+    for f, q in zip(frames, quats):
+        set_rotation(holder, mode, q, prev)
+        if mode in EULER_MODES:
+            prev = holder.rotation_euler.copy()
+        holder.keyframe_insert(PROP.get(mode, "rotation_euler"), frame=f, group=group or "")
+    ad = holder.id_data.animation_data
+    for fc in ad.action.fcurves:
+        for kp in fc.keyframe_points:
+            kp.interpolation = interpolation
+
+
+def keyed_object(name, mode, frames, quats, interpolation="LINEAR", location=True):
+    ob = bpy.data.objects.new(name, None)
+    bpy.context.scene.collection.objects.link(ob)
+    key(ob, mode, frames, quats, interpolation)
+    if location:
+        for f in frames:
+            ob.location = (f, -f, 0.5 * f)
+            ob.keyframe_insert("location", frame=f)
+            ob.scale = (1 + 0.01 * f,) * 3
+            ob.keyframe_insert("scale", frame=f)
+    return ob
+
+
+def armature(name, bone_modes, frames, quats, interpolation="LINEAR"):
+    """An armature with one bone per mode, each keyed with quats (turned a little per bone)."""
+    arm = bpy.data.armatures.new(name)
+    ob = bpy.data.objects.new(name, arm)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.objects.active = ob
+    bpy.ops.object.mode_set(mode="EDIT")
+    for n, mode in enumerate(bone_modes):
+        b = arm.edit_bones.new(f"bone_{mode}")
+        b.head, b.tail = (n, 0, 0), (n, 0, 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    for n, mode in enumerate(bone_modes):
+        pb = ob.pose.bones[f"bone_{mode}"]
+        twist = Quaternion((0, 1, 0), 0.1 * n)
+        key(pb, mode, frames, [twist @ q for q in quats], interpolation, group=pb.name)
+        pb.location = (0, 0.1 * n, 0)
+        pb.keyframe_insert("location", frame=frames[0], group=pb.name)
+    return ob
+
+
+def holder_quaternion(holder):
+    """The rotation Blender shows (matrix_basis), as a quaternion."""
+    return holder.matrix_basis.to_quaternion()
+
+
+def angle(a, b):
+    """Rotation angle between two quaternions (q ~ -q), in double precision: mathutils works in float32,
+    and its acos-based angles are too coarse near 0 for these tests."""
+    import numpy as np
+    a, b = np.array(tuple(a), float), np.array(tuple(b), float)
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    if a @ b < 0:
+        b = -b
+    return 4.0 * np.arctan2(np.linalg.norm(a - b), np.linalg.norm(a + b))
+
+
+def snapshot(action):
+    """Every key of every F-curve, for bit-for-bit comparisons."""
+    out = {}
+    for fc in action.fcurves:
+        out[(fc.data_path, fc.array_index)] = [
+            tuple(float.hex(v) for v in (*kp.co, *kp.handle_left, *kp.handle_right)) + (kp.interpolation,)
+            for kp in fc.keyframe_points]
+    return out
+
+
+def select_only(*obs):
+    for o in bpy.context.scene.objects:
+        o.select_set(o in obs)
+    if obs:
+        bpy.context.view_layer.objects.active = obs[0]
+
+
+def deg(x):
+    return math.degrees(x)
+
+
+__all__ = ["Euler", "Quaternion"]

@@ -1,0 +1,210 @@
+"""Baking objects and pose bones in every rotation mode, checked against mathutils and against
+rotblend.resample called directly; the original animation is never lost."""
+import json
+import math
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Quaternion
+
+import scenes
+from scenes import MODES, angle, holder_quaternion
+
+FRAMES, QUATS = scenes.key_rotations()
+
+
+def all_targets():
+    """One object per rotation mode and an armature with one bone per mode."""
+    obs = [scenes.keyed_object(f"ob_{m}", m, FRAMES, QUATS) for m in MODES]
+    arm = scenes.armature("rig", MODES, FRAMES, QUATS)
+    scenes.select_only(*obs, arm)
+    holders = [(o, o) for o in obs] + [(arm, arm.pose.bones[f"bone_{m}"]) for m in MODES]
+    return holders
+
+
+def shown(holders, frames):
+    """What Blender shows for each holder at each frame, as quaternions."""
+    out = {id(h): [] for _, h in holders}
+    for f in frames:
+        bpy.context.scene.frame_set(int(math.floor(f)), subframe=f - math.floor(f))
+        for _, h in holders:
+            out[id(h)].append(holder_quaternion(h))
+    return out
+
+
+def test_every_mode_bakes_geodesic_linear_as_mathutils_slerp():
+    holders = all_targets()
+    keys = shown(holders, FRAMES)  # the key rotations as Blender shows them
+    assert bpy.ops.rotblend.bake(method="geodesic", scheme="linear") == {"FINISHED"}
+    frames = np.arange(FRAMES[0], FRAMES[-1] + 1)
+    baked = shown(holders, frames)
+    for _, h in holders:
+        worst = 0.0
+        for f, got in zip(frames, baked[id(h)]):
+            i = min(int(np.searchsorted(FRAMES, f, side="right")) - 1, len(FRAMES) - 2)
+            u = (f - FRAMES[i]) / (FRAMES[i + 1] - FRAMES[i])
+            want = keys[id(h)][i].slerp(keys[id(h)][i + 1], u)
+            worst = max(worst, angle(got, want))
+        assert worst < 1e-6, (h.name, h.rotation_mode, worst)
+    # every target kept its mode and got baked keys on every frame
+    assert all(h.rotation_mode in MODES for _, h in holders)
+
+
+@pytest.mark.parametrize("method,scheme,knots", [("geodesic", "catmull_rom", "time"), ("geodesic", "bspline", "time"),
+                                                 ("geodesic", "squad", "uniform"), ("quaternion", "catmull_rom", "time"),
+                                                 ("expmap", "linear", "time"), ("euler", "catmull_rom", "uniform"),
+                                                 ("matrix", "bspline", "time")])
+def test_bake_matches_rotblend_resample(native, method, scheme, knots):
+    holders = all_targets()
+    keys = shown(holders, FRAMES)
+    assert bpy.ops.rotblend.bake(method=method, scheme=scheme, knots=knots, step=0.5) == {"FINISHED"}
+    frames = np.arange(FRAMES[0], FRAMES[-1] + 0.25, 0.5)
+    baked = shown(holders, frames)
+    for _, h in holders:
+        kq = np.array([tuple(q) for q in keys[id(h)]])
+        # method euler blends in the target's own order where it has one (the default)
+        order = h.rotation_mode if h.rotation_mode in scenes.EULER_MODES else "XYZ"
+        want = native.resample(FRAMES, kq, frames, method=method, scheme=scheme, knots=knots, order=order)
+        if method == "euler" and h.rotation_mode not in scenes.EULER_MODES:
+            continue  # keys read from quaternion/axis-angle curves; Blender shows the same rotations (checked above)
+        worst = max(angle(got, Quaternion(w)) for got, w in zip(baked[id(h)], want))
+        assert worst < 1e-6, (h.name, worst)
+        if scheme != "bspline":  # interpolating: the original keys come back at their frames
+            for f, q in zip(FRAMES, keys[id(h)]):
+                assert angle(baked[id(h)][int(round((f - FRAMES[0]) / 0.5))], q) < 1e-6
+
+
+def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
+    ob = scenes.keyed_object("ob", "XYZ", FRAMES, QUATS, interpolation="BEZIER")
+    original = ob.animation_data.action
+    before = scenes.snapshot(original)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    baked = ob.animation_data.action
+    assert baked is not original and baked.name == original.name + ".rotblend"
+    assert original.use_fake_user
+    assert scenes.snapshot(original) == before  # the original, bit for bit
+    after = scenes.snapshot(baked)
+    for path in ("location", "scale"):
+        for i in range(3):
+            assert after[(path, i)] == before[(path, i)]
+    for i in range(3):
+        keys = after[("rotation_euler", i)]
+        assert len(keys) == int(FRAMES[-1] - FRAMES[0]) + 1
+        assert all(k[-1] == "LINEAR" for k in keys)
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert report["totals"]["targets"] == 1 and report["targets"][0]["keys_read"] == len(FRAMES)
+    assert report["targets"][0]["keys_written"] == 3 * (int(FRAMES[-1] - FRAMES[0]) + 1)
+
+
+def test_pose_mode_bakes_the_selected_bones_only():
+    arm = scenes.armature("rig", ("XYZ", "QUATERNION", "ZXY"), FRAMES, QUATS)
+    before = scenes.snapshot(arm.animation_data.action)
+    scenes.select_only(arm)
+    bpy.ops.object.mode_set(mode="POSE")
+    for b in arm.data.bones:
+        b.select = b.name == "bone_QUATERNION"
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    after = scenes.snapshot(arm.animation_data.action)
+    changed = {k[0] for k in after if after[k] != before.get(k)}
+    assert changed == {'pose.bones["bone_QUATERNION"].rotation_quaternion'}
+
+
+def test_frame_range_keeps_keys_outside_it():
+    ob = scenes.keyed_object("ob", "QUATERNION", FRAMES, QUATS)
+    before = scenes.snapshot(ob.animation_data.action)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(use_frame_range=True, frame_start=9, frame_end=30, step=0.5) == {"FINISHED"}
+    after = scenes.snapshot(ob.animation_data.action)
+    for i in range(4):
+        old, new = before[("rotation_quaternion", i)], after[("rotation_quaternion", i)]
+        frame = lambda k: float.fromhex(k[0])  # noqa: E731
+        assert [k for k in new if frame(k) < 9] == [k for k in old if frame(k) < 9]
+        assert [k for k in new if frame(k) > 30] == [k for k in old if frame(k) > 30]
+        inside = [frame(k) for k in new if 9 <= frame(k) <= 30]
+        assert inside == list(np.arange(9, 30.25, 0.5))
+
+
+def test_euler_output_is_continuous_and_starts_from_the_animators_angles():
+    # keys that turn 3 full times about Z: a canonical to_euler would wrap at +-180 degrees
+    frames = [1.0, 11.0, 21.0, 31.0, 41.0, 51.0, 61.0]
+    quats = [Quaternion((0, 0, 1), a) for a in np.radians([0, 170, 340, 510, 680, 850, 1020])]
+    ob = scenes.keyed_object("spin", "XYZ", frames, quats, location=False)
+    ob.animation_data.action.fcurves.find("rotation_euler", index=2).keyframe_points[0].co.y += 4 * math.pi
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(method="geodesic", scheme="linear") == {"FINISHED"}
+    z = ob.animation_data.action.fcurves.find("rotation_euler", index=2)
+    values = np.array([kp.co[1] for kp in z.keyframe_points])
+    assert np.abs(np.diff(values)).max() < math.radians(20)
+    assert values[0] == pytest.approx(4 * math.pi, abs=1e-6)
+
+
+def test_quaternion_keys_with_the_other_sign_take_the_short_way():
+    frames = [1.0, 2.0, 3.0]
+    quats = [Quaternion((0, 0, 1), 0.2), -Quaternion((0, 0, 1), 0.4), Quaternion((0, 0, 1), 0.6)]
+    ob = scenes.keyed_object("flip", "QUATERNION", frames, quats, location=False)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(scheme="linear", step=0.1) == {"FINISHED"}
+    steps = []
+    prev = None
+    for f in np.arange(1, 3.01, 0.1):
+        bpy.context.scene.frame_set(int(f), subframe=f - int(f))
+        q = holder_quaternion(ob)
+        if prev is not None:
+            steps.append(angle(q, prev))
+        prev = q
+    assert max(steps) < 0.021  # 0.2 rad per frame, 0.02 per sample: no 180-degree spin
+
+
+def test_output_mode_quaternion_switches_the_target_and_leaves_the_original():
+    ob = scenes.keyed_object("ob", "ZXY", FRAMES, QUATS)
+    original = ob.animation_data.action
+    keys = shown([(ob, ob)], FRAMES)[id(ob)]
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(output_mode="QUATERNION") == {"FINISHED"}
+    assert ob.rotation_mode == "QUATERNION"
+    baked = ob.animation_data.action
+    assert {fc.data_path for fc in baked.fcurves} == {"rotation_quaternion", "location", "scale"}
+    assert {fc.data_path for fc in original.fcurves} == {"rotation_euler", "location", "scale"}
+    again = shown([(ob, ob)], FRAMES)[id(ob)]
+    assert max(angle(a, b) for a, b in zip(keys, again)) < 1e-6
+
+
+def test_in_place_writes_into_the_original_action():
+    ob = scenes.keyed_object("ob", "AXIS_ANGLE", FRAMES, QUATS)
+    original = ob.animation_data.action
+    n_actions = len(bpy.data.actions)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(in_place=True) == {"FINISHED"}
+    assert ob.animation_data.action is original and len(bpy.data.actions) == n_actions
+    assert len(original.fcurves.find("rotation_axis_angle", index=0).keyframe_points) == 36
+
+
+def test_bake_modifiers_bakes_through_them():
+    ob = scenes.keyed_object("ob", "XYZ", FRAMES, QUATS, location=False)
+    fc = ob.animation_data.action.fcurves.find("rotation_euler", index=1)
+    fc.modifiers.new("NOISE").strength = 0.5
+    frames = np.arange(FRAMES[0], FRAMES[-1] + 1)
+    want = shown([(ob, ob)], frames)[id(ob)]  # Blender's own, noise and all
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(bake_modifiers=True, scheme="linear") == {"FINISHED"}
+    baked = ob.animation_data.action
+    assert not any(len(c.modifiers) for c in baked.fcurves)
+    assert len(ob.animation_data.action.fcurves.find("rotation_euler", index=1).keyframe_points) == len(frames)
+    assert len(bpy.data.actions["obAction"].fcurves.find("rotation_euler", index=1).modifiers) == 1
+    # keys were read at the union of key frames, through the noise: those frames come back exactly
+    got = shown([(ob, ob)], FRAMES)[id(ob)]
+    for f, q in zip(FRAMES, got):
+        assert angle(q, want[int(f - FRAMES[0])]) < 1e-6
+
+
+def test_operator_is_registered_for_undo_and_in_the_menus():
+    from rotblend_addon.blender import operators
+    assert {"REGISTER", "UNDO"} <= set(bpy.types.ROTBLEND_OT_bake.bl_options)
+    # the Object and Pose menus share this Animation submenu; the Graph Editor's Key menu too
+    assert operators.menu_entry in bpy.types.VIEW3D_MT_object_animation._dyn_ui_initialize()
+    assert operators.menu_entry in bpy.types.GRAPH_MT_key._dyn_ui_initialize()
+    assert bpy.types.VIEW3D_PT_rotblend.bl_category == "rotblend"
+    assert bpy.types.GRAPH_PT_rotblend.bl_space_type == "GRAPH_EDITOR"

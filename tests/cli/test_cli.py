@@ -1,0 +1,66 @@
+"""The rotblend command line on real data: the CMU motion-capture clip and the Khronos Fox."""
+import json
+import math
+import os
+
+import pytest
+from conftest import run_blender, run_cli
+
+
+def test_cmu_bvh_bakes_and_interpolating_scheme_keeps_every_key(tmp_path, data):
+    out, report = str(tmp_path / "cmu.blend"), str(tmp_path / "cmu.json")
+    status, text = run_cli("bake", os.path.join(data, "cmu_131_01.bvh"), "-o", out, "--report", report)
+    assert "baked 31 targets" in text
+    r = json.load(open(report))
+    assert r["totals"]["targets"] == 31
+    assert all(t["keys_read"] == 994 and t["samples"] == 994 for t in r["targets"])
+    assert {t["rotation_mode"] for t in r["targets"]} <= {"ZYX", "ZXY"}
+    assert r["options"]["method"] == "geodesic" and r["options"]["scheme"] == "catmull_rom"
+    facts = run_blender("blend_facts.py", "200", blend=out)
+    assert facts["actions"]["cmu_131_01"]["fake_user"]  # the original is kept
+    ob = facts["objects"]["cmu_131_01"]
+    assert ob["action"] == "cmu_131_01.rotblend" and ob["original"] == "cmu_131_01"
+    # keys on every frame and an interpolating scheme: the baked rig shows the original at every key
+    assert max(ob["worst_angle_to_original"].values()) < 1e-5
+
+
+def test_cmu_as_quaternions_comes_out_sign_continuous(tmp_path, data):
+    out = str(tmp_path / "q.blend")
+    run_cli("bake", os.path.join(data, "cmu_131_01.bvh"), "-o", out, "--bvh-rotate-mode", "QUATERNION",
+            "--scheme", "linear", "--bones", "Hips,LeftHip,LeftKnee,Chest")
+    facts = run_blender("blend_facts.py", "994", blend=out)
+    ob = facts["objects"]["cmu_131_01"]
+    baked = ("Hips", "LeftHip", "LeftKnee", "Chest")
+    flips = ob["raw_quaternion_sign_flips"]
+    assert sum(flips["original"].values()) > 0  # the importer leaves flips (long-way spins) in this clip
+    assert all(flips["baked"][b] == 0 for b in baked)
+    assert set(ob["worst_angle_to_original"]) >= {"Hips", "LeftHip", "LeftKnee", "Chest"}
+    assert max(ob["worst_angle_to_original"][b] for b in ("Hips", "LeftHip", "LeftKnee", "Chest")) < 1e-5
+
+
+def test_fox_glb_bakes_its_quaternion_keys(tmp_path, data):
+    out, report = str(tmp_path / "fox.blend"), str(tmp_path / "fox.json")
+    run_cli("bake", os.path.join(data, "Fox.glb"), "-o", out, "--report", report, "--step", "0.5")
+    r = json.load(open(report))
+    bones = [t for t in r["targets"] if t["bone"]]
+    assert len(bones) >= 20 and all(t["rotation_mode"] == "QUATERNION" for t in bones)
+    assert all(t["keys_written"] == 4 * t["samples"] for t in bones)
+    facts = run_blender("blend_facts.py", "400", blend=out)
+    fox = [o for o in facts["objects"].values() if o["original"]]
+    assert fox and sum(fox[0]["raw_quaternion_sign_flips"]["baked"].values()) == 0
+
+
+def test_refusals_exit_non_zero_with_one_line(tmp_path, data):
+    bvh = os.path.join(data, "cmu_131_01.bvh")
+    status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--objects", "Nope", check=False)
+    assert status == 2 and "rotblend: error: no object named 'Nope' in the scene" in text
+    assert not (tmp_path / "x.blend").exists()
+    status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "NoSuchBone", check=False)
+    assert status == 2 and "no bone named 'NoSuchBone'" in text
+    status, text = run_cli("bake", str(tmp_path / "missing.bvh"), "-o", str(tmp_path / "x.blend"), check=False)
+    assert status == 2 and "missing.bvh: no such file" in text
+    status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--method", "euler", "--scheme", "squad",
+                           check=False)
+    assert status == 2 and "'squad' works only with method 'geodesic'" in text
+    status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "0", check=False)
+    assert status == 2 and "step: must be positive" in text
