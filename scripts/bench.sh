@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The benchmarks: the native module against scipy, and the bake against Blender's own nla.bake.
+# Prints medians and ratios measured in the same run; asserts nothing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/bootstrap.sh
+export PATH="/usr/bin:$PATH"
+cmake --preset default >/dev/null
+cmake --build --preset default >/dev/null
+echo "== C++ engine (Google Benchmark)"
+build/native/rotblend_bench --benchmark_min_time=0.5
+echo "== rotblend.resample against scipy"
+python3 native/bench/resample_vs_scipy.py
+echo "== bake against bpy.ops.nla.bake"
+blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- "$@" 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
