@@ -22,8 +22,8 @@ def register():
     native.load()  # a missing or mismatched module stops the add-on here, with a message saying why
     from .blender import operators, panels, properties
 
-    _classes = (properties.RotblendSettings, operators.ROTBLEND_OT_bake, panels.VIEW3D_PT_rotblend,
-                panels.GRAPH_PT_rotblend)
+    _classes = (properties.RotblendCompareRow, properties.RotblendSettings, operators.ROTBLEND_OT_bake,
+                operators.ROTBLEND_OT_compare, panels.VIEW3D_PT_rotblend, panels.GRAPH_PT_rotblend)
     for c in _classes:
         bpy.utils.register_class(c)
     bpy.types.Scene.rotblend = bpy.props.PointerProperty(type=properties.RotblendSettings)

@@ -1,9 +1,11 @@
 """The `rotblend` command, run inside headless Blender (scripts/rotblend starts it):
 
-    rotblend bake INPUT -o OUTPUT.blend [--method M] [--scheme S] [--knots K] [--order O] [--step N]
-                  [--frame-start A] [--frame-end B] [--objects NAME,...] [--bones NAME,...]
-                  [--in-place] [--output-mode KEEP|QUATERNION] [--bake-modifiers] [--report REPORT.json]
+    rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--report REPORT.json]
+    rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
+options: --method M --scheme S --knots K --order O --step N --frame-start A --frame-end B
+         --objects NAME,... --bones NAME,... --output-mode KEEP|QUATERNION --bake-modifiers
+         --bvh-rotate-mode MODE --rekey N
 Exits 0 on success; non-zero with a one-line reason on any refusal."""
 import argparse
 import sys
@@ -11,27 +13,39 @@ import sys
 from .core import options as opts
 
 
+def _common(p):
+    p.add_argument("input", help=".blend, .bvh, .glb or .gltf")
+    p.add_argument("--method", default="geodesic", choices=list(opts.METHODS))
+    p.add_argument("--scheme", default="catmull_rom", choices=list(opts.SCHEMES))
+    p.add_argument("--knots", default="time", choices=list(opts.KNOTS))
+    p.add_argument("--order", default="XYZ", choices=list(opts.ORDERS),
+                   help="Euler order for method euler on targets not in an Euler mode")
+    p.add_argument("--step", type=float, default=1.0, help="frames between baked keys (default 1)")
+    p.add_argument("--frame-start", type=float)
+    p.add_argument("--frame-end", type=float)
+    p.add_argument("--objects", help="comma-separated object names (default: every object in the scene)")
+    p.add_argument("--bones", help="comma-separated bone names (default: every bone)")
+    p.add_argument("--output-mode", default="KEEP", choices=list(opts.OUTPUT_MODES))
+    p.add_argument("--bake-modifiers", action="store_true", help="bake through F-curve modifiers")
+    p.add_argument("--bvh-rotate-mode", help="rotation mode for .bvh import, e.g. QUATERNION (default: the "
+                                             "importer's NATIVE Euler)")
+    p.add_argument("--rekey", type=int, metavar="N",
+                   help="first keep only every Nth key of each rotation F-curve (the first and last stay)")
+    p.add_argument("--report", help="write the JSON report here")
+
+
 def parser():
     ap = argparse.ArgumentParser(prog="rotblend", description="Bake smooth rotations with headless Blender.")
     sub = ap.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("bake", help="rebake the rotations of an animation file")
-    b.add_argument("input", help=".blend, .bvh, .glb or .gltf")
+    b = sub.add_parser("bake", help="rebake the rotations of an animation file into a .blend")
+    _common(b)
     b.add_argument("-o", "--output", required=True, help="the .blend to write")
-    b.add_argument("--method", default="geodesic", choices=list(opts.METHODS))
-    b.add_argument("--scheme", default="catmull_rom", choices=list(opts.SCHEMES))
-    b.add_argument("--knots", default="time", choices=list(opts.KNOTS))
-    b.add_argument("--order", default="XYZ", choices=list(opts.ORDERS))
-    b.add_argument("--step", type=float, default=1.0)
-    b.add_argument("--frame-start", type=float)
-    b.add_argument("--frame-end", type=float)
-    b.add_argument("--objects", help="comma-separated object names (default: every object in the scene)")
-    b.add_argument("--bones", help="comma-separated bone names (default: every bone)")
     b.add_argument("--in-place", action="store_true", help="overwrite the original actions")
-    b.add_argument("--output-mode", default="KEEP", choices=list(opts.OUTPUT_MODES))
-    b.add_argument("--bake-modifiers", action="store_true")
-    b.add_argument("--bvh-rotate-mode", help="rotation mode for .bvh import (e.g. QUATERNION; default: the "
-                                             "importer's, NATIVE Euler)")
-    b.add_argument("--report", help="write the JSON report here")
+    b.add_argument("--ghost", action="store_true", help="add a copy of each rig playing the original action")
+    c = sub.add_parser("compare", help="compare Blender's interpolation with rotblend's; changes nothing")
+    _common(c)
+    c.add_argument("--plot", help="write a PNG of the worst targets here (needs matplotlib)")
+    c.add_argument("--plot-targets", type=int, default=3, metavar="N", help="targets in the plot (default 3)")
     return ap
 
 
@@ -44,7 +58,8 @@ def main(argv):
     import bpy
 
     from . import native
-    from .blender import bake, importers, targets
+    from .blender import bake, compare, importers, targets
+    from .core import plot
     from .core import report as report_mod
     from .core.checks import Refusal
 
@@ -52,17 +67,35 @@ def main(argv):
         mod = native.load()
         options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, order=args.order,
                                    frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
-                                   in_place=args.in_place, output_mode=args.output_mode,
-                                   bake_modifiers=args.bake_modifiers).check()
+                                   output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
+                                   in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False))
+        options.check()
+        if args.rekey is not None and args.rekey < 1:
+            raise opts.OptionError(f"rekey: must be 1 or more (got {args.rekey})")
         importers.open_input(args.input, args.bvh_rotate_mode)
+        if args.rekey:
+            importers.rekey_rotations(args.rekey)
         chosen = targets.from_names(_names(args.objects), _names(args.bones))
-        report = bake.bake(mod, chosen, options)
-        report["input"], report["output"] = args.input, args.output
-        bpy.ops.wm.save_as_mainfile(filepath=args.output, check_existing=False)
+        if args.command == "bake":
+            report = bake.bake(mod, chosen, options)
+            report["output"] = args.output
+            bpy.ops.wm.save_as_mainfile(filepath=args.output, check_existing=False)
+        else:
+            report = compare.compare(mod, chosen, options)
+        report["input"] = args.input
     except (Refusal, opts.OptionError, KeyError, ValueError, OSError, ImportError, RuntimeError) as e:
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 2
+    if args.command == "compare":
+        if args.plot:
+            try:
+                w, h, drawn = plot.write_plot(report, args.plot, args.plot_targets)
+                report["plot"] = {"path": args.plot, "width": w, "height": h, "targets": drawn}
+            except plot.NoMatplotlib as e:
+                print(f"rotblend: {e}", file=sys.stderr)
+        print("\n".join(report_mod.compare_lines(report) + [f"note: {n}" for n in report.get("notes", [])]))
     if args.report:
         report_mod.write_json(report, args.report)
-    print(report_mod.summary_line(report))
+    print(report_mod.summary_line(report) if args.command == "bake" else
+          f"rotblend: compared {len(report['targets'])} targets in {report['totals']['seconds']:.2f} s")
     return 0

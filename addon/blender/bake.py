@@ -114,12 +114,10 @@ def write_plan(native, plan, action, quats, options):
     return prop, values.shape[1] * len(plan.samples)
 
 
-def bake(native, targets, options, progress=None):
-    """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
-    progress(done) is called after each target is written."""
+def prepare(native, targets, options, report):
+    """Plans for every target with rotation keys (the others are listed in report['skipped']).
+    Raises Refusal, having changed nothing, where a target must not be baked."""
     options.check()
-    t0 = time.perf_counter()
-    report = report_mod.new_report(options, native.__version__)
     if not targets:
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
     plans = []
@@ -137,24 +135,48 @@ def bake(native, targets, options, progress=None):
             if p.action.library is not None:
                 raise Refusal(f"{p.target.name}: action '{p.action.name}' is linked from {p.action.library.filepath} "
                               "and cannot be edited in place; bake into a new action instead")
+    return plans
 
-    offsets = lambda arrays: np.cumsum([0] + [len(a) for a in arrays])  # noqa: E731
-    quats = native.resample_many(
-        offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
-        np.vstack([p.key_quats for p in plans]), offsets([p.samples for p in plans]),
-        np.concatenate([p.samples for p in plans]), method=options.method, scheme=options.scheme,
-        knots=options.knots, order=[p.order for p in plans])
 
+def _offsets(arrays):
+    return np.cumsum([0] + [len(a) for a in arrays])
+
+
+def resample(native, plans, options, at):
+    """One native call for all plans: the rotations at at(plan) frames, a list of (S, 4) arrays."""
+    frames = [at(p) for p in plans]
+    offsets = _offsets(frames)
+    q = native.resample_many(
+        _offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
+        np.vstack([p.key_quats for p in plans]), offsets, np.concatenate(frames), method=options.method,
+        scheme=options.scheme, knots=options.knots, order=[p.order for p in plans])
+    return [q[offsets[n]: offsets[n + 1]] for n in range(len(plans))]
+
+
+def bake(native, targets, options, progress=None):
+    """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
+    progress(done) is called after each target is written."""
+    from . import compare  # the bake's report carries the comparison's summary
+
+    t0 = time.perf_counter()
+    report = report_mod.new_report(options, native.__version__)
+    plans = prepare(native, targets, options, report)
+    baked = resample(native, plans, options, at=lambda p: p.samples)
+    at_keys = resample(native, plans, options, at=lambda p: p.key_frames)
+    metrics = [compare.metrics(native, p, q, k) for p, q, k in zip(plans, baked, at_keys)]  # before any write
     actions = output_actions(plans, options.in_place)
-    sample_offsets = offsets([p.samples for p in plans])
     for n, p in enumerate(plans):
         action = actions[p.action.name_full]
-        prop, written = write_plan(native, p, action, quats[sample_offsets[n]: sample_offsets[n + 1]], options)
+        prop, written = write_plan(native, p, action, baked[n], options)
         p.out = dict(p.target.as_dict(), rotation_mode=p.target.rotation_mode, written_as=prop,
                      keys_read=int(len(p.key_frames)), keys_written=int(written), samples=int(len(p.samples)),
                      frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name,
-                     action=action.name)
+                     action=action.name, compare=compare.summary(metrics[n]))
         report["targets"].append(p.out)
         if progress:
             progress(n + 1)
+    if options.ghost:
+        from . import ghost
+        report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action).name
+                            for p in {id(p.anim_data.id_data): p for p in plans}.values()]
     return report_mod.finish(report, time.perf_counter() - t0)

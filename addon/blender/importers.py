@@ -60,3 +60,18 @@ def open_input(path, rotate_mode=None):
             bpy.ops.import_scene.gltf(filepath=path)
         return "gltf"
     raise ValueError(f"{path}: unknown input type {ext!r} (expected .blend, .bvh, .glb or .gltf)")
+
+
+def rekey_rotations(every):
+    """Keeps only every `every`-th key of each rotation F-curve in the file (the first and last stay):
+    sparse keys, as an animator would set them, from dense motion capture."""
+    for action in bpy.data.actions:
+        for fc in action.fcurves:
+            if "rotation" not in fc.data_path:
+                continue
+            kps = fc.keyframe_points
+            n = len(kps)
+            for i in reversed(range(1, n - 1)):
+                if i % every:
+                    kps.remove(kps[i], fast=True)
+            fc.update()

@@ -6,7 +6,7 @@ import bpy
 from ..core import report as report_mod
 from ..core.checks import Refusal
 from ..core.options import OptionError
-from . import bake, properties, targets
+from . import bake, compare, properties, targets
 
 
 def _native():
@@ -56,6 +56,55 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class ROTBLEND_OT_compare(bpy.types.Operator):
+    """Compare Blender's own interpolation of the selected rotations with rotblend's, without changing the
+    animation: a table in the panel and the full report in the Text 'rotblend compare'"""
+    bl_idname = "rotblend.compare"
+    bl_label = "Compare with Blender's Interpolation"
+    bl_options = {"REGISTER", "UNDO"}
+    __annotations__ = properties.bake_properties()
+
+    poll = ROTBLEND_OT_bake.poll
+
+    def execute(self, context):
+        try:
+            native = _native()
+            report = compare.compare(native, targets.from_context(context), properties.to_options(self))
+        except (ImportError, Refusal, OptionError, ValueError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        rows = context.scene.rotblend.compare_rows
+        rows.clear()
+        for t in report["targets"]:  # worst first
+            c, row = t["compare"], rows.add()
+            row.target, row.max_deviation, row.frame = t["target"], c["max_deviation_deg"], c["frame_of_max_deviation"]
+            row.speed_blender, row.speed_rebaked = c["speed_ratio_blender"], c["speed_ratio_rebaked"]
+            row.long_way = c["long_way_segments"]
+        text = bpy.data.texts.get("rotblend compare") or bpy.data.texts.new("rotblend compare")
+        text.from_string(json.dumps(report, indent=1))
+        worst = report["targets"][0]
+        self.report({"INFO"}, f"rotblend: compared {len(report['targets'])} targets; worst {worst['target']}: "
+                              f"{worst['compare']['max_deviation_deg']:.2f} deg from the rebake")
+        return {"FINISHED"}
+
+
+def draw_compare_table(layout, s, count=12):
+    if not s.compare_rows:
+        return
+    box = layout.box()
+    box.label(text="Blender vs rebaked (worst first)")
+    grid = box.grid_flow(row_major=True, columns=4, even_columns=False, align=True)
+    for text in ("Target", "Max dev.", "Speed var.", "Long way"):
+        grid.label(text=text)
+    for row in list(s.compare_rows)[:count]:
+        grid.label(text=row.target)
+        grid.label(text=f"{row.max_deviation:.2f}\u00b0 @ {row.frame:g}")
+        grid.label(text=f"{row.speed_blender:.2f} \u2192 {row.speed_rebaked:.2f}")
+        grid.label(text=str(row.long_way))
+    if len(s.compare_rows) > count:
+        box.label(text=f"{len(s.compare_rows) - count} more in Text 'rotblend compare'")
+
+
 def draw_settings(layout, s):
     col = layout.column()
     col.prop(s, "method")
@@ -73,13 +122,18 @@ def draw_settings(layout, s):
     col.prop(s, "output_mode")
     col.prop(s, "in_place")
     col.prop(s, "bake_modifiers")
+    col.prop(s, "ghost")
 
 
-def bake_button(layout, s):
-    op = layout.operator(ROTBLEND_OT_bake.bl_idname, icon="ACTION")
-    for name in properties.bake_properties():
-        setattr(op, name, getattr(s, name))
+def buttons(layout, s):
+    """The Bake and Compare buttons, carrying the panel's settings."""
+    row = layout.row(align=True)
+    for op_class, icon in ((ROTBLEND_OT_bake, "ACTION"), (ROTBLEND_OT_compare, "GRAPH")):
+        op = row.operator(op_class.bl_idname, icon=icon)
+        for name in properties.bake_properties():
+            setattr(op, name, getattr(s, name))
 
 
 def menu_entry(self, context):
     self.layout.operator(ROTBLEND_OT_bake.bl_idname)
+    self.layout.operator(ROTBLEND_OT_compare.bl_idname)

@@ -12,7 +12,8 @@ class RotblendPanel:
     def draw(self, context):
         s = context.scene.rotblend
         operators.draw_settings(self.layout, s)
-        operators.bake_button(self.layout, s)
+        operators.buttons(self.layout, s)
+        operators.draw_compare_table(self.layout, s)
 
 
 class VIEW3D_PT_rotblend(RotblendPanel, bpy.types.Panel):

@@ -36,6 +36,9 @@ def bake_properties():
         "bake_modifiers": BoolProperty(name="Bake Modifiers", default=False,
                                        description="Bake through F-curve modifiers on rotation channels (they are "
                                                    "removed from the baked curves)"),
+        "ghost": BoolProperty(name="Ghost of the Original", default=False,
+                              description="Add a copy of each rig playing the original action, in another color, "
+                                          "beside the baked one"),
     }
 
 
@@ -45,8 +48,20 @@ def to_options(p):
         method=p.method, scheme=p.scheme, knots=p.knots, order=p.order, target_order=p.target_order,
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
-        step=p.step, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers)
+        step=p.step, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers,
+        ghost=p.ghost)
+
+
+class RotblendCompareRow(bpy.types.PropertyGroup):
+    """One target of the last comparison, as the panel's table shows it."""
+    target: bpy.props.StringProperty()
+    max_deviation: FloatProperty(description="Blender's largest deviation from the rebake, degrees")
+    frame: FloatProperty(description="Frame of the largest deviation")
+    speed_blender: FloatProperty(description="Worst max/min speed within a key segment, Blender (1: constant)")
+    speed_rebaked: FloatProperty(description="Worst max/min speed within a key segment, rebaked (1: constant)")
+    long_way: bpy.props.IntProperty(description="Key segments where Blender turns the long way")
 
 
 class RotblendSettings(bpy.types.PropertyGroup):
-    __annotations__ = bake_properties()
+    __annotations__ = dict(bake_properties(),
+                           compare_rows=bpy.props.CollectionProperty(type=RotblendCompareRow))

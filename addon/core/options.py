@@ -1,6 +1,6 @@
 """The bake's options: the names are rotblend.resample's, shared by the operator, the command line,
 the panel and the reports."""
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Optional
 
 METHODS = {
@@ -44,7 +44,7 @@ class BakeOptions:
     in_place: bool = False
     output_mode: str = "KEEP"
     bake_modifiers: bool = False  # evaluate through F-curve modifiers (then drop them from the output)
-    extra: dict = field(default_factory=dict)
+    ghost: bool = False  # add a copy of each rig playing the original action, beside the baked one
 
     def check(self):
         for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("order", ORDERS),
@@ -54,6 +54,9 @@ class BakeOptions:
                 raise OptionError(f"{name}: unknown {name} {value!r} (expected one of {', '.join(allowed)})")
         if self.scheme == "squad" and self.method != "geodesic":
             raise OptionError(f"scheme: 'squad' works only with method 'geodesic' (got method {self.method!r})")
+        if self.ghost and self.in_place:
+            raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
+                              "new action to have a ghost")
         if not self.step > 0:
             raise OptionError(f"step: must be positive (got {self.step})")
         if self.frame_start is not None and self.frame_end is not None and self.frame_end < self.frame_start:
@@ -61,6 +64,4 @@ class BakeOptions:
         return self
 
     def as_dict(self):
-        d = asdict(self)
-        d.pop("extra")
-        return d
+        return asdict(self)

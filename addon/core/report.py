@@ -27,6 +27,26 @@ def summary_line(report):
     return line
 
 
+def compare_lines(report, count=10):
+    """A short table: per target, Blender's worst deviation from the rebake and the speed variation
+    (worst per-segment max/min) before and after."""
+    def ratio(x):
+        return f"{x:7.2f}"
+    lines = [f"{'target':40} {'max dev':>8} {'at':>7} {'speed var':>9} {'->':>2} {'rebaked':>7} "
+             f"{'max accel':>9} {'->':>2} {'rebaked':>7} {'long way':>8}",
+             f"{'':40} {'(deg)':>8} {'(frame)':>7} {'(max/min in a segment)':>22} {'(deg/frame^2)':>21}"]
+    for t in sorted(report["targets"], key=lambda t: -t["compare"]["max_deviation_deg"])[:count]:
+        c = t["compare"]
+        lines.append(f"{t['target'][:40]:40} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
+                     f"{ratio(c['speed_ratio_blender']):>9} {'->':>2} {ratio(c['speed_ratio_rebaked']):>7} "
+                     f"{c['max_acceleration_blender']:9.2f} {'->':>2} {c['max_acceleration_rebaked']:7.2f} "
+                     f"{c['long_way_segments']:8d}")
+    more = len(report["targets"]) - count
+    if more > 0:
+        lines.append(f"... and {more} more")
+    return lines
+
+
 def write_json(report, path):
     with open(path, "w", encoding="utf-8") as f:
         json.dump(report, f, indent=1)

@@ -10,6 +10,7 @@
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
 #include "rotblend/matrix_functions.hpp"
+#include "rotblend/metrics.hpp"
 #include "rotblend/quaternion.hpp"
 #include "rotblend/resample.hpp"
 #include "rotblend/so3.hpp"
@@ -210,6 +211,91 @@ py::tuple names_tuple(const Names& names) {
     return py::tuple(l);
 }
 
+
+// (N, 4) rows as unit quaternions; a zero row is an error naming it.
+Array unit_quats(const py::handle& obj, const char* name, py::ssize_t rows) {
+    Array a = as_array(obj, name, {rows, 4});
+    check_finite(a, name);
+    Array out({a.shape(0), py::ssize_t{4}});
+    for (py::ssize_t n = 0; n < a.shape(0); ++n) {
+        const Quat q = Eigen::Map<const Quat>(a.data() + 4 * n);
+        if (!(q.squaredNorm() > 0.0)) throw InputError(std::string(name) + "[" + std::to_string(n) + "] is a zero quaternion");
+        Eigen::Map<Quat>(out.mutable_data() + 4 * n) = q.normalized();
+    }
+    return out;
+}
+
+template <class T>
+py::array_t<T> to_numpy(const std::vector<T>& v) {
+    py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+}
+
+py::dict speed_dict(const rotblend::metrics::Speed& sp, const double* key_frames) {
+    py::dict d;
+    d["per_interval"] = to_numpy(sp.per_interval);
+    d["max_acceleration"] = sp.max_acceleration;
+    d["segment_ratio"] = to_numpy(sp.segment_ratio);
+    d["worst_segment_ratio"] = sp.worst_segment_ratio;
+    d["worst_segment_frame"] = sp.segment_ratio.empty() ? py::object(py::none()) : py::object(py::float_(key_frames[sp.worst_segment]));
+    return d;
+}
+
+py::dict compare(const py::handle& frames, const py::handle& blender_quats, const py::handle& rebaked_quats,
+                 const py::handle& key_frames, const py::object& key_quats, const py::object& blender_at_keys,
+                 const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
+                 const py::object& raw_eulers) {
+    namespace mt = rotblend::metrics;
+    const Array f = as_array(frames, "frames", {-1});
+    const Array kf = as_array(key_frames, "key_frames", {-1});
+    check_finite(f, "frames");
+    check_finite(kf, "key_frames");
+    const py::ssize_t S = f.shape(0), K = kf.shape(0);
+    for (py::ssize_t s = 1; s < S; ++s)
+        if (!(f.data()[s] > f.data()[s - 1])) throw InputError("frames[" + std::to_string(s) + "] is not greater than frames[" + std::to_string(s - 1) + "]");
+    for (py::ssize_t k = 1; k < K; ++k)
+        if (!(kf.data()[k] > kf.data()[k - 1])) throw InputError("key_frames[" + std::to_string(k) + "] is not greater than key_frames[" + std::to_string(k - 1) + "]");
+    const Array b = unit_quats(blender_quats, "blender_quats", S), r = unit_quats(rebaked_quats, "rebaked_quats", S);
+    py::dict out;
+    const mt::Deviation dev = mt::deviation(b.data(), r.data(), static_cast<std::size_t>(S));
+    py::dict d;
+    d["per_frame"] = to_numpy(dev.degrees);
+    d["max"] = dev.max;
+    d["mean"] = dev.mean;
+    d["frame_of_max"] = S ? f.data()[dev.argmax] : 0.0;
+    out["deviation"] = d;
+    out["speed_blender"] = speed_dict(mt::speed(f.data(), b.data(), S, kf.data(), K), kf.data());
+    out["speed_rebaked"] = speed_dict(mt::speed(f.data(), r.data(), S, kf.data(), K), kf.data());
+    if (!key_quats.is_none()) {
+        const Array kq = unit_quats(key_quats, "key_quats", K);
+        for (const auto& [arg, name] : {std::pair{&blender_at_keys, "blender_at_keys"}, std::pair{&rebaked_at_keys, "rebaked_at_keys"}}) {
+            if (arg->is_none()) continue;
+            const Array at = unit_quats(*arg, name, K);
+            std::vector<double> deg(static_cast<std::size_t>(K));
+            for (py::ssize_t k = 0; k < K; ++k) deg[k] = 180.0 / rotblend::so3::pi * mt::rotation_angle(at.data() + 4 * k, kq.data() + 4 * k);
+            out[py::str(std::string("key_fidelity_") + (name[0] == 'b' ? "blender" : "rebaked"))] = to_numpy(deg);
+        }
+    }
+    if (!raw_quats.is_none()) {
+        const Array a = as_array(raw_quats, "raw_quats", {S, 4});
+        out["min_norm"] = mt::min_norm(a.data(), static_cast<std::size_t>(S));
+    }
+    if (!raw_key_quats.is_none()) {
+        const Array a = as_array(raw_key_quats, "raw_key_quats", {K, 4});
+        std::vector<double> at;
+        for (std::size_t k : mt::long_way_segments(a.data(), static_cast<std::size_t>(K))) at.push_back(kf.data()[k]);
+        out["long_way_segments"] = to_numpy(at);
+    }
+    if (!raw_eulers.is_none()) {
+        const Array a = as_array(raw_eulers, "raw_eulers", {S, 3});
+        std::vector<double> at;
+        for (std::size_t s : mt::euler_jumps(a.data(), static_cast<std::size_t>(S))) at.push_back(f.data()[s]);
+        out["euler_jumps"] = to_numpy(at);
+    }
+    return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(rotblend, m) {
@@ -353,6 +439,19 @@ PYBIND11_MODULE(rotblend, m) {
           py::arg("quats"), py::arg("compatible") = py::none(),
           "(N, 4) quaternions to (N, 4) continuous (angle, x, y, z).");
 
+    m.def("compare", &compare, py::arg("frames"), py::arg("blender_quats"), py::arg("rebaked_quats"),
+          py::arg("key_frames"), py::arg("key_quats") = py::none(), py::arg("blender_at_keys") = py::none(),
+          py::arg("rebaked_at_keys") = py::none(), py::arg("raw_quats") = py::none(),
+          py::arg("raw_key_quats") = py::none(), py::arg("raw_eulers") = py::none(),
+          R"(How two rotation curves sampled at the same frames differ, in degrees.
+
+frames (S,) increasing; blender_quats, rebaked_quats (S, 4), any non-zero norm (normalized here, as
+Blender normalizes when it builds the matrix); key_frames (K,) increasing. Returns a dict:
+deviation {per_frame, max, mean, frame_of_max}; speed_blender and speed_rebaked {per_interval (degrees
+per frame), max_acceleration, segment_ratio (max/min speed per key segment, 1 = constant),
+worst_segment_ratio, worst_segment_frame}; and where given: key_fidelity_blender / _rebaked (angle at
+each key to key_quats), min_norm of raw_quats (S, 4), long_way_segments (key frames k whose raw keys
+k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees).)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ",

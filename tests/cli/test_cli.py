@@ -3,6 +3,8 @@ import json
 import math
 import os
 
+import struct
+
 import pytest
 from conftest import run_blender, run_cli
 
@@ -64,3 +66,42 @@ def test_refusals_exit_non_zero_with_one_line(tmp_path, data):
     assert status == 2 and "'squad' works only with method 'geodesic'" in text
     status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "0", check=False)
     assert status == 2 and "step: must be positive" in text
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        head = f.read(24)
+    assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR"
+    return struct.unpack(">II", head[16:24])
+
+
+@pytest.mark.parametrize("name,extra", [("cmu_131_01.bvh", ["--bvh-rotate-mode", "QUATERNION", "--rekey", "8"]),
+                                        ("Fox.glb", ["--step", "0.25"])])
+def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra):
+    report, png = str(tmp_path / "r.json"), str(tmp_path / "p.png")
+    status, text = run_cli("compare", os.path.join(data, name), "--method", "geodesic", "--scheme", "linear",
+                           "--report", report, "--plot", png, *extra)
+    r = json.load(open(report))
+    assert png_size(png) == (r["plot"]["width"], r["plot"]["height"]) and len(r["plot"]["targets"]) == 3
+    assert r["plot"]["targets"] == [t["target"] for t in r["targets"][:3]]  # the worst three
+    devs = [t["compare"]["max_deviation_deg"] for t in r["targets"]]
+    assert devs == sorted(devs, reverse=True) and devs[0] > 0
+    assert r["targets"][0]["target"] in text  # the printed table starts with the worst
+    for t in r["targets"]:
+        assert t["compare"]["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-6)  # slerp: constant speed
+        assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["samples"]
+    facts = run_blender("compare_facts.py", os.path.join(data, name), report,
+                        extra[1] if extra[0] == "--bvh-rotate-mode" else "-", extra[3] if "--rekey" in extra else "0")
+    for t, f in zip(r["targets"], facts):
+        assert t["compare"]["long_way_segments"] == f["long_way"], t["target"]
+        assert t["compare"]["min_norm"] == pytest.approx(f["min_norm"], abs=1e-5), t["target"]
+        assert t["compare"]["max_deviation_deg"] == pytest.approx(f["deviation_at_max"], abs=2e-3), t["target"]
+    if name.startswith("cmu"):
+        assert sum(t["compare"]["long_way_segments"] for t in r["targets"]) > 0  # the importer's sign flips
+
+
+def test_compare_default_options_on_the_fox_read_at_a_glance(tmp_path, data):
+    png = str(tmp_path / "fox.png")
+    status, text = run_cli("compare", os.path.join(data, "Fox.glb"), "--plot", png, "--plot-targets", "2")
+    assert png_size(png) == (1200, 520)
+    assert "note: 20 of 20 targets have a key on every sampled frame" in text

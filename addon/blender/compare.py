@@ -1,0 +1,83 @@
+"""Blender's own interpolation against the rebaked rotations: the metrics come from the native
+module; here they are fed with arrays and gathered per target. Changes nothing in the scene."""
+import time
+
+import numpy as np
+
+from ..core import report as report_mod
+from . import bake, read
+from .targets import EULER_MODES
+
+
+def metrics(native, plan, rebaked, rebaked_at_keys):
+    """rotblend.compare for one plan: Blender's curve at the plan's sample frames, as Blender
+    evaluates its channels, against `rebaked`."""
+    mode = plan.target.rotation_mode
+    raw = read.values_at(plan.target, plan.prop, plan.curves, plan.samples)
+    extra = {}
+    if mode == "QUATERNION":
+        extra = dict(raw_quats=raw, raw_key_quats=plan.key_quats)
+    elif mode in EULER_MODES:
+        extra = dict(raw_eulers=raw)
+    return native.compare(plan.samples, bake.key_quats(native, mode, raw), rebaked, plan.key_frames,
+                          key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
+                          rebaked_at_keys=rebaked_at_keys, **extra)
+
+
+def summary(m):
+    """The numbers a person reads first (what the panel's table and the bake report show)."""
+    def ratio(x):
+        return round(float(x), 6)
+    return {
+        "max_deviation_deg": round(float(m["deviation"]["max"]), 6),
+        "frame_of_max_deviation": float(m["deviation"]["frame_of_max"]),
+        "mean_deviation_deg": round(float(m["deviation"]["mean"]), 6),
+        "speed_ratio_blender": ratio(m["speed_blender"]["worst_segment_ratio"]),
+        "speed_ratio_rebaked": ratio(m["speed_rebaked"]["worst_segment_ratio"]),
+        "max_acceleration_blender": round(float(m["speed_blender"]["max_acceleration"]), 6),
+        "max_acceleration_rebaked": round(float(m["speed_rebaked"]["max_acceleration"]), 6),
+        "key_fidelity_rebaked_max_deg": round(float(np.max(m["key_fidelity_rebaked"], initial=0.0)), 6),
+        "min_norm": round(float(m["min_norm"]), 6) if "min_norm" in m else None,
+        "long_way_segments": len(m.get("long_way_segments", ())),
+        "euler_jumps": len(m.get("euler_jumps", ())),
+    }
+
+
+def series(plan, m):
+    """The per-frame series, for the JSON report and the plot."""
+    def lst(a):
+        return [round(float(x), 6) for x in a]
+    return {
+        "frames": lst(plan.samples),
+        "key_frames": lst(plan.key_frames),
+        "deviation_deg": lst(m["deviation"]["per_frame"]),
+        "speed_blender_deg_per_frame": lst(m["speed_blender"]["per_interval"]),
+        "speed_rebaked_deg_per_frame": lst(m["speed_rebaked"]["per_interval"]),
+        "segment_speed_ratio_blender": lst(m["speed_blender"]["segment_ratio"]),
+        "segment_speed_ratio_rebaked": lst(m["speed_rebaked"]["segment_ratio"]),
+        "key_fidelity_blender_deg": lst(m["key_fidelity_blender"]),
+        "key_fidelity_rebaked_deg": lst(m["key_fidelity_rebaked"]),
+        "long_way_segments_at": lst(m.get("long_way_segments", ())),
+        "euler_jumps_at": lst(m.get("euler_jumps", ())),
+    }
+
+
+def compare(native, targets, options):
+    """The comparison report for these targets, worst (largest deviation) first."""
+    t0 = time.perf_counter()
+    report = report_mod.new_report(options, native.__version__)
+    plans = bake.prepare(native, targets, options, report)
+    rebaked = bake.resample(native, plans, options, at=lambda p: p.samples)
+    at_keys = bake.resample(native, plans, options, at=lambda p: p.key_frames)
+    for p, q, k in zip(plans, rebaked, at_keys):
+        m = metrics(native, p, q, k)
+        report["targets"].append(dict(p.target.as_dict(), rotation_mode=p.target.rotation_mode,
+                                      keys_read=int(len(p.key_frames)), keys_written=0, samples=int(len(p.samples)),
+                                      action=p.action.name, compare=summary(m), series=series(p, m)))
+    on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if np.isin(p.samples, p.key_frames).all()]
+    if on_keys:
+        report["notes"] = [f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both "
+                           "curves agree by construction: sample between the keys (step 0.25) to see sub-frame "
+                           "motion (motion blur), or thin the keys out (rekey) to see how they blend"]
+    report["targets"].sort(key=lambda t: -t["compare"]["max_deviation_deg"])
+    return report_mod.finish(report, time.perf_counter() - t0)

@@ -1,0 +1,46 @@
+// How two rotation curves over the same frames differ, and the artifacts of Blender's per-channel
+// interpolation: the numbers behind `rotblend compare`.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace rotblend::metrics {
+
+// Angle in radians between the rotations of two unit quaternions (q ~ -q), accurate near 0 and pi.
+double rotation_angle(const double* a, const double* b);
+
+struct Speed {
+    std::vector<double> per_interval;  // S-1: degrees per frame between consecutive samples
+    double max_acceleration = 0.0;      // degrees per frame^2, between consecutive intervals
+    // per key segment: max / min speed over the sample intervals inside it (1 is constant speed).
+    // Speeds below `still` count as standing still: a segment that stands still throughout is 1, one
+    // that stops on the way is max / still (large, finite), one with no interval inside it is 0.
+    static constexpr double still = 1e-6;  // degrees per frame: rounding, not motion
+    std::vector<double> segment_ratio;
+    double worst_segment_ratio = 1.0;
+    std::size_t worst_segment = 0;
+};
+
+// frames (S) increasing; quats (S x 4) unit; key_frames (K) increasing.
+Speed speed(const double* frames, const double* quats, std::size_t S, const double* key_frames, std::size_t K);
+
+struct Deviation {
+    std::vector<double> degrees;  // S
+    double max = 0.0, mean = 0.0;
+    std::size_t argmax = 0;
+};
+Deviation deviation(const double* a, const double* b, std::size_t S);
+
+// The smallest norm of raw quaternion channel values (S x 4); Blender's curves leave the unit sphere
+// between keys because each channel is interpolated on its own.
+double min_norm(const double* raw_quats, std::size_t S);
+
+// Indexes k of consecutive raw quaternion keys with a negative dot product: Blender blends their
+// components and turns the long way (up to 360 degrees) between keys k and k + 1.
+std::vector<std::size_t> long_way_segments(const double* raw_key_quats, std::size_t K);
+
+// Indexes s of consecutive Euler samples (S x 3) where an angle changes by more than 180 degrees.
+std::vector<std::size_t> euler_jumps(const double* eulers, std::size_t S);
+
+}  // namespace rotblend::metrics

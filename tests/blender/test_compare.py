@@ -1,0 +1,114 @@
+"""rotblend.compare in real Blender: Blender's known artifacts are measured, the table is the report,
+and nothing in the animation changes."""
+import json
+import math
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Quaternion
+
+import scenes
+
+
+def two_keys_170_degrees():
+    ob = scenes.keyed_object("ob", "QUATERNION", [0.0, 40.0],
+                             [Quaternion(), Quaternion((0, 0, 1), math.radians(170))], location=False)
+    scenes.select_only(ob)
+    return ob
+
+
+def table_and_report():
+    rows = [(r.target, r.max_deviation, r.frame, r.speed_blender, r.speed_rebaked, r.long_way)
+            for r in bpy.context.scene.rotblend.compare_rows]
+    report = json.loads(bpy.data.texts["rotblend compare"].as_string())
+    return rows, report
+
+
+def test_nlerp_deviation_of_blenders_linear_keys_and_constant_rebaked_speed():
+    two_keys_170_degrees()
+    assert bpy.ops.rotblend.compare(method="geodesic", scheme="linear") == {"FINISHED"}
+    _, report = table_and_report()
+    s = report["targets"][0]["series"]
+    # Blender blends the 4 components linearly (nlerp): at a quarter of the segment, with the keys 170
+    # degrees apart about one axis, it has turned 2 atan2(u sin 85, (1 - u) + u cos 85) instead of u 170
+    u, half = 0.25, math.radians(85)
+    nlerp = 2 * math.atan2(u * math.sin(half), (1 - u) + u * math.cos(half))
+    expected = math.degrees(u * 2 * half - nlerp)
+    assert expected == pytest.approx(6.73, abs=0.01)
+    assert s["deviation_deg"][s["frames"].index(10.0)] == pytest.approx(expected, abs=1e-4)
+    c = report["targets"][0]["compare"]
+    assert c["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-6)
+    assert c["speed_ratio_blender"] > 1.2  # nlerp is slow at the ends and fast in the middle
+    # halfway, (q0 + q1) / 2 of unit quaternions 85 degrees apart on the 3-sphere has norm cos 42.5
+    assert c["min_norm"] == pytest.approx(math.cos(half / 2), abs=1e-6)
+    assert c["long_way_segments"] == 0
+
+
+def test_a_sign_flip_is_a_long_way_segment():
+    q = [Quaternion((0, 0, 1), a) for a in (0.0, 0.5, 1.0, 1.5)]
+    q[2] = -q[2]  # same rotation, other sign: Blender turns the long way into and out of key 2
+    ob = scenes.keyed_object("flip", "QUATERNION", [1.0, 5.0, 9.0, 13.0], q, location=False)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.compare() == {"FINISHED"}
+    rows, report = table_and_report()
+    t = report["targets"][0]
+    assert t["series"]["long_way_segments_at"] == [5.0, 9.0]
+    assert t["compare"]["long_way_segments"] == 2 and rows[0][5] == 2
+    assert t["compare"]["max_deviation_deg"] > 170  # the long way round, against the rebake's short way
+
+
+def test_the_table_is_what_the_report_says_worst_first():
+    frames, quats = scenes.key_rotations()
+    obs = [scenes.keyed_object(f"ob_{m}", m, frames, quats, interpolation=i)
+           for m, i in (("XYZ", "BEZIER"), ("QUATERNION", "LINEAR"), ("AXIS_ANGLE", "BEZIER"))]
+    scenes.select_only(*obs)
+    assert bpy.ops.rotblend.compare() == {"FINISHED"}
+    rows, report = table_and_report()
+    assert len(rows) == 3
+    for row, t in zip(rows, report["targets"]):
+        c = t["compare"]
+        assert row[0] == t["target"]
+        assert row[1] == pytest.approx(c["max_deviation_deg"], rel=1e-6)
+        assert row[2] == c["frame_of_max_deviation"]
+        assert row[3] == pytest.approx(c["speed_ratio_blender"], rel=1e-6)
+        assert row[4] == pytest.approx(c["speed_ratio_rebaked"], rel=1e-6)
+    assert [r[1] for r in rows] == sorted((r[1] for r in rows), reverse=True)
+    bezier = next(t for t in report["targets"] if t["object"] == "ob_XYZ")
+    assert bezier["compare"]["max_deviation_deg"] > 1  # default-style keys stray from the rebake
+    assert bezier["compare"]["euler_jumps"] == 0
+
+
+def test_compare_changes_no_fcurve():
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("ob", "ZXY", frames, quats, interpolation="BEZIER")
+    arm = scenes.armature("rig", ("QUATERNION", "YZX"), frames, quats)
+    scenes.select_only(ob, arm)
+    before = {a.name: scenes.snapshot(a) for a in bpy.data.actions}
+    actions = {o.name: o.animation_data.action.name for o in (ob, arm)}
+    assert bpy.ops.rotblend.compare(step=0.5) == {"FINISHED"}
+    assert {a.name: scenes.snapshot(a) for a in bpy.data.actions} == before
+    assert {o.name: o.animation_data.action.name for o in (ob, arm)} == actions
+
+
+def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
+    frames, quats = scenes.key_rotations()
+    arm = scenes.armature("rig", ("QUATERNION", "XYZ"), frames, quats, interpolation="BEZIER")
+    original = arm.animation_data.action
+    scenes.select_only(arm)
+    assert bpy.ops.rotblend.bake(ghost=True) == {"FINISHED"}
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert report["ghosts"] == ["rig.original"]
+    assert {"max_deviation_deg", "speed_ratio_blender", "speed_ratio_rebaked", "long_way_segments", "min_norm"} <= \
+        set(report["targets"][0]["compare"])
+    ghost = bpy.data.objects["rig.original"]
+    assert ghost.animation_data.action is original and arm.animation_data.action is not original
+    assert ghost.data is not arm.data and ghost.delta_location.x > 0 and tuple(ghost.color)[:3] != (1, 1, 1)
+    # the ghost shows the original motion: at every frame its bones turn as the original action does
+    bpy.context.scene.frame_set(20)
+    pb = ghost.pose.bones["bone_QUATERNION"]
+    fcs = [original.fcurves.find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
+    want = Quaternion([fc.evaluate(20) for fc in fcs]).normalized()
+    assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
+    with pytest.raises(RuntimeError, match="ghost: plays the original action"):
+        bpy.ops.rotblend.bake(ghost=True, in_place=True)
