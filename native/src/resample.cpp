@@ -156,6 +156,24 @@ void resample_vector(const Keys& keys, const double* st, std::size_t S, const Op
     });
 }
 
+// How far past its keys (angle on the 3-sphere) the pyramid's first level may reach.
+constexpr double wrap_limit = 2.0 * so3::pi / 3.0;
+
+// The Catmull-Rom tangent at each key on the knots, in quaternion-log units per knot unit:
+// v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1, with L+- the logs towards the next and previous key
+// and h0, h1 the knot intervals before and after (uniform knots: (L+ - L-)/2).
+std::vector<Vec3> catmull_rom_tangents(const Keys& keys) {
+    std::vector<Vec3> v(keys.K);
+    for (long k = 0; k < static_cast<long>(keys.K); ++k) {
+        const Quat& q = keys.q(k);
+        const Vec3 lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
+        const Vec3 lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
+        const double h0 = keys.knot(k) - keys.knot(k - 1), h1 = keys.knot(k + 1) - keys.knot(k);
+        v[k] = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1;
+    }
+    return v;
+}
+
 void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out) {
     const long K = static_cast<long>(keys.K);
     std::vector<Arc> arc(keys.K + 1);  // arc[j + 1]: key j to key j + 1, j = -1 .. K-1
@@ -166,17 +184,46 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
         case Scheme::linear:
             return sample_all(keys, st, S, out, [&](long i, double u, double) { return arc_at(i, u); });
 
-        case Scheme::catmull_rom:  // Barry-Goldman pyramid of slerps
-            return sample_all(keys, st, S, out, [&](long i, double, double tau) {
+        case Scheme::catmull_rom: {
+            // Barry-Goldman pyramid of slerps. Its upper levels blend points that move with tau on the
+            // 3-sphere: they are blended as they are, never flipped to the other sign for a shorter arc,
+            // since a flip where their dot product crosses 0 would make the curve jump.
+            // Its first level extrapolates the neighbouring segments, by up to the ratio of the knot
+            // intervals: where that would carry a point more than wrap_limit around the sphere (very
+            // uneven or very large keys), two points can pass through antipodal and the arc between
+            // them jump sides. Such a segment is evaluated as the spherical Bezier (De Casteljau of
+            // slerps) with the same end tangents, the pyramid's own at the keys, so the curve stays C1.
+            const std::vector<Vec3> v = catmull_rom_tangents(keys);
+            std::vector<std::array<Arc, 3>> bezier(keys.K - 1);
+            std::vector<char> use_bezier(keys.K - 1, 0);
+            for (long i = 0; i + 1 < K; ++i) {
+                const double* kn = &keys.knot(i);
+                const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+                const double beyond = std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle,
+                                               (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
+                if (beyond + arc[i + 1].angle <= wrap_limit) continue;
+                const double h = t2 - t1;
+                const Quat b1 = quat::mul(keys.q(i), quat::exp(v[i] * (h / 3.0)));
+                const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-v[i + 1] * (h / 3.0)));
+                bezier[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
+                use_bezier[i] = 1;
+            }
+            return sample_all(keys, st, S, out, [&](long i, double u, double tau) {
+                if (use_bezier[i]) {
+                    const std::array<Arc, 3>& b = bezier[i];
+                    const Quat d0 = b[0](u), d1 = b[1](u), d2 = b[2](u);
+                    return Arc(Arc(d0, d1, false)(u), Arc(d1, d2, false)(u), false)(u);
+                }
                 const double* kn = &keys.knot(i);
                 const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
                 const Quat a1 = arc_at(i - 1, (tau - t0) / (t1 - t0));
                 const Quat a2 = arc_at(i, (tau - t1) / (t2 - t1));
                 const Quat a3 = arc_at(i + 1, (tau - t2) / (t3 - t2));
-                const Quat b1 = quat::slerp(a1, a2, (tau - t0) / (t2 - t0));
-                const Quat b2 = quat::slerp(a2, a3, (tau - t1) / (t3 - t1));
-                return quat::slerp(b1, b2, (tau - t1) / (t2 - t1));
+                const Quat b1 = Arc(a1, a2, false)((tau - t0) / (t2 - t0));
+                const Quat b2 = Arc(a2, a3, false)((tau - t1) / (t3 - t1));
+                return Arc(b1, b2, false)((tau - t1) / (t2 - t1));
             });
+        }
 
         case Scheme::bspline: {  // cumulative: q[i-1] exp(c1 w[i]) exp(c2 w[i+1]) exp(c3 w[i+2])
             std::vector<Vec3> w(keys.K + 1);  // w[j]: log(q[j-1]^-1 q[j]), j = 0 .. K
@@ -190,24 +237,25 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
         }
 
         case Scheme::squad: {
-            // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key on these
-            // knots: v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1, with L+- the logs towards the next and
-            // previous key and h0, h1 the knot intervals before and after. Key k leaves towards s_out
-            // and arrives from s_in; with uniform knots both are Shoemake's q exp(-(L+ + L-)/4).
+            // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key: key k leaves
+            // towards s_out and arrives from s_in; with uniform knots both are Shoemake's
+            // q exp(-(L+ + L-)/4).
+            const std::vector<Vec3> v = catmull_rom_tangents(keys);
             std::vector<Quat> s_in(keys.K), s_out(keys.K);
             for (long k = 0; k < K; ++k) {
                 const Quat& q = keys.q(k);
                 const Vec3 lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
                 const Vec3 lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
                 const double h0 = keys.knot(k) - keys.knot(k - 1), h1 = keys.knot(k + 1) - keys.knot(k);
-                const Vec3 v = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1;
-                s_out[k] = quat::mul(q, quat::exp(0.5 * (v * h1 - lp)));
-                s_in[k] = quat::mul(q, quat::exp(-0.5 * (lm + v * h0)));
+                s_out[k] = quat::mul(q, quat::exp(0.5 * (v[k] * h1 - lp)));
+                s_in[k] = quat::mul(q, quat::exp(-0.5 * (lm + v[k] * h0)));
             }
+            // s_in, s_out carry their key's sign, so like the keys' arcs these need no flip; and the outer
+            // slerp, between two moving points, must not flip (see catmull_rom).
             std::vector<Arc> inner(keys.K > 0 ? keys.K - 1 : 0);
-            for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1]);
+            for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1], false);
             return sample_all(keys, st, S, out, [&](long i, double u, double) {
-                return quat::slerp(arc_at(i, u), inner[i](u), 2.0 * u * (1.0 - u));
+                return Arc(arc_at(i, u), inner[i](u), false)(2.0 * u * (1.0 - u));
             });
         }
     }

@@ -230,3 +230,32 @@ TEST(Resample, ManyTracksMatchOneByOne) {
             << e.what();
     }
 }
+
+TEST(Resample, MovingPointsAreNeverFlippedSoNoSchemeJumps) {
+    // Uneven gaps (1 to 50 frames) and keys up to ~170 degrees apart make the pyramid's first level
+    // extrapolate far; a shortest-arc flip between its moving points would show as a jump, which keeps
+    // its size however finely the curve is sampled.
+    std::mt19937_64 rng(30);
+    Track tr;
+    const double gaps[] = {1, 50, 1, 4, 50, 1, 4};
+    Quat q = quat::identity();
+    double t = 0;
+    for (int k = 0; k < 8; ++k) {
+        tr.times.push_back(t);
+        tr.quats.insert(tr.quats.end(), q.data(), q.data() + 4);
+        if (k < 7) t += gaps[k];
+        q = quat::mul(q, quat::exp(0.5 * 2.9 * test::random_axis(rng)));
+    }
+    for (const Options& o : every_pair()) {
+        double worst[2];
+        for (int level = 0; level < 2; ++level) {
+            const int n = level ? 200000 : 20000;
+            std::vector<double> st(n);
+            for (int s = 0; s < n; ++s) st[s] = t * s / (n - 1);
+            const std::vector<Quat> r = run(tr, st, o);
+            worst[level] = 0;
+            for (int s = 1; s < n; ++s) worst[level] = std::max(worst[level], test::rotation_angle(r[s], r[s - 1]));
+        }
+        EXPECT_LT(worst[1], 0.3 * worst[0]) << name(o) << ": a jump of " << worst[1] * 180 / so3::pi << " degrees";
+    }
+}

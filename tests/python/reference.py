@@ -116,7 +116,17 @@ def relative_rotvec(a, b):
 
 
 def slerp(a, b, u):
+    """The short way between two rotations (scipy's rotation vectors have angle <= pi)."""
     return a * Rotation.from_rotvec(u * relative_rotvec(a, b))
+
+
+def sphere_slerp(a, b, u):
+    """Great-arc blend of two unit quaternions (w, x, y, z) as they are: no sign flip, so it is
+    continuous in a and b; between moving points that is what keeps a curve from jumping."""
+    omega = np.arctan2(np.linalg.norm(b - (a @ b) * a), a @ b)
+    if omega < 1e-12:
+        return (1 - u) * a + u * b
+    return (np.sin((1 - u) * omega) * a + np.sin(u * omega) * b) / np.sin(omega)
 
 
 def resample(times, quats, sample_times, method, scheme, knots, order="XYZ"):
@@ -147,6 +157,19 @@ def resample(times, quats, sample_times, method, scheme, knots, order="XYZ"):
     return tr.sample(sample_times, inside)
 
 
+def catmull_rom_tangents(tr, r):
+    """Per key, the non-uniform Catmull-Rom tangent (rotation vector per knot unit) from the logs towards
+    the neighbouring keys (r holds the keys with phantoms, r[k + 1] is key k)."""
+    K = len(tr.t)
+    knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K
+    out = []
+    for k in range(K):
+        lp, lm = relative_rotvec(r[k + 1], r[k + 2]), relative_rotvec(r[k + 1], r[k])
+        h0, h1 = knot[k + 1] - knot[k], knot[k + 2] - knot[k + 1]
+        out.append(-lm / h0 - (lp - lm) / (h0 + h1) + lp / h1)
+    return out
+
+
 def geodesic(tr):
     keys = as_rotation(tr.q)
     first = keys[0] * Rotation.from_rotvec(-tr.lam_start * relative_rotvec(keys[0], keys[1]))
@@ -156,14 +179,32 @@ def geodesic(tr):
         slerp_scipy = Slerp(tr.t, keys)
         return lambda i, u, tau, kn: to_wxyz(slerp_scipy([tr.t[i] + u * (tr.t[i + 1] - tr.t[i])]))[0]
     if tr.scheme == "catmull_rom":
+        # On the 3-sphere: the keys (and phantoms) sign-aligned, each level a great-arc blend as it is.
+        q = np.vstack([to_wxyz(first), tr.q, to_wxyz(last)])
+        q[0] = q[0] if q[0] @ q[1] >= 0 else -q[0]
+        q[-1] = q[-1] if q[-1] @ q[-2] >= 0 else -q[-1]
+
+        omega = [0.5 * angle for angle in (r[:-1].inv() * r[1:]).magnitude()]  # between keys j-1, j on S^3
+        v = catmull_rom_tangents(tr, r)
+
         def inside(i, u, tau, kn):
             t0, t1, t2, t3 = kn[1:5]
-            a1 = slerp(r[i], r[i + 1], (tau - t0) / (t1 - t0))
-            a2 = slerp(r[i + 1], r[i + 2], (tau - t1) / (t2 - t1))
-            a3 = slerp(r[i + 2], r[i + 3], (tau - t2) / (t3 - t2))
-            b1 = slerp(a1, a2, (tau - t0) / (t2 - t0))
-            b2 = slerp(a2, a3, (tau - t1) / (t3 - t1))
-            return to_wxyz(slerp(b1, b2, (tau - t1) / (t2 - t1)))
+            beyond = max(((t2 - t0) / (t1 - t0) - 1) * omega[i], (t2 - t1) / (t3 - t2) * omega[i + 2])
+            if beyond + omega[i + 1] > 2 * np.pi / 3:
+                # wraps too far for the pyramid: the spherical Bezier with the same end tangents
+                h = t2 - t1
+                b1 = to_wxyz(r[i + 1] * Rotation.from_rotvec(v[i] * h / 3))
+                b2 = to_wxyz(r[i + 2] * Rotation.from_rotvec(-v[i + 1] * h / 3))
+                b = [q[i + 1], b1 if b1 @ q[i + 1] >= 0 else -b1, b2 if b2 @ q[i + 2] >= 0 else -b2, q[i + 2]]
+                while len(b) > 1:  # De Casteljau
+                    b = [sphere_slerp(x, y, u) for x, y in zip(b[:-1], b[1:])]
+                return b[0]
+            a1 = sphere_slerp(q[i], q[i + 1], (tau - t0) / (t1 - t0))
+            a2 = sphere_slerp(q[i + 1], q[i + 2], (tau - t1) / (t2 - t1))
+            a3 = sphere_slerp(q[i + 2], q[i + 3], (tau - t2) / (t3 - t2))
+            b1 = sphere_slerp(a1, a2, (tau - t0) / (t2 - t0))
+            b2 = sphere_slerp(a2, a3, (tau - t1) / (t3 - t1))
+            return sphere_slerp(b1, b2, (tau - t1) / (t2 - t1))
         return inside
     if tr.scheme == "bspline":
         def inside(i, u, tau, kn):
@@ -177,15 +218,22 @@ def geodesic(tr):
     # squad: Shoemake's inner points from the Catmull-Rom tangent on the knots (rotation vectors)
     K = len(tr.t)
     knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K
+    v = catmull_rom_tangents(tr, r)
     s_in, s_out = [], []
     for k in range(K):
         lp = relative_rotvec(r[k + 1], r[k + 2])
         lm = relative_rotvec(r[k + 1], r[k])
         h0, h1 = knot[k + 1] - knot[k], knot[k + 2] - knot[k + 1]
-        v = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1
-        s_out.append(r[k + 1] * Rotation.from_rotvec(0.5 * (v * h1 - lp)))
-        s_in.append(r[k + 1] * Rotation.from_rotvec(-0.5 * (lm + v * h0)))
+        s_out.append(r[k + 1] * Rotation.from_rotvec(0.5 * (v[k] * h1 - lp)))
+        s_in.append(r[k + 1] * Rotation.from_rotvec(-0.5 * (lm + v[k] * h0)))
+
+    q = np.vstack([to_wxyz(r[k + 1]) for k in range(K)])
+    for k in range(1, K):  # the keys' signs, as rotblend aligns them; s_in, s_out take their key's
+        q[k] = q[k] if q[k] @ q[k - 1] >= 0 else -q[k]
+    same = lambda x, k: x if x @ q[k] >= 0 else -x  # noqa: E731
+    so = [same(to_wxyz(x), k) for k, x in enumerate(s_out)]
+    si = [same(to_wxyz(x), k) for k, x in enumerate(s_in)]
 
     def inside(i, u, tau, kn):
-        return to_wxyz(slerp(slerp(r[i + 1], r[i + 2], u), slerp(s_out[i], s_in[i + 1], u), 2 * u * (1 - u)))
+        return sphere_slerp(sphere_slerp(q[i], q[i + 1], u), sphere_slerp(so[i], si[i + 1], u), 2 * u * (1 - u))
     return inside

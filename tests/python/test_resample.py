@@ -187,3 +187,36 @@ def test_bad_batches_name_the_track():
         rotblend.resample_many([0, 3], [0, 1, 2, 3], q, [0, 2], [0.0, 1.0])
     with pytest.raises(ValueError, match="order: 1 orders for 2 tracks"):
         rotblend.resample_many([0, 2, 4], [0, 1, 0, 1], q, [0, 1, 2], [0.0, 1.0], order=["XYZ"])
+
+
+@pytest.mark.parametrize("method,scheme", PAIRS)
+@pytest.mark.parametrize("seed", [40, 41, 42])
+def test_no_jumps_even_with_uneven_large_angle_keys(method, scheme, seed):
+    # Keys up to 170 degrees apart, gaps from 1 to 50 frames: the curve may be fast, never discontinuous.
+    # A jump keeps its size however finely it is sampled; motion shrinks with the step.
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(np.r_[1.0, rng.choice([1.0, 4.0, 50.0], 7)])
+    q = to_wxyz(Rotation.from_rotvec(np.cumsum(rng.normal(size=(8, 3)) * np.radians(170) / np.sqrt(3), axis=0)))
+    for knots in rotblend.KNOTS:
+        steps = []
+        for n in (20_000, 200_000):
+            r = rotblend.resample(times, q, np.linspace(times[0], times[-1], n), method=method, scheme=scheme,
+                                  knots=knots)
+            steps.append(angle_between(r[1:], r[:-1]).max())
+        assert steps[1] < 0.3 * steps[0], (knots, np.degrees(steps))
+
+
+def test_a_quick_move_into_a_long_hold_stays_smooth():
+    # Keys at 1, 5, 9 then 61, 97: the pyramid would extrapolate the 4-frame segments 13 times over, around
+    # the sphere; those segments are the spherical Bezier with the same tangents. Smooth (C1) throughout.
+    times = np.array([1.0, 5.0, 9.0, 61.0, 97.0])
+    q = to_wxyz(Rotation.from_rotvec(np.outer(np.radians([0, 40, 80, 120, 170]), [0, 0, 1])))
+    s = np.linspace(1, 97, 96 * 40 + 1)
+    got = rotblend.resample(times, q, s)
+    assert angle_between(got, reference.resample(times, q, s, "geodesic", "catmull_rom", "time")).max() < 1e-9
+    c = rotblend.compare(s, got, got, times)
+    speed = c["speed_blender"]["per_interval"]
+    assert c["speed_blender"]["max_acceleration"] < 2.0  # degrees per frame^2; no spike anywhere
+    for k in times[1:-1]:  # the speed is continuous through each key
+        n = int(np.searchsorted(s, k))
+        assert abs(speed[n] - speed[n - 1]) < 0.05, k
