@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-numpy python3-scipy
-          python3-pytest python3-hypothesis python3-matplotlib libgtest-dev libbenchmark-dev)
+          python3-pytest python3-hypothesis python3-matplotlib libgtest-dev libbenchmark-dev xvfb xauth)
 
 missing=()
 for p in "${packages[@]}"; do

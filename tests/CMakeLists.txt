@@ -31,3 +31,11 @@ if(ROTBLEND_BLENDER_MODULE)
                          ENVIRONMENT "ROTBLEND_ADDON_DIR=${ROTBLEND_ADDON_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The panels, drawn by Blender's real UI under Xvfb (software OpenGL).
+find_program(ROTBLEND_XVFB_RUN xvfb-run)
+if(ROTBLEND_BLENDER_MODULE AND ROTBLEND_XVFB_RUN)
+  add_test(NAME gui.panels COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gui/run.sh ${ROTBLEND_BLENDER}
+                                   ${CMAKE_CURRENT_BINARY_DIR}/panels.png)
+  set_tests_properties(gui.panels PROPERTIES LABELS gui ENVIRONMENT "ROTBLEND_ADDON_DIR=${ROTBLEND_ADDON_DIR}")
+endif()

@@ -88,24 +88,27 @@ class ROTBLEND_OT_compare(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def draw_compare_table(layout, s, count=12):
+def draw_compare_table(layout, s, count=8):
+    """The last comparison, worst first: a name line and a numbers line per target (the sidebar is narrow)."""
     if not s.compare_rows:
         return
     box = layout.box()
-    box.label(text="Blender vs rebaked (worst first)")
-    grid = box.grid_flow(row_major=True, columns=4, even_columns=False, align=True)
-    for text in ("Target", "Max dev.", "Speed var.", "Long way"):
-        grid.label(text=text)
+    box.label(text="Blender vs rebaked, worst first", icon="GRAPH")
     for row in list(s.compare_rows)[:count]:
-        grid.label(text=row.target)
-        grid.label(text=f"{row.max_deviation:.2f}\u00b0 @ {row.frame:g}")
-        grid.label(text=f"{row.speed_blender:.2f} \u2192 {row.speed_rebaked:.2f}")
-        grid.label(text=str(row.long_way))
+        col = box.column(align=True)
+        col.label(text=row.target, icon="BONE_DATA" if "bone" in row.target else "OBJECT_DATA")
+        line = col.row()
+        line.label(text=f"{row.max_deviation:.1f}\u00b0 at {row.frame:g}")
+        line.label(text=f"{row.speed_blender:.1f}\u00d7\u2192{row.speed_rebaked:.1f}\u00d7 speed")
+        if row.long_way:
+            col.label(text=f"{row.long_way} long-way segment{'s' if row.long_way > 1 else ''}", icon="ERROR")
     if len(s.compare_rows) > count:
         box.label(text=f"{len(s.compare_rows) - count} more in Text 'rotblend compare'")
 
 
 def draw_settings(layout, s):
+    layout.use_property_split = True
+    layout.use_property_decorate = False
     col = layout.column()
     col.prop(s, "method")
     col.prop(s, "scheme")
@@ -116,10 +119,11 @@ def draw_settings(layout, s):
     col.prop(s, "step")
     col.prop(s, "use_frame_range")
     if s.use_frame_range:
-        row = col.row(align=True)
-        row.prop(s, "frame_start")
-        row.prop(s, "frame_end")
+        sub = col.column(align=True)
+        sub.prop(s, "frame_start")
+        sub.prop(s, "frame_end")
     col.prop(s, "output_mode")
+    col = layout.column(heading="Options")
     col.prop(s, "in_place")
     col.prop(s, "bake_modifiers")
     col.prop(s, "ghost")
@@ -127,9 +131,10 @@ def draw_settings(layout, s):
 
 def buttons(layout, s):
     """The Bake and Compare buttons, carrying the panel's settings."""
-    row = layout.row(align=True)
-    for op_class, icon in ((ROTBLEND_OT_bake, "ACTION"), (ROTBLEND_OT_compare, "GRAPH")):
-        op = row.operator(op_class.bl_idname, icon=icon)
+    col = layout.column(align=True)
+    col.scale_y = 1.3
+    for op_class, icon, text in ((ROTBLEND_OT_bake, "ACTION", "Bake"), (ROTBLEND_OT_compare, "GRAPH", "Compare")):
+        op = col.operator(op_class.bl_idname, icon=icon, text=text)
         for name in properties.bake_properties():
             setattr(op, name, getattr(s, name))
 

@@ -31,12 +31,13 @@ def bake_properties():
         "in_place": BoolProperty(name="In Place", default=False,
                                  description="Overwrite the original action (off: bake into a copy and keep the "
                                              "original with a fake user)"),
-        "output_mode": EnumProperty(name="Output", items=_items(opts.OUTPUT_MODES), default="KEEP",
+        "output_mode": EnumProperty(name="Output", items=[(k, label, text) for k, (label, text) in
+                                                          opts.OUTPUT_MODES.items()], default="KEEP",
                                     description="Rotation mode of the baked channels"),
         "bake_modifiers": BoolProperty(name="Bake Modifiers", default=False,
                                        description="Bake through F-curve modifiers on rotation channels (they are "
                                                    "removed from the baked curves)"),
-        "ghost": BoolProperty(name="Ghost of the Original", default=False,
+        "ghost": BoolProperty(name="Ghost", default=False,
                               description="Add a copy of each rig playing the original action, in another color, "
                                           "beside the baked one"),
     }

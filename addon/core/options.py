@@ -21,9 +21,10 @@ KNOTS = {
     "uniform": "Every segment on [0, 1], as in the lecture's weights",
 }
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
-OUTPUT_MODES = {
-    "KEEP": "Keep each target's rotation mode (Euler written continuous, quaternions sign-continuous)",
-    "QUATERNION": "Switch every target to quaternion rotation",
+OUTPUT_MODES = {  # identifier: (label, description)
+    "KEEP": ("Keep Mode", "Keep each target's rotation mode (Euler written continuous, quaternions "
+                                   "sign-continuous)"),
+    "QUATERNION": ("Quaternion", "Switch every target to quaternion rotation"),
 }
 
 

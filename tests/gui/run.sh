@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# tests/gui/run.sh BLENDER OUT.png: Blender's UI under Xvfb drawing the rotblend panels; fails on any
+# Python traceback in its output (draw errors are printed, not raised).
+set -uo pipefail
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
+timeout 300 xvfb-run -a -s "-screen 0 1600x1000x24" env PATH="/usr/bin:$PATH" "$1" --factory-startup \
+  --python-exit-code 1 --python "$(dirname "$0")/panels.py" -- "$2" >"$log" 2>&1
+status=$?
+cat "$log"
+if [ $status -ne 0 ] || grep -q "Traceback" "$log" || ! grep -q "PANELS DRAWN" "$log" || [ ! -s "$2" ]; then
+  echo "FAILED: Blender's UI did not draw the rotblend panels cleanly (exit $status)"
+  exit 1
+fi
+echo "the rotblend panels drew without error: $2"
