@@ -10,6 +10,13 @@ target_include_directories(rotblend_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(rotblend_core PUBLIC Eigen3::Eigen)
 # errno is never read: lets sin and cos of one angle become one sincos call.
 target_compile_options(rotblend_core PUBLIC ${ROTBLEND_WARNINGS} -fno-math-errno)
+# The AVX2 kernel: its own file and flags, chosen at run time by a processor check.
+option(ROTBLEND_AVX2 "Build the AVX2/FMA kernel (x86-64, chosen at run time)" ON)
+if(ROTBLEND_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_sources(rotblend_core PRIVATE src/pyramid_avx2.cpp)
+  set_source_files_properties(src/pyramid_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_compile_definitions(rotblend_core PRIVATE ROTBLEND_AVX2)
+endif()
 find_package(Threads REQUIRED)
 target_link_libraries(rotblend_core PUBLIC Threads::Threads)
 

@@ -15,6 +15,10 @@
 #include "rotblend/quaternion.hpp"
 #include "rotblend/weights.hpp"
 
+#ifdef ROTBLEND_AVX2
+#include "pyramid_avx2.hpp"
+#endif
+
 namespace rotblend {
 namespace {
 
@@ -100,33 +104,94 @@ private:
     std::size_t K_, i_ = 0;
 };
 
-// Runs eval(i, u, tau) for each sample inside the keys (u in [0, 1) on segment i, tau the same time
-// on the knots' scale; eval returns a unit quaternion), holds the end keys outside, and writes
-// quaternions whose signs follow each other.
+// Where a sample falls: before the first key, after the last, or inside segment i at u in [0, 1)
+// (tau: the same time on the knots' scale).
+struct Place {
+    enum { before, after, inside } where;
+    long i;
+    double u, tau;
+};
+
+Place locate(const Keys& keys, SegmentFinder& find, double x) {
+    const std::size_t K = keys.K;
+    if (K == 1 || x <= keys.t[0]) return {Place::before, 0, 0.0, 0.0};
+    if (x >= keys.t[K - 1]) return {Place::after, static_cast<long>(K) - 1, 0.0, 0.0};
+    const std::size_t i = find(x);
+    const double u = (x - keys.t[i]) / (keys.t[i + 1] - keys.t[i]);
+    const double* kn = &keys.knot(static_cast<long>(i));
+    return {Place::inside, static_cast<long>(i), u, kn[0] + u * (kn[1] - kn[0])};
+}
+
+// Runs eval(i, u, tau) for each sample inside the keys (eval returns a unit quaternion), holds the
+// end keys outside, and writes quaternions whose signs follow each other (the first sample's follows
+// its segment's first key).
 template <class Eval>
 void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, Eval&& eval) {
-    const std::size_t K = keys.K;
-    SegmentFinder find(keys.t, K);
+    SegmentFinder find(keys.t, keys.K);
     Quat prev = keys.q(0);
     for (std::size_t s = 0; s < S; ++s) {
-        const double x = st[s];
-        Quat r;
-        if (K == 1 || x <= keys.t[0]) {
-            r = keys.q(0);
-        } else if (x >= keys.t[K - 1]) {
-            r = keys.q(static_cast<long>(K) - 1);
-        } else {
-            const std::size_t i = find(x);
-            const double u = (x - keys.t[i]) / (keys.t[i + 1] - keys.t[i]);
-            const double* kn = &keys.knot(static_cast<long>(i));
-            r = eval(static_cast<long>(i), u, kn[0] + u * (kn[1] - kn[0]));
-            if (s == 0) prev = keys.q(static_cast<long>(i));
+        const Place at = locate(keys, find, st[s]);
+        Quat r = keys.q(at.i);
+        if (at.where == Place::inside) {
+            r = eval(at.i, at.u, at.tau);
+            if (s == 0) prev = keys.q(at.i);
         }
         r = quat::aligned(r, prev);
         Eigen::Map<Quat>(out + 4 * s) = r;
         prev = r;
     }
 }
+
+#ifdef ROTBLEND_AVX2
+// sample_all for segments that are three levels of great-arc blends (detail::PyramidSegment), eight
+// samples at a time with AVX2; holds stay scalar.
+void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegment>& seg, const double* st,
+                        std::size_t S, double* out) {
+    constexpr int L = detail::pyramid_lanes;
+    SegmentFinder find(keys.t, keys.K);
+    const detail::PyramidSegment* lane_seg[L];
+    double lane_tau[L], lane_out[4 * L];
+    std::size_t lane_sample[L];
+    int lanes = 0;
+    auto flush = [&] {
+        for (int l = lanes; l < L; ++l) lane_seg[l] = lane_seg[0], lane_tau[l] = lane_tau[0];  // padding
+        detail::pyramid8_avx2(lane_seg, lane_tau, lane_out);
+        for (int l = 0; l < lanes; ++l) std::copy(lane_out + 4 * l, lane_out + 4 * l + 4, out + 4 * lane_sample[l]);
+        lanes = 0;
+    };
+    Quat first = keys.q(0);
+    for (std::size_t s = 0; s < S; ++s) {
+        const Place at = locate(keys, find, st[s]);
+        if (s == 0) first = keys.q(at.i);
+        if (at.where != Place::inside) {
+            Eigen::Map<Quat>(out + 4 * s) = keys.q(at.i);
+        } else {
+            lane_seg[lanes] = &seg[at.i], lane_tau[lanes] = at.tau, lane_sample[lanes] = s;
+            if (++lanes == L) flush();
+        }
+    }
+    if (lanes) flush();
+    Quat prev = first;  // signs follow each other, as in sample_all
+    for (std::size_t s = 0; s < S; ++s) {
+        Eigen::Map<Quat> r(out + 4 * s);
+        r = quat::aligned(Quat(r), prev);
+        prev = r;
+    }
+}
+
+detail::PyramidSegment levels(const std::array<Arc, 3>& arcs, const std::array<double, 6>& off,
+                              const std::array<double, 6>& inv) {
+    detail::PyramidSegment g;
+    for (int j = 0; j < 3; ++j) {
+        Eigen::Map<Quat>(g.a[j]) = arcs[j].a;
+        Eigen::Map<Quat>(g.p[j]) = arcs[j].p;
+        g.angle[j] = arcs[j].angle;
+    }
+    std::copy(off.begin(), off.end(), g.off);
+    std::copy(inv.begin(), inv.end(), g.inv);
+    return g;
+}
+#endif
 
 weights::W4 scheme_weights(Scheme scheme, const double* kn, double tau) {
     switch (scheme) {
@@ -208,7 +273,7 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
                 bezier[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
                 use_bezier[i] = 1;
             }
-            return sample_all(keys, st, S, out, [&](long i, double u, double tau) {
+            auto eval = [&](long i, double u, double tau) {
                 if (use_bezier[i]) {
                     const std::array<Arc, 3>& b = bezier[i];
                     const Quat d0 = b[0](u), d1 = b[1](u), d2 = b[2](u);
@@ -222,7 +287,26 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
                 const Quat b1 = Arc(a1, a2, false)((tau - t0) / (t2 - t0));
                 const Quat b2 = Arc(a2, a3, false)((tau - t1) / (t3 - t1));
                 return Arc(b1, b2, false)((tau - t1) / (t2 - t1));
-            });
+            };
+#ifdef ROTBLEND_AVX2
+            if (o.simd && simd_available()) {  // the same levels, eight samples at a time
+                std::vector<detail::PyramidSegment> seg(keys.K - 1);
+                for (long i = 0; i + 1 < K; ++i) {
+                    const double* kn = &keys.knot(i);
+                    const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+                    if (use_bezier[i]) {
+                        const double h = 1.0 / (t2 - t1);
+                        seg[i] = levels(bezier[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
+                    } else {
+                        seg[i] = levels({arc[i], arc[i + 1], arc[i + 2]}, {t0, t1, t2, t0, t1, t1},
+                                        {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1),
+                                         1 / (t2 - t1)});
+                    }
+                }
+                return sample_levels_avx2(keys, seg, st, S, out);
+            }
+#endif
+            return sample_all(keys, st, S, out, eval);
         }
 
         case Scheme::bspline: {  // cumulative: q[i-1] exp(c1 w[i]) exp(c2 w[i+1]) exp(c3 w[i+2])
@@ -322,6 +406,14 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
 }
 
 }  // namespace
+
+bool simd_available() {
+#ifdef ROTBLEND_AVX2
+    return detail::avx2_available();
+#else
+    return false;
+#endif
+}
 
 Method parse_method(std::string_view name) { return parse<Method>(name, method_names, "method"); }
 Scheme parse_scheme(std::string_view name) { return parse<Scheme>(name, scheme_names, "scheme"); }

@@ -32,7 +32,11 @@ struct Options {
     Scheme scheme = Scheme::catmull_rom;
     Knots knots = Knots::time;
     euler::Order order = euler::Order::XYZ;  // for method euler
+    bool simd = true;  // vector kernels where the processor has them (off: the scalar path, for tests)
 };
+
+// Whether this build and processor run the vector kernel (AVX2 and FMA; geodesic catmull_rom).
+bool simd_available();
 
 // Throws InputError where the pair cannot go together (squad is geodesic only).
 void check_options(const Options& options);
