@@ -3,10 +3,8 @@
 # Prints medians and ratios measured in the same run; asserts nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/bootstrap.sh
+scripts/build.sh --quiet
 export PATH="/usr/bin:$PATH"
-cmake --preset default >/dev/null
-cmake --build --preset default >/dev/null
 echo "== C++ engine (Google Benchmark)"
 build/native/rotblend_bench --benchmark_min_time=0.5
 echo "== rotblend.resample against scipy"

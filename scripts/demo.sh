@@ -4,9 +4,7 @@
 # and bakes it. Writes demo-out/demo.blend, demo-out/report.json and demo-out/compare.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/bootstrap.sh
+scripts/build.sh --quiet
 export PATH="/usr/bin:$PATH"
-cmake --preset default >/dev/null
-cmake --build --preset default >/dev/null
 blender -b --factory-startup --python-exit-code 1 --python scripts/demo.py -- "${1:-demo-out}" 2>&1 |
-  grep -vE '^(Blender [0-9].*|Read prefs: .*|Blender quit|Info: Saved .*)$'
+  grep -vE '^(Blender [0-9].*|Read prefs: .*|Blender quit|Info: Saved .*|Info: Total files .*)$'

@@ -3,8 +3,6 @@
 # Python module's tests, and the add-on's tests in headless Blender).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/bootstrap.sh
-export PATH="/usr/bin:$PATH"  # Debian's python3 and blender, ahead of any pyenv
-cmake --preset default >/dev/null
-cmake --build --preset default
+scripts/build.sh
+export PATH="/usr/bin:$PATH"
 ctest --preset default "$@"

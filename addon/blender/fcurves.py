@@ -25,11 +25,11 @@ def is_layered(action):
     return getattr(action, "is_action_layered", False) or not hasattr(action, "fcurves")
 
 
-def curves(action, anim_data):
-    """The F-curves that animate anim_data's owner from this action."""
+def every_curve(action):
+    """Every F-curve of the action, of every slot."""
     if is_layered(action):
-        bag = _channelbag(action, anim_data)
-        return list(bag.fcurves) if bag else []
+        return [fc for layer in action.layers for strip in layer.strips for bag in strip.channelbags
+                for fc in bag.fcurves]
     return list(action.fcurves)
 
 

@@ -1,7 +1,5 @@
 """A ghost: a copy of a rig or object that plays the original action, drawn in another color beside
 the baked one, so that both can be scrubbed together."""
-import bpy
-
 from . import fcurves
 
 COLOR = (1.0, 0.35, 0.1, 1.0)
@@ -41,6 +39,3 @@ def _color_bones(ghost):
         for b in ghost.pose.bones:
             b.color.palette = "THEME01"
 
-
-def is_ghost(ob):
-    return ob.name.endswith(".original") and bpy.data.objects.get(ob.name[: -len(".original")]) is not None

@@ -65,8 +65,9 @@ def open_input(path, rotate_mode=None):
 def rekey_rotations(every):
     """Keeps only every `every`-th key of each rotation F-curve in the file (the first and last stay):
     sparse keys, as an animator would set them, from dense motion capture."""
+    from . import fcurves
     for action in bpy.data.actions:
-        for fc in action.fcurves:
+        for fc in fcurves.every_curve(action):
             if "rotation" not in fc.data_path:
                 continue
             kps = fc.keyframe_points
