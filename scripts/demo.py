@@ -69,6 +69,13 @@ def build_rig():
         for kp in fc.keyframe_points:
             kp.interpolation = BONES[bone][3]
     rig.animation_data.action.name = "demo_original"
+    for name in BONES:  # something to see: a long box on each bone
+        bpy.ops.mesh.primitive_cube_add(size=1)
+        box = bpy.context.active_object
+        box.name = f"{name}_box"
+        box.scale = (0.15, 0.6, 0.15)
+        box.parent, box.parent_type, box.parent_bone = rig, "BONE", name
+        box.location = (0, -0.6, 0)  # along the bone, from its head
     return rig
 
 

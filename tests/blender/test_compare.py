@@ -95,8 +95,17 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     frames, quats = scenes.key_rotations()
     arm = scenes.armature("rig", ("QUATERNION", "XYZ"), frames, quats, interpolation="BEZIER")
     original = arm.animation_data.action
+    skin = bpy.data.objects.new("skin", bpy.data.meshes.new("skin"))  # a character's mesh, deformed by the rig
+    bpy.context.scene.collection.objects.link(skin)
+    skin.parent = arm
+    skin.modifiers.new("Armature", "ARMATURE").object = arm
+    skin.data.materials.append(bpy.data.materials.new("skin material"))
     scenes.select_only(arm)
     assert bpy.ops.rotblend.bake(ghost=True) == {"FINISHED"}
+    ghost_skin = bpy.data.objects["skin.original"]
+    assert ghost_skin.parent.name == "rig.original" and ghost_skin.modifiers["Armature"].object.name == "rig.original"
+    assert [m.name for m in ghost_skin.data.materials] == ["rotblend ghost"]
+    assert [m.name for m in skin.data.materials] == ["skin material"] and skin.modifiers["Armature"].object == arm
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["ghosts"] == ["rig.original"]
     assert {"max_deviation_deg", "speed_ratio_blender", "speed_ratio_rebaked", "long_way_segments", "min_norm"} <= \
