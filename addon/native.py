@@ -1,12 +1,19 @@
 """Loads the native rotblend module bundled beside this file, or says why it cannot."""
 import glob
 import os
+import re
 import sys
 import sysconfig
 
 
 class NativeModuleError(ImportError):
     pass
+
+
+def _python_of(filename):
+    """'rotblend.cpython-310-x86_64-linux-gnu.so' -> 'Python 3.10'."""
+    m = re.search(r"cpython-(\d)(\d+)", filename)
+    return f"Python {m.group(1)}.{m.group(2)}" if m else f"an unknown Python ({filename})"
 
 
 def load():
@@ -22,9 +29,9 @@ def load():
         if not found:
             why = f"no native module in {here}"
         else:
-            built = [f.split(".")[1] if f.count(".") >= 2 else f for f in found]
-            why = (f"the bundled module ({', '.join(found)}) was built for another Python "
-                   f"({', '.join(built)}) or does not load ({e})")
+            built = sorted({_python_of(f) for f in found})
+            why = (f"the bundled module ({', '.join(found)}) was built for {' and '.join(built)}, or does not "
+                   f"load ({e})")
         raise NativeModuleError(
             f"rotblend: {why}. This Blender runs {running} and needs {wanted}: build the add-on for it with "
             f"cmake -DROTBLEND_BLENDER=/path/to/blender (see README, 'Official Blender builds').") from e

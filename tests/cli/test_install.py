@@ -51,7 +51,8 @@ def test_module_for_another_python_is_explained(tmp_path):
     r = run_blender("install_and_bake.py", repacked(tmp_path, "rotblend.cpython-310-x86_64-linux-gnu.so"),
                     env=fresh(tmp_path))
     assert not r["enabled"]
-    assert "built for another Python (cpython-310-x86_64-linux-gnu)" in r["enable_error"]
+    assert "was built for Python 3.10" in r["enable_error"]
+    assert f"This Blender runs Python {sys.version_info.major}.{sys.version_info.minor}" in r["enable_error"]
     assert "needs rotblend.cpython-311" in r["enable_error"]
 
 
