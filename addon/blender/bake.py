@@ -1,7 +1,7 @@
 """The bake: read every target, check everything, resample all targets in one native call, write.
 Nothing is changed until every target has passed its checks."""
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -20,14 +20,14 @@ class Plan:
     prop: str
     curves: list
     key_frames: np.ndarray
-    key_quats: np.ndarray
+    key_quats: np.ndarray  # quaternion mode: Blender's raw channel values (the native module normalizes)
     samples: np.ndarray
     order: str
     first_values: np.ndarray  # Blender's channel values at the first sample: the baked curve starts from them
-    out: dict = field(default_factory=dict)
 
 
-def key_quats(native, mode, values):
+def channel_quats(native, mode, values):
+    """Blender's rotation channel values (N, channels) in rotation mode `mode` as (N, 4) quaternions."""
     if mode == "QUATERNION":
         return values
     if mode == "AXIS_ANGLE":
@@ -61,7 +61,7 @@ def plan_target(native, target, options):
     samples = frames_mod.sample_frames(start, end, options.step)
     mode = target.rotation_mode
     order = mode if options.target_order and mode in EULER_MODES else options.order
-    return Plan(target, anim_data, action, prop, curves, frames, key_quats(native, mode, values), samples, order,
+    return Plan(target, anim_data, action, prop, curves, frames, channel_quats(native, mode, values), samples, order,
                 read.values_at(target, prop, curves, samples[:1])[0])
 
 
@@ -164,19 +164,24 @@ def bake(native, targets, options, progress=None):
     baked = resample(native, plans, options, at=lambda p: p.samples)
     at_keys = resample(native, plans, options, at=lambda p: p.key_frames)
     metrics = [compare.metrics(native, p, q, k) for p, q, k in zip(plans, baked, at_keys)]  # before any write
+    modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
+    for p in plans:
+        bone = p.target.bone.name if p.target.bone else None
+        modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.target.rotation_mode
     actions = output_actions(plans, options.in_place)
     for n, p in enumerate(plans):
         action = actions[p.action.name_full]
         prop, written = write_plan(native, p, action, baked[n], options)
-        p.out = dict(p.target.as_dict(), rotation_mode=p.target.rotation_mode, written_as=prop,
-                     keys_read=int(len(p.key_frames)), keys_written=int(written), samples=int(len(p.samples)),
-                     frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name,
-                     action=action.name, compare=compare.summary(metrics[n]))
-        report["targets"].append(p.out)
+        report["targets"].append(dict(
+            p.target.as_dict(), rotation_mode=p.target.rotation_mode, written_as=prop,
+            keys_read=int(len(p.key_frames)), keys_written=int(written), samples=int(len(p.samples)),
+            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name,
+            compare=compare.summary(metrics[n])))
         if progress:
             progress(n + 1)
     if options.ghost:
         from . import ghost
-        report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action).name
-                            for p in {id(p.anim_data.id_data): p for p in plans}.values()]
+        owners = {p.anim_data.id_data.name: p for p in plans}.values()
+        report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action, modes[p.anim_data.id_data.name]).name
+                            for p in owners]
     return report_mod.finish(report, time.perf_counter() - t0)

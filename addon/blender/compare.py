@@ -19,7 +19,7 @@ def metrics(native, plan, rebaked, rebaked_at_keys):
         extra = dict(raw_quats=raw, raw_key_quats=plan.key_quats)
     elif mode in EULER_MODES:
         extra = dict(raw_eulers=raw)
-    return native.compare(plan.samples, bake.key_quats(native, mode, raw), rebaked, plan.key_frames,
+    return native.compare(plan.samples, bake.channel_quats(native, mode, raw), rebaked, plan.key_frames,
                           key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
                           rebaked_at_keys=rebaked_at_keys, **extra)
 

@@ -9,8 +9,12 @@ COLOR = (1.0, 0.35, 0.1, 1.0)
 MATERIAL = "rotblend ghost"
 
 
-def add(owner, original_action):
+def add(owner, original_action, modes):
+    """modes: {bone name, or None for the object itself: the rotation mode the original action was keyed
+    for}, since a bake may have switched the rig to quaternions."""
     ghost = _copy(owner, owner.users_collection)
+    for bone, mode in modes.items():
+        (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode
     ghost.name = owner.name + ".original"
     if ghost.animation_data is None:
         ghost.animation_data_create()

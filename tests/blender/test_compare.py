@@ -6,7 +6,7 @@ import math
 import bpy
 import numpy as np
 import pytest
-from mathutils import Quaternion
+from mathutils import Euler, Quaternion
 
 import scenes
 
@@ -121,3 +121,18 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
     with pytest.raises(RuntimeError, match="ghost: plays the original action"):
         bpy.ops.rotblend.bake(ghost=True, in_place=True)
+
+
+def test_the_ghost_keeps_the_modes_of_the_original_when_the_bake_switches_to_quaternions():
+    frames, quats = scenes.key_rotations()
+    arm = scenes.armature("rig", ("ZXY",), frames, quats)
+    original = arm.animation_data.action
+    scenes.select_only(arm)
+    assert bpy.ops.rotblend.bake(ghost=True, output_mode="QUATERNION") == {"FINISHED"}
+    assert arm.pose.bones["bone_ZXY"].rotation_mode == "QUATERNION"
+    pb = bpy.data.objects["rig.original"].pose.bones["bone_ZXY"]
+    assert pb.rotation_mode == "ZXY"
+    bpy.context.scene.frame_set(20)
+    fcs = [original.fcurves.find(pb.path_from_id("rotation_euler"), index=i) for i in range(3)]
+    want = Euler([fc.evaluate(20) for fc in fcs], "ZXY").to_quaternion()
+    assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
