@@ -220,3 +220,29 @@ def test_a_quick_move_into_a_long_hold_stays_smooth():
     for k in times[1:-1]:  # the speed is continuous through each key
         n = int(np.searchsorted(s, k))
         assert abs(speed[n] - speed[n - 1]) < 0.05, k
+
+
+step_angles = st.one_of(st.floats(0, np.pi), st.floats(0, 1e-9), st.floats(np.pi - 1e-9, np.pi))
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.tuples(st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 1e-3),
+                          step_angles), min_size=1, max_size=6),
+       st.sampled_from(PAIRS), st.sampled_from(rotblend.KNOTS))
+def test_key_steps_near_0_and_pi_stay_rotations_and_interpolating_schemes_hit_the_keys(steps, pair, knots):
+    method, scheme = pair
+    rot = [Rotation.identity()]
+    for axis, a in steps:  # each key turns from the previous by a (possibly ~0 or ~pi) about axis
+        rot.append(rot[-1] * Rotation.from_rotvec(a * np.asarray(axis) / np.linalg.norm(axis)))
+    q = to_wxyz(Rotation.concatenate(rot))
+    times = np.arange(len(q), dtype=float) * 1.5
+    s = np.linspace(-1, times[-1] + 1, 61)
+    r = rotblend.resample(times, q, s, method=method, scheme=scheme, knots=knots)
+    m = as_rotation(r).as_matrix()
+    assert np.isfinite(r).all()
+    assert np.abs(np.einsum("nij,nkj->nik", m, m) - np.eye(3)).max() < 1e-12
+    assert np.abs(np.linalg.det(m) - 1).max() < 1e-12
+    if scheme != "bspline":
+        at_keys = rotblend.resample(times, q, times, method=method, scheme=scheme, knots=knots)
+        sign = np.where(np.sum(at_keys * q, axis=1) < 0, -1.0, 1.0)[:, None]
+        assert np.abs(at_keys - sign * q).max() < 1e-12
