@@ -32,14 +32,19 @@ std::string shape_of(const py::array& a) {
     return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// obj as a numpy array, or a null one where numpy cannot make one of it.
+py::array to_numpy_array(const py::handle& obj) {
+    try {
+        return py::array::ensure(obj);
+    } catch (const py::error_already_set&) {
+        return py::array();
+    }
+}
+
 // obj as a C-contiguous float64 array of the given shape (-1: any length), or a ValueError that says
 // what `name` should have been.
 Array as_array(const py::handle& obj, const char* name, std::vector<py::ssize_t> shape) {
-    py::array a;
-    try {
-        a = py::array::ensure(obj);
-    } catch (const py::error_already_set&) {
-    }
+    const py::array a = to_numpy_array(obj);
     if (!a) throw InputError(std::string(name) + ": expected an array of numbers");
     const char kind = a.dtype().kind();
     if (kind != 'f' && kind != 'i' && kind != 'u')
@@ -109,16 +114,22 @@ rotblend::Options options(const std::string& method, const std::string& scheme, 
     return o;
 }
 
+// key_times (K,) and key_quats (K, 4), checked against each other.
+std::pair<Array, Array> key_arrays(const py::handle& key_times, const py::handle& key_quats) {
+    Array kt = as_array(key_times, "key_times", {-1});
+    Array kq = as_array(key_quats, "key_quats", {-1, 4});
+    if (kq.shape(0) != kt.shape(0))
+        throw InputError("key_quats: " + std::to_string(kq.shape(0)) + " quaternions for " +
+                         std::to_string(kt.shape(0)) + " key_times");
+    return {kt, kq};
+}
+
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
                              const std::string& order) {
     const rotblend::Options o = options(method, scheme, knots, order);
-    const Array kt = as_array(key_times, "key_times", {-1});
-    const Array kq = as_array(key_quats, "key_quats", {-1, 4});
+    const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
-    if (kq.shape(0) != kt.shape(0))
-        throw InputError("key_quats: " + std::to_string(kq.shape(0)) + " quaternions for " +
-                         std::to_string(kt.shape(0)) + " key_times");
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
     rotblend::validate_track(kt.data(), kq.data(), K, st.data(), S);
     py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
@@ -131,11 +142,7 @@ py::array_t<double> resample(const py::handle& key_times, const py::handle& key_
 }
 
 std::vector<std::size_t> offsets(const py::handle& obj, const char* name, py::ssize_t total) {
-    py::array a;
-    try {
-        a = py::array::ensure(obj);
-    } catch (const py::error_already_set&) {
-    }
+    const py::array a = to_numpy_array(obj);
     if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
         throw InputError(std::string(name) + ": expected an array of integers");
     if (a.ndim() != 1 || a.shape(0) < 1) throw InputError(std::string(name) + ": expected shape (T + 1,), got " + shape_of(a));
@@ -158,12 +165,8 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
                                   const py::handle& key_quats, const py::handle& sample_offsets,
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
                                   const std::string& knots, const py::object& order, unsigned threads) {
-    const Array kt = as_array(key_times, "key_times", {-1});
-    const Array kq = as_array(key_quats, "key_quats", {-1, 4});
+    const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
-    if (kq.shape(0) != kt.shape(0))
-        throw InputError("key_quats: " + std::to_string(kq.shape(0)) + " quaternions for " +
-                         std::to_string(kt.shape(0)) + " key_times");
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
     const std::vector<std::size_t> so = offsets(sample_offsets, "sample_offsets", st.shape(0));
     if (ko.size() != so.size())

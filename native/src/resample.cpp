@@ -224,19 +224,25 @@ void resample_vector(const Keys& keys, const double* st, std::size_t S, const Op
 // How far past its keys (angle on the 3-sphere) the pyramid's first level may reach.
 constexpr double wrap_limit = 2.0 * so3::pi / 3.0;
 
-// The Catmull-Rom tangent at each key on the knots, in quaternion-log units per knot unit:
-// v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1, with L+- the logs towards the next and previous key
-// and h0, h1 the knot intervals before and after (uniform knots: (L+ - L-)/2).
-std::vector<Vec3> catmull_rom_tangents(const Keys& keys) {
-    std::vector<Vec3> v(keys.K);
+// At each key: the logs towards the next and previous key (L+, L-), the knot intervals before and
+// after (h0, h1), and the Catmull-Rom tangent on these knots, in quaternion-log units per knot unit:
+// v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1 (uniform knots: (L+ - L-)/2).
+struct KeyTangent {
+    Vec3 lp, lm, v;
+    double h0, h1;
+};
+
+std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys) {
+    std::vector<KeyTangent> out(keys.K);
     for (long k = 0; k < static_cast<long>(keys.K); ++k) {
+        KeyTangent& t = out[k];
         const Quat& q = keys.q(k);
-        const Vec3 lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
-        const Vec3 lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
-        const double h0 = keys.knot(k) - keys.knot(k - 1), h1 = keys.knot(k + 1) - keys.knot(k);
-        v[k] = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1;
+        t.lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
+        t.lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
+        t.h0 = keys.knot(k) - keys.knot(k - 1), t.h1 = keys.knot(k + 1) - keys.knot(k);
+        t.v = -t.lm / t.h0 - (t.lp - t.lm) / (t.h0 + t.h1) + t.lp / t.h1;
     }
-    return v;
+    return out;
 }
 
 void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out) {
@@ -258,7 +264,7 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
             // uneven or very large keys), two points can pass through antipodal and the arc between
             // them jump sides. Such a segment is evaluated as the spherical Bezier (De Casteljau of
             // slerps) with the same end tangents, the pyramid's own at the keys, so the curve stays C1.
-            const std::vector<Vec3> v = catmull_rom_tangents(keys);
+            const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
             std::vector<std::array<Arc, 3>> bezier(keys.K - 1);
             std::vector<char> use_bezier(keys.K - 1, 0);
             for (long i = 0; i + 1 < K; ++i) {
@@ -268,8 +274,8 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
                                                (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
                 if (beyond + arc[i + 1].angle <= wrap_limit) continue;
                 const double h = t2 - t1;
-                const Quat b1 = quat::mul(keys.q(i), quat::exp(v[i] * (h / 3.0)));
-                const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-v[i + 1] * (h / 3.0)));
+                const Quat b1 = quat::mul(keys.q(i), quat::exp(tangent[i].v * (h / 3.0)));
+                const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-tangent[i + 1].v * (h / 3.0)));
                 bezier[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
                 use_bezier[i] = 1;
             }
@@ -324,15 +330,12 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
             // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key: key k leaves
             // towards s_out and arrives from s_in; with uniform knots both are Shoemake's
             // q exp(-(L+ + L-)/4).
-            const std::vector<Vec3> v = catmull_rom_tangents(keys);
+            const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
             std::vector<Quat> s_in(keys.K), s_out(keys.K);
             for (long k = 0; k < K; ++k) {
-                const Quat& q = keys.q(k);
-                const Vec3 lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
-                const Vec3 lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
-                const double h0 = keys.knot(k) - keys.knot(k - 1), h1 = keys.knot(k + 1) - keys.knot(k);
-                s_out[k] = quat::mul(q, quat::exp(0.5 * (v[k] * h1 - lp)));
-                s_in[k] = quat::mul(q, quat::exp(-0.5 * (lm + v[k] * h0)));
+                const KeyTangent& t = tangent[k];
+                s_out[k] = quat::mul(keys.q(k), quat::exp(0.5 * (t.v * t.h1 - t.lp)));
+                s_in[k] = quat::mul(keys.q(k), quat::exp(-0.5 * (t.lm + t.v * t.h0)));
             }
             // s_in, s_out carry their key's sign, so like the keys' arcs these need no flip; and the outer
             // slerp, between two moving points, must not flip (see catmull_rom).
