@@ -161,9 +161,7 @@ def bake(native, targets, options, progress=None):
     t0 = time.perf_counter()
     report = report_mod.new_report(options, native.__version__)
     plans = prepare(native, targets, options, report)
-    baked = resample(native, plans, options, at=lambda p: p.samples)
-    at_keys = resample(native, plans, options, at=lambda p: p.key_frames)
-    metrics = [compare.metrics(native, p, q, k) for p, q, k in zip(plans, baked, at_keys)]  # before any write
+    baked, metrics = compare.analyse(native, plans, options)  # before any write
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
@@ -172,11 +170,9 @@ def bake(native, targets, options, progress=None):
     for n, p in enumerate(plans):
         action = actions[p.action.name_full]
         prop, written = write_plan(native, p, action, baked[n], options)
-        report["targets"].append(dict(
-            p.target.as_dict(), rotation_mode=p.target.rotation_mode, written_as=prop,
-            keys_read=int(len(p.key_frames)), keys_written=int(written), samples=int(len(p.samples)),
-            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name,
-            compare=compare.summary(metrics[n])))
+        report["targets"].append(compare.entry(
+            p, metrics[n], written_as=prop, keys_written=int(written),
+            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name))
         if progress:
             progress(n + 1)
     if options.ghost:

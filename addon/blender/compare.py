@@ -9,6 +9,20 @@ from . import bake, read
 from .targets import EULER_MODES
 
 
+def analyse(native, plans, options):
+    """The rebaked rotations at each plan's samples (one native call) and, per plan, their comparison
+    with Blender's curve; read before anything is written."""
+    rebaked = bake.resample(native, plans, options, at=lambda p: p.samples)
+    at_keys = bake.resample(native, plans, options, at=lambda p: p.key_frames)
+    return rebaked, [metrics(native, p, q, k) for p, q, k in zip(plans, rebaked, at_keys)]
+
+
+def entry(plan, m, **extra):
+    """A target's line in a report."""
+    return dict(plan.target.as_dict(), rotation_mode=plan.target.rotation_mode, keys_read=int(len(plan.key_frames)),
+                samples=int(len(plan.samples)), **extra, compare=summary(m))
+
+
 def metrics(native, plan, rebaked, rebaked_at_keys):
     """rotblend.compare for one plan: Blender's curve at the plan's sample frames, as Blender
     evaluates its channels, against `rebaked`."""
@@ -26,18 +40,18 @@ def metrics(native, plan, rebaked, rebaked_at_keys):
 
 def summary(m):
     """The numbers a person reads first (what the panel's table and the bake report show)."""
-    def ratio(x):
+    def r6(x):
         return round(float(x), 6)
     return {
-        "max_deviation_deg": round(float(m["deviation"]["max"]), 6),
+        "max_deviation_deg": r6(m["deviation"]["max"]),
         "frame_of_max_deviation": float(m["deviation"]["frame_of_max"]),
-        "mean_deviation_deg": round(float(m["deviation"]["mean"]), 6),
-        "speed_ratio_blender": ratio(m["speed_blender"]["worst_segment_ratio"]),
-        "speed_ratio_rebaked": ratio(m["speed_rebaked"]["worst_segment_ratio"]),
-        "max_acceleration_blender": round(float(m["speed_blender"]["max_acceleration"]), 6),
-        "max_acceleration_rebaked": round(float(m["speed_rebaked"]["max_acceleration"]), 6),
-        "key_fidelity_rebaked_max_deg": round(float(np.max(m["key_fidelity_rebaked"], initial=0.0)), 6),
-        "min_norm": round(float(m["min_norm"]), 6) if "min_norm" in m else None,
+        "mean_deviation_deg": r6(m["deviation"]["mean"]),
+        "speed_ratio_blender": r6(m["speed_blender"]["worst_segment_ratio"]),
+        "speed_ratio_rebaked": r6(m["speed_rebaked"]["worst_segment_ratio"]),
+        "max_acceleration_blender": r6(m["speed_blender"]["max_acceleration"]),
+        "max_acceleration_rebaked": r6(m["speed_rebaked"]["max_acceleration"]),
+        "key_fidelity_rebaked_max_deg": r6(np.max(m["key_fidelity_rebaked"], initial=0.0)),
+        "min_norm": r6(m["min_norm"]) if "min_norm" in m else None,
         "long_way_segments": len(m.get("long_way_segments", ())),
         "euler_jumps": len(m.get("euler_jumps", ())),
     }
@@ -67,13 +81,9 @@ def compare(native, targets, options):
     t0 = time.perf_counter()
     report = report_mod.new_report(options, native.__version__)
     plans = bake.prepare(native, targets, options, report)
-    rebaked = bake.resample(native, plans, options, at=lambda p: p.samples)
-    at_keys = bake.resample(native, plans, options, at=lambda p: p.key_frames)
-    for p, q, k in zip(plans, rebaked, at_keys):
-        m = metrics(native, p, q, k)
-        report["targets"].append(dict(p.target.as_dict(), rotation_mode=p.target.rotation_mode,
-                                      keys_read=int(len(p.key_frames)), keys_written=0, samples=int(len(p.samples)),
-                                      action=p.action.name, compare=summary(m), series=series(p, m)))
+    _, per_plan = analyse(native, plans, options)
+    for p, m in zip(plans, per_plan):
+        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m)))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if np.isin(p.samples, p.key_frames).all()]
     if on_keys:
         report["notes"] = [f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both "

@@ -41,24 +41,24 @@ def _enable(module):
 
 
 def open_input(path, rotate_mode=None):
-    """Loads path into Blender; returns what was loaded, for the report."""
+    """Loads path into Blender."""
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{path}: no such file")
     ext = os.path.splitext(path)[1].lower()
     if ext == ".blend":
         bpy.ops.wm.open_mainfile(filepath=path)
-        return "blend"
+        return
     if ext == ".bvh":
         _enable("io_anim_bvh")
         with _bvh_open_without_U():
             kw = {"rotate_mode": rotate_mode} if rotate_mode else {}
             bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True, **kw)
-        return "bvh"
+        return
     if ext in (".glb", ".gltf"):
         _enable("io_scene_gltf2")
         with _numpy_bool():
             bpy.ops.import_scene.gltf(filepath=path)
-        return "gltf"
+        return
     raise ValueError(f"{path}: unknown input type {ext!r} (expected .blend, .bvh, .glb or .gltf)")
 
 

@@ -14,6 +14,12 @@ def _native():
     return native.load()
 
 
+def _write_text(name, report):
+    """The report as JSON in the Text datablock `name`, replacing what it held."""
+    text = bpy.data.texts.get(name) or bpy.data.texts.new(name)
+    text.from_string(json.dumps(report, indent=1))
+
+
 class ROTBLEND_OT_bake(bpy.types.Operator):
     """Rebake the rotations of the selected objects or pose bones, blended as real rotations"""
     bl_idname = "rotblend.bake"
@@ -50,8 +56,7 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        text = bpy.data.texts.get("rotblend report") or bpy.data.texts.new("rotblend report")
-        text.from_string(json.dumps(report, indent=1))
+        _write_text("rotblend report", report)
         self.report({"INFO"}, report_mod.summary_line(report))
         return {"FINISHED"}
 
@@ -80,8 +85,7 @@ class ROTBLEND_OT_compare(bpy.types.Operator):
             row.target, row.max_deviation, row.frame = t["target"], c["max_deviation_deg"], c["frame_of_max_deviation"]
             row.speed_blender, row.speed_rebaked = c["speed_ratio_blender"], c["speed_ratio_rebaked"]
             row.long_way = c["long_way_segments"]
-        text = bpy.data.texts.get("rotblend compare") or bpy.data.texts.new("rotblend compare")
-        text.from_string(json.dumps(report, indent=1))
+        _write_text("rotblend compare", report)
         worst = report["targets"][0]
         self.report({"INFO"}, f"rotblend: compared {len(report['targets'])} targets; worst {worst['target']}: "
                               f"{worst['compare']['max_deviation_deg']:.2f} deg from the rebake")

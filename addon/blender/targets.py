@@ -4,7 +4,9 @@ from typing import Optional
 
 import bpy
 
-EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+from ..core.options import ORDERS
+
+EULER_MODES = ORDERS  # Blender's Euler rotation modes are named by their orders
 # rotation_mode -> (property, number of channels)
 CHANNELS = {"QUATERNION": ("rotation_quaternion", 4), "AXIS_ANGLE": ("rotation_axis_angle", 4)}
 CHANNELS.update({m: ("rotation_euler", 3) for m in EULER_MODES})
