@@ -215,6 +215,15 @@ py::tuple names_tuple(const Names& names) {
 }
 
 
+// a (N,) finite and strictly increasing, or a ValueError naming the first index that is not.
+void check_increasing(const Array& a, const char* name) {
+    check_finite(a, name);
+    for (py::ssize_t n = 1; n < a.shape(0); ++n)
+        if (!(a.data()[n] > a.data()[n - 1]))
+            throw InputError(std::string(name) + "[" + std::to_string(n) + "] is not greater than " + name + "[" +
+                             std::to_string(n - 1) + "]");
+}
+
 // (N, 4) rows as unit quaternions; a zero row is an error naming it.
 Array unit_quats(const py::handle& obj, const char* name, py::ssize_t rows) {
     Array a = as_array(obj, name, {rows, 4});
@@ -252,13 +261,9 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     namespace mt = rotblend::metrics;
     const Array f = as_array(frames, "frames", {-1});
     const Array kf = as_array(key_frames, "key_frames", {-1});
-    check_finite(f, "frames");
-    check_finite(kf, "key_frames");
+    check_increasing(f, "frames");
+    check_increasing(kf, "key_frames");
     const py::ssize_t S = f.shape(0), K = kf.shape(0);
-    for (py::ssize_t s = 1; s < S; ++s)
-        if (!(f.data()[s] > f.data()[s - 1])) throw InputError("frames[" + std::to_string(s) + "] is not greater than frames[" + std::to_string(s - 1) + "]");
-    for (py::ssize_t k = 1; k < K; ++k)
-        if (!(kf.data()[k] > kf.data()[k - 1])) throw InputError("key_frames[" + std::to_string(k) + "] is not greater than key_frames[" + std::to_string(k - 1) + "]");
     const Array b = unit_quats(blender_quats, "blender_quats", S), r = unit_quats(rebaked_quats, "rebaked_quats", S);
     py::dict out;
     const mt::Deviation dev = mt::deviation(b.data(), r.data(), static_cast<std::size_t>(S));
@@ -272,13 +277,17 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     out["speed_rebaked"] = speed_dict(mt::speed(f.data(), r.data(), S, kf.data(), K), kf.data());
     if (!key_quats.is_none()) {
         const Array kq = unit_quats(key_quats, "key_quats", K);
-        for (const auto& [arg, name] : {std::pair{&blender_at_keys, "blender_at_keys"}, std::pair{&rebaked_at_keys, "rebaked_at_keys"}}) {
-            if (arg->is_none()) continue;
-            const Array at = unit_quats(*arg, name, K);
+        // degrees between each curve at the key frames and the keys
+        auto fidelity = [&](const py::object& at_keys, const char* name, const char* key) {
+            if (at_keys.is_none()) return;
+            const Array at = unit_quats(at_keys, name, K);
             std::vector<double> deg(static_cast<std::size_t>(K));
-            for (py::ssize_t k = 0; k < K; ++k) deg[k] = 180.0 / rotblend::so3::pi * mt::rotation_angle(at.data() + 4 * k, kq.data() + 4 * k);
-            out[py::str(std::string("key_fidelity_") + (name[0] == 'b' ? "blender" : "rebaked"))] = to_numpy(deg);
-        }
+            for (py::ssize_t k = 0; k < K; ++k)
+                deg[k] = 180.0 / rotblend::so3::pi * mt::rotation_angle(at.data() + 4 * k, kq.data() + 4 * k);
+            out[key] = to_numpy(deg);
+        };
+        fidelity(blender_at_keys, "blender_at_keys", "key_fidelity_blender");
+        fidelity(rebaked_at_keys, "rebaked_at_keys", "key_fidelity_rebaked");
     }
     if (!raw_quats.is_none()) {
         const Array a = as_array(raw_quats, "raw_quats", {S, 4});
@@ -428,11 +437,7 @@ PYBIND11_MODULE(rotblend, m) {
           py::arg("axis_angles"), "(N, 4) (angle, x, y, z) to (N, 4) sign-continuous unit quaternions.");
     m.def("quats_to_axis_angles",
           [](py::handle qs, const py::object& compatible) {
-              const Array a = as_array(qs, "quats", {-1, 4});
-              check_finite(a, "quats");
-              for (py::ssize_t n = 0; n < a.shape(0); ++n)
-                  if (!(Eigen::Map<const Quat>(a.data() + 4 * n).squaredNorm() > 0.0))
-                      throw InputError("quats[" + std::to_string(n) + "] is a zero quaternion");
+              const Array a = unit_quats(qs, "quats", -1);
               Array keep;
               const double* c = optional_row(compatible, "compatible", 4, keep);
               py::array_t<double> out({a.shape(0), py::ssize_t{4}});
