@@ -2,10 +2,14 @@
 mathutils (an oracle independent of rotblend): per target the rotation the original action shows at
 each baked key frame, against the baked one."""
 import json
+import os
 import sys
 
 import bpy
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
+from scenes import angle  # noqa: E402  rotation angle in radians, q ~ -q
 
 args = sys.argv[sys.argv.index("--") + 1:]
 max_frames = int(args[0]) if args else 100
@@ -13,12 +17,6 @@ max_frames = int(args[0]) if args else 100
 
 def shown(holder):
     return np.array(tuple(holder.matrix_basis.to_quaternion()), float)
-
-
-def angle(a, b):
-    if a @ b < 0:
-        b = -b
-    return float(4 * np.arctan2(np.linalg.norm(a - b), np.linalg.norm(a + b)))
 
 
 facts = {"actions": {a.name: {"fake_user": a.use_fake_user, "users": a.users, "fcurves": len(a.fcurves)}

@@ -11,7 +11,9 @@ from mathutils import Quaternion
 
 args = sys.argv[sys.argv.index("--") + 1:]
 sys.path.insert(0, os.environ["ROTBLEND_ADDON_DIR"])
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
 from rotblend_addon.blender import importers  # noqa: E402  loading only: the same scene as the command saw
+from scenes import angle  # noqa: E402  rotation angle in radians, q ~ -q
 
 path, report_path, rotate_mode, rekey = args[0], args[1], args[2], int(args[3])
 importers.open_input(path, None if rotate_mode == "-" else rotate_mode)
@@ -19,13 +21,6 @@ if rekey:
     importers.rekey_rotations(rekey)
 report = json.load(open(report_path))
 scene = bpy.context.scene
-
-
-def angle(a, b):
-    a, b = np.array(tuple(a), float), np.array(tuple(b), float)
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    b = -b if a @ b < 0 else b
-    return float(np.degrees(4 * np.arctan2(np.linalg.norm(a - b), np.linalg.norm(a + b))))
 
 
 def shown(pb, f):
@@ -49,5 +44,5 @@ for t in report["targets"]:
     u = (f - keys[i]) / (keys[i + 1] - keys[i])
     slerp = shown(pb, keys[i]).slerp(shown(pb, keys[i + 1]), u)  # geodesic/linear, by mathutils
     out.append({"target": t["target"], "long_way": long_way, "min_norm": min_norm,
-                "deviation_at_max": angle(shown(pb, f), slerp)})
+                "deviation_at_max": float(np.degrees(angle(shown(pb, f), slerp)))})
 print("\nRESULT " + json.dumps(out))
