@@ -28,13 +28,24 @@ def scene():
     scenes.select_only(*obs)
 
 
+def editors():
+    """Step 1: a second editor, the Graph Editor. Its new space gets its regions only when the window
+    next redraws, so its sidebar is opened in the next step, not here (doing both in one step crashed
+    Blender now and then, exit 139)."""
+    win = bpy.context.window_manager.windows[0]
+    areas = sorted(win.screen.areas, key=lambda a: -a.width * a.height)
+    areas[1].type = "GRAPH_EDITOR"
+
+
 def show():
     win = bpy.context.window_manager.windows[0]
     areas = sorted(win.screen.areas, key=lambda a: -a.width * a.height)
-    areas[1].type = "GRAPH_EDITOR"  # a second editor: the Graph Editor's sidebar
-    for area in areas[:2]:
-        area.spaces.active.show_region_ui = True
-    with bpy.context.temp_override(window=win, area=areas[0]):
+    assert areas[1].type == "GRAPH_EDITOR" or any(a.type == "GRAPH_EDITOR" for a in areas)
+    for area in areas:
+        if area.type in ("VIEW_3D", "GRAPH_EDITOR"):
+            area.spaces.active.show_region_ui = True
+    view3d = next(a for a in areas if a.type == "VIEW_3D")
+    with bpy.context.temp_override(window=win, area=view3d):
         assert bpy.ops.rotblend.compare() == {"FINISHED"}
     assert len(bpy.context.scene.rotblend.compare_rows) == 2
     bpy.app.timers.register(shoot, first_interval=1.5, persistent=True)
@@ -47,4 +58,5 @@ def shoot():
 
 
 bpy.app.timers.register(scene, first_interval=0.5)
-bpy.app.timers.register(show, first_interval=2.0, persistent=True)
+bpy.app.timers.register(editors, first_interval=2.0, persistent=True)
+bpy.app.timers.register(show, first_interval=3.0, persistent=True)
