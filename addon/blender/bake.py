@@ -7,9 +7,10 @@ import numpy as np
 
 from ..core import frames as frames_mod
 from ..core import report as report_mod
+from ..core import segments
 from ..core.checks import Refusal, check_key_values
 from . import fcurves, read, write
-from .targets import EULER_MODES
+from .targets import CHANNELS, EULER_MODES
 
 
 @dataclass
@@ -19,11 +20,19 @@ class Plan:
     action: object
     prop: str
     curves: list
-    key_frames: np.ndarray
-    key_quats: np.ndarray  # quaternion mode: Blender's raw channel values (the native module normalizes)
-    samples: np.ndarray
+    key_frames: np.ndarray  # (K,) every frame any rotation channel is keyed at, in the range
+    key_values: np.ndarray  # (K, channels) Blender's raw channel values there
+    key_quats: np.ndarray  # (K, 4) the same as quaternions (quaternion mode: raw; the module normalizes)
+    samples: np.ndarray  # (S,) the baked frames: every step, and every key frame
+    sample_values: np.ndarray  # (S, channels) Blender's raw channel values there
+    blender_quats: np.ndarray  # (S, 4) the same as quaternions: what Blender plays
     order: str
-    first_values: np.ndarray  # Blender's channel values at the first sample: the baked curve starts from them
+    channel_kinds: list  # (K-1) per segment: hold, constant, linear, curve or mixed (core.segments)
+    kinds: np.ndarray  # (K-1,) rotblend.resample's kind codes
+    turns: np.ndarray  # (K-1, 3) each segment's turn, from Blender's own path
+    progress: np.ndarray  # (S,) Blender's timing where it is kept, else NaN
+    keep: np.ndarray  # (K-1,) the segment keeps its original keys: Blender already plays it right
+    tracked: np.ndarray  # (K-1,) its turn is one rotation vector (rotblend.read_playback)
 
 
 def channel_quats(native, mode, values):
@@ -33,6 +42,23 @@ def channel_quats(native, mode, values):
     if mode == "AXIS_ANGLE":
         return native.axis_angles_to_quats(values)
     return native.eulers_to_quats(values, mode)
+
+
+def read_path(native, target, prop, curves, frames, samples, smooth):
+    """Blender's playback along the samples, finer where it turns more than 45 degrees between two of
+    them (so that no turn is missed; only in `smooth` segments: a step's jump stays a jump however
+    finely it is read): (path, raw channel values there, rotblend.read_playback)."""
+    mode = target.rotation_mode
+    path = samples
+    for _ in range(8):
+        values = read.values_at(target, prop, curves, path)
+        reading = native.read_playback(frames, path, channel_quats(native, mode, values), values,
+                                       short_turns=mode == "QUATERNION")
+        coarse = reading["coarse"] & smooth
+        if not coarse.any():
+            break
+        path = segments.refine(path, frames, coarse)
+    return path, values, reading
 
 
 def plan_target(native, target, options):
@@ -58,11 +84,28 @@ def plan_target(native, target, options):
     check_key_values(target.name, target.data_path(prop), frames, values, target.rotation_mode == "QUATERNION")
     start = frames[0] if options.frame_start is None else options.frame_start
     end = frames[-1] if options.frame_end is None else options.frame_end
-    samples = frames_mod.sample_frames(start, end, options.step)
+    samples = segments.with_keys(frames_mod.sample_frames(start, end, options.step), frames)
     mode = target.rotation_mode
     order = mode if options.target_order and mode in EULER_MODES else options.order
-    return Plan(target, anim_data, action, prop, curves, frames, channel_quats(native, mode, values), samples, order,
-                read.values_at(target, prop, curves, samples[:1])[0])
+    channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
+                else None for fc in curves]
+    first = read.values_at(target, prop, curves, samples)
+    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, samples, first))
+    smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
+    path, path_values, reading = read_path(native, target, prop, curves, frames, samples, smooth)
+    at = np.searchsorted(path, samples)
+    codes, keep, use_arc, use_chord = segments.plan_segments(kinds, reading, frames, path, options.timing)
+    # a segment keeps its keys only where every keyed channel has a key at both its ends, and the keys
+    # alone make Blender's playback (no modifier baked through)
+    shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
+    keep &= shared[:-1] & shared[1:] & (not options.bake_modifiers)
+    progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
+                                        reading["arc_progress"][at], reading["chord_progress"][at], use_arc, use_chord)
+    sample_values = path_values[at]
+    return Plan(target, anim_data, action, prop, curves, frames, path_values[np.searchsorted(path, frames)],
+                channel_quats(native, mode, values), samples, sample_values,
+                channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
+                reading["tracked"])
 
 
 def output_actions(plans, in_place):
@@ -84,34 +127,43 @@ def output_actions(plans, in_place):
     return out
 
 
-def baked_values(native, plan, quats, output_mode):
-    """(property, (S, channels) values) to write, continuous from Blender's own first value."""
-    mode = "QUATERNION" if output_mode == "QUATERNION" else plan.target.rotation_mode
-    same = mode == plan.target.rotation_mode
-    if mode == "QUATERNION":
-        return "rotation_quaternion", quats
-    if mode == "AXIS_ANGLE":
-        return "rotation_axis_angle", native.quats_to_axis_angles(quats, compatible=plan.first_values)
-    return "rotation_euler", native.quats_to_eulers(quats, mode, compatible=plan.first_values if same else None)
+def segment_modes(plan, same_channels):
+    """Per segment how it is written: its original keys (kept, where the channels stay the same), one
+    CONSTANT key (a step), or the samples."""
+    return [write.KEEP if keep and same_channels else write.STEP if kind == segments.STILL else write.SAMPLES
+            for keep, kind in zip(plan.keep, plan.kinds)]
 
 
 def write_plan(native, plan, action, quats, options):
-    prop, values = baked_values(native, plan, quats, options.output_mode)
+    mode = "QUATERNION" if options.output_mode == "QUATERNION" else plan.target.rotation_mode
+    prop = CHANNELS[mode][0]
+    same = prop == plan.prop
     target, anim_data = plan.target, plan.anim_data
-    if prop != plan.prop:  # switching to quaternion: the old channels go, in the output action only
-        for fc in read.rotation_curves(target, action, anim_data, plan.prop)[1]:
-            if fc is not None:
+    key_at = np.searchsorted(plan.samples, plan.key_frames)
+    if same:  # the keys as keyed (720 degrees stays 720), the rebake between them continuing from each
+        values, signs = native.to_channels(quats, mode, compatible=plan.sample_values[0], key_at=key_at,
+                                           key_values=plan.key_values)
+    else:
+        values, _ = native.to_channels(quats, mode)
+        signs = np.ones(len(plan.key_frames))
+        for fc in read.rotation_curves(target, action, anim_data, plan.prop)[1]:  # the old channels go,
+            if fc is not None:                                                       # in the output action only
                 fcurves.remove(action, anim_data, fc)
         target.holder.rotation_mode = "QUATERNION"
+    modes = segment_modes(plan, same)
+    if all(m == write.KEEP for m in modes) and (signs > 0).all() and not options.bake_modifiers:
+        return prop, 0  # Blender already plays every segment right: the curves stay as they are, bit for bit
     path = target.data_path(prop)
-    start, end = plan.samples[0], plan.samples[-1]
+    written = 0
     for c in range(values.shape[1]):
         fc = fcurves.find(action, anim_data, path, c) or fcurves.new(action, anim_data, path, c, target.group)
         if options.bake_modifiers:
             for m in list(fc.modifiers):
                 fc.modifiers.remove(m)
-        write.replace_keys(fc, plan.samples, values[:, c], start, end)
-    return prop, values.shape[1] * len(plan.samples)
+        old = write.read_keys(fc if same else None)
+        written += write.write_keys(fc, write.rebuilt_keys(old, plan.key_frames, signs, modes, plan.samples,
+                                                           values[:, c]))
+    return prop, written
 
 
 def prepare(native, targets, options, report):
@@ -142,15 +194,25 @@ def _offsets(arrays):
     return np.cumsum([0] + [len(a) for a in arrays])
 
 
-def resample(native, plans, options, at):
-    """One native call for all plans: the rotations at at(plan) frames, a list of (S, 4) arrays."""
-    frames = [at(p) for p in plans]
-    offsets = _offsets(frames)
+def resample(native, plans, options):
+    """One native call for all plans: the rebaked rotations at each plan's samples, a list of (S, 4)
+    arrays. Where a segment keeps its keys, what it holds is Blender's own playback."""
+    offsets = _offsets([p.samples for p in plans])
     q = native.resample_many(
         _offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
-        np.vstack([p.key_quats for p in plans]), offsets, np.concatenate(frames), method=options.method,
-        scheme=options.scheme, knots=options.knots, order=[p.order for p in plans])
-    return [q[offsets[n]: offsets[n + 1]] for n in range(len(plans))]
+        np.vstack([p.key_quats for p in plans]), offsets, np.concatenate([p.samples for p in plans]),
+        method=options.method, scheme=options.scheme, knots=options.knots, order=[p.order for p in plans],
+        turns=np.vstack([p.turns for p in plans]), kinds=np.concatenate([p.kinds for p in plans]),
+        progress=np.concatenate([p.progress for p in plans]))
+    out = []
+    for n, p in enumerate(plans):
+        r = q[offsets[n]: offsets[n + 1]]
+        seg = segments.segment_of(p.key_frames, p.samples)
+        kept = (seg >= 0) & (seg < len(p.key_frames) - 1)
+        kept[kept] = p.keep[seg[kept]]
+        r[kept] = p.blender_quats[kept] / np.linalg.norm(p.blender_quats[kept], axis=1, keepdims=True)
+        out.append(r)
+    return out
 
 
 def bake(native, targets, options, progress=None):
@@ -171,7 +233,7 @@ def bake(native, targets, options, progress=None):
         action = actions[p.action.name_full]
         prop, written = write_plan(native, p, action, baked[n], options)
         report["targets"].append(compare.entry(
-            p, metrics[n], written_as=prop, keys_written=int(written),
+            p, metrics[n], written_as=prop, keys_written=int(written), segments=compare.segment_counts(p),
             frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name))
         if progress:
             progress(n + 1)

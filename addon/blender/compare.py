@@ -5,16 +5,27 @@ import time
 import numpy as np
 
 from ..core import report as report_mod
-from . import bake, read
+from . import bake
 from .targets import EULER_MODES
 
 
 def analyse(native, plans, options):
     """The rebaked rotations at each plan's samples (one native call) and, per plan, their comparison
     with Blender's curve; read before anything is written."""
-    rebaked = bake.resample(native, plans, options, at=lambda p: p.samples)
-    at_keys = bake.resample(native, plans, options, at=lambda p: p.key_frames)
-    return rebaked, [metrics(native, p, q, k) for p, q, k in zip(plans, rebaked, at_keys)]
+    rebaked = bake.resample(native, plans, options)
+    return rebaked, [metrics(native, p, q) for p, q in zip(plans, rebaked)]
+
+
+def segment_counts(plan):
+    """How many key segments the bake kept as Blender plays them, and why, and how many it rebaked."""
+    c = {"kept": int(plan.keep.sum()), "rebaked_linear": 0, "rebaked_curve": 0, "mixed_at": [],
+         "untracked_turn_at": [float(f) for f in plan.key_frames[:-1][~plan.tracked]]}
+    for k, (kind, keep) in enumerate(zip(plan.channel_kinds, plan.keep)):
+        if kind == "mixed":
+            c["mixed_at"].append(float(plan.key_frames[k]))
+        if not keep:
+            c["rebaked_linear" if kind == "linear" else "rebaked_curve"] += 1
+    return c
 
 
 def entry(plan, m, **extra):
@@ -23,19 +34,19 @@ def entry(plan, m, **extra):
                 samples=int(len(plan.samples)), **extra, compare=summary(m))
 
 
-def metrics(native, plan, rebaked, rebaked_at_keys):
+def metrics(native, plan, rebaked):
     """rotblend.compare for one plan: Blender's curve at the plan's sample frames, as Blender
     evaluates its channels, against `rebaked`."""
     mode = plan.target.rotation_mode
-    raw = read.values_at(plan.target, plan.prop, plan.curves, plan.samples)
+    raw = plan.sample_values
     extra = {}
     if mode == "QUATERNION":
         extra = dict(raw_quats=raw, raw_key_quats=plan.key_quats)
     elif mode in EULER_MODES:
         extra = dict(raw_eulers=raw)
-    return native.compare(plan.samples, bake.channel_quats(native, mode, raw), rebaked, plan.key_frames,
+    return native.compare(plan.samples, plan.blender_quats, rebaked, plan.key_frames,
                           key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
-                          rebaked_at_keys=rebaked_at_keys, **extra)
+                          rebaked_at_keys=rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
 
 
 def summary(m):

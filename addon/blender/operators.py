@@ -117,6 +117,7 @@ def draw_settings(layout, s):
     col.prop(s, "method")
     col.prop(s, "scheme")
     col.prop(s, "knots")
+    col.prop(s, "timing")
     if s.method == "euler":
         col.prop(s, "order")
         col.prop(s, "target_order")

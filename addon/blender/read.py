@@ -27,3 +27,9 @@ def values_at(target, prop, curves, frames):
     for c, fc in enumerate(curves):
         out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else static[c]
     return out
+
+
+def interpolations(fcurve):
+    codes = np.empty(len(fcurve.keyframe_points), dtype=np.int32)
+    fcurve.keyframe_points.foreach_get("interpolation", codes)
+    return codes

@@ -20,6 +20,10 @@ KNOTS = {
     "time": "Key times as knots: unevenly spaced keys cause no speed jumps",
     "uniform": "Every segment on [0, 1], as in the lecture's weights",
 }
+TIMINGS = {
+    "keys": "Each segment keeps Blender's own timing (handles, easing); the scheme gives the path",
+    "scheme": "The scheme's own timing through every key (turns, steps and holds are still kept)",
+}
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 OUTPUT_MODES = {  # identifier: (label, description)
     "KEEP": ("Keep Mode", "Keep each target's rotation mode (Euler written continuous, quaternions "
@@ -37,6 +41,7 @@ class BakeOptions:
     method: str = "geodesic"
     scheme: str = "catmull_rom"
     knots: str = "time"
+    timing: str = "keys"
     order: str = "XYZ"  # for method euler, on targets not in an Euler mode (or all, see target_order)
     target_order: bool = True  # Euler-mode targets blend in their own order
     frame_start: Optional[float] = None  # None: each target's first key
@@ -48,7 +53,7 @@ class BakeOptions:
     ghost: bool = False  # add a copy of each rig playing the original action, beside the baked one
 
     def check(self):
-        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("order", ORDERS),
+        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS), ("order", ORDERS),
                               ("output_mode", OUTPUT_MODES)):
             value = getattr(self, name)
             if value not in allowed:

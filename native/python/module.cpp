@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "rotblend/euler.hpp"
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/metrics.hpp"
+#include "rotblend/playback.hpp"
 #include "rotblend/quaternion.hpp"
 #include "rotblend/resample.hpp"
 #include "rotblend/so3.hpp"
@@ -124,19 +126,64 @@ std::pair<Array, Array> key_arrays(const py::handle& key_times, const py::handle
     return {kt, kq};
 }
 
+// The optional intent arrays of a track or of many end to end: turns (segments, 3), kinds
+// (segments,) of kind codes or names, progress (samples,). `keep` holds the converted arrays.
+struct IntentArrays {
+    Array turns, progress;
+    py::array_t<int, py::array::c_style | py::array::forcecast> kinds;
+    rotblend::Intent intent;
+};
+
+void read_intent(IntentArrays& ia, const py::object& turns, const py::object& kinds, const py::object& progress,
+                 py::ssize_t segments, py::ssize_t samples) {
+    if (!turns.is_none()) {
+        ia.turns = as_array(turns, "turns", {segments, 3});
+        ia.intent.turns = ia.turns.data();
+    }
+    if (!kinds.is_none()) {
+        const py::array a = to_numpy_array(kinds);
+        if (a && (a.dtype().kind() == 'U' || a.dtype().kind() == 'O')) {  // names
+            std::vector<int> codes;
+            for (const py::handle& name : kinds) {
+                const std::string n = py::str(name);
+                const auto it = std::find(rotblend::kind_names.begin(), rotblend::kind_names.end(), n);
+                if (it == rotblend::kind_names.end())
+                    throw InputError("kinds: unknown kind '" + n + "' (expected one of curve, linear, constant)");
+                codes.push_back(static_cast<int>(it - rotblend::kind_names.begin()));
+            }
+            ia.kinds = py::array_t<int, py::array::c_style | py::array::forcecast>(static_cast<py::ssize_t>(codes.size()), codes.data());
+        } else {
+            if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
+                throw InputError("kinds: expected segment kinds, as names or integer codes");
+            ia.kinds = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(a);
+        }
+        if (ia.kinds.ndim() != 1 || ia.kinds.shape(0) != segments)
+            throw InputError("kinds: expected shape (" + std::to_string(segments) + ",), got " + shape_of(ia.kinds));
+        ia.intent.kinds = ia.kinds.data();
+    }
+    if (!progress.is_none()) {
+        ia.progress = as_array(progress, "progress", {samples});
+        ia.intent.progress = ia.progress.data();
+    }
+}
+
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
-                             const std::string& order) {
+                             const std::string& order, const py::object& turns, const py::object& kinds,
+                             const py::object& progress) {
     const rotblend::Options o = options(method, scheme, knots, order);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
     rotblend::validate_track(kt.data(), kq.data(), K, st.data(), S);
+    IntentArrays ia;
+    read_intent(ia, turns, kinds, progress, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0));
+    rotblend::validate_intent(ia.intent, kq.data(), K, S);
     py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
     double* o_ptr = out.mutable_data();
     {
         py::gil_scoped_release release;
-        rotblend::resample(kt.data(), kq.data(), K, st.data(), S, o, o_ptr);
+        rotblend::resample(kt.data(), kq.data(), K, st.data(), S, o, o_ptr, ia.intent);
     }
     return out;
 }
@@ -164,7 +211,8 @@ std::vector<std::size_t> offsets(const py::handle& obj, const char* name, py::ss
 py::array_t<double> resample_many(const py::handle& key_offsets, const py::handle& key_times,
                                   const py::handle& key_quats, const py::handle& sample_offsets,
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
-                                  const std::string& knots, const py::object& order, unsigned threads) {
+                                  const std::string& knots, const py::object& order, unsigned threads,
+                                  const py::object& turns, const py::object& kinds, const py::object& progress) {
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
@@ -190,12 +238,14 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
         for (std::size_t n = 0; n < tracks; ++n)
             orders.push_back(rotblend::euler::parse_order(names[n], "order[" + std::to_string(n) + "]"));
     }
+    IntentArrays ia;
+    read_intent(ia, turns, kinds, progress, kt.shape(0) - static_cast<py::ssize_t>(tracks), st.shape(0));
     py::array_t<double> out({st.shape(0), py::ssize_t{4}});
     double* o_ptr = out.mutable_data();
     {
         py::gil_scoped_release release;
         rotblend::resample_many(tracks, ko.data(), kt.data(), kq.data(), so.data(), st.data(), o,
-                                orders.empty() ? nullptr : orders.data(), o_ptr, threads);
+                                orders.empty() ? nullptr : orders.data(), o_ptr, threads, ia.intent);
     }
     return out;
 }
@@ -306,6 +356,37 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
         out["euler_jumps"] = to_numpy(at);
     }
     return out;
+}
+
+py::dict read_playback(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats,
+                       const py::handle& path_channels, bool short_turns) {
+    const Array kt = as_array(key_times, "key_times", {-1});
+    const Array pt = as_array(path_times, "path_times", {-1});
+    const py::ssize_t P = pt.shape(0);
+    const Array pq = as_array(path_quats, "path_quats", {P, 4});
+    const Array pc = as_array(path_channels, "path_channels", {P, -1});
+    check_increasing(kt, "key_times");
+    const auto K = static_cast<std::size_t>(kt.shape(0));
+    rotblend::playback::Reading r;
+    {
+        py::gil_scoped_release release;
+        r = rotblend::playback::read(kt.data(), K, pt.data(), pq.data(), pc.data(), static_cast<std::size_t>(pc.shape(1)),
+                                     static_cast<std::size_t>(P), short_turns);
+    }
+    const py::ssize_t segs = static_cast<py::ssize_t>(K ? K - 1 : 0);
+    py::array_t<double> turns({segs, py::ssize_t{3}});
+    std::copy(r.turns.begin(), r.turns.end(), turns.mutable_data());
+    py::array_t<bool> on_arc(segs), coarse(segs), tracked(segs);
+    for (py::ssize_t k = 0; k < segs; ++k)
+        on_arc.mutable_data()[k] = r.on_arc[k], coarse.mutable_data()[k] = r.coarse[k], tracked.mutable_data()[k] = r.tracked[k];
+    py::dict d;
+    d["turns"] = turns;
+    d["on_arc"] = on_arc;
+    d["coarse"] = coarse;
+    d["tracked"] = tracked;
+    d["arc_progress"] = to_numpy(r.arc_progress);
+    d["chord_progress"] = to_numpy(r.chord_progress);
+    return d;
 }
 
 }  // namespace
@@ -447,6 +528,47 @@ PYBIND11_MODULE(rotblend, m) {
           py::arg("quats"), py::arg("compatible") = py::none(),
           "(N, 4) quaternions to (N, 4) continuous (angle, x, y, z).");
 
+    m.def("to_channels",
+          [](py::handle qs, const std::string& mode, const py::object& compatible, const py::object& key_at,
+             const py::object& key_values) {
+              rotblend::tracks::Channels ch;
+              if (mode == "QUATERNION") ch.kind = rotblend::tracks::Channels::quaternion;
+              else if (mode == "AXIS_ANGLE") ch.kind = rotblend::tracks::Channels::axis_angle;
+              else ch.kind = rotblend::tracks::Channels::euler, ch.order = eu::parse_order(mode, "mode");
+              const py::ssize_t C = ch.count();
+              const Array a = unit_quats(qs, "quats", -1);
+              const auto S = static_cast<std::size_t>(a.shape(0));
+              Array keep;
+              const double* c = optional_row(compatible, "compatible", static_cast<int>(C), keep);
+              std::vector<std::size_t> at;
+              Array kv;
+              if (!key_at.is_none()) {
+                  const auto idx = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(key_at);
+                  if (!idx || idx.ndim() != 1) throw InputError("key_at: expected a (J,) array of sample indices");
+                  for (py::ssize_t j = 0; j < idx.shape(0); ++j) {
+                      const long long v = idx.data()[j];
+                      if (v < 0 || v >= static_cast<long long>(S) || (j && v <= idx.data()[j - 1]))
+                          throw InputError("key_at[" + std::to_string(j) + "] = " + std::to_string(v) +
+                                           ": sample indices must increase and lie in [0, " + std::to_string(S) + ")");
+                      at.push_back(static_cast<std::size_t>(v));
+                  }
+                  kv = as_array(key_values, "key_values", {static_cast<py::ssize_t>(at.size()), C});
+                  check_finite(kv, "key_values");
+              }
+              py::array_t<double> out({static_cast<py::ssize_t>(S), C});
+              py::array_t<double> signs(static_cast<py::ssize_t>(at.size()));
+              rotblend::tracks::to_channels(a.data(), S, ch, c, at.data(), at.empty() ? nullptr : kv.data(), at.size(),
+                                            out.mutable_data(), signs.mutable_data());
+              return py::make_tuple(out, signs);
+          },
+          py::arg("quats"), py::arg("mode"), py::arg("compatible") = py::none(), py::arg("key_at") = py::none(),
+          py::arg("key_values") = py::none(),
+          R"((S, 4) quaternions as the values of a rotation mode's channels ('QUATERNION', 'AXIS_ANGLE' or an
+Euler order), each sample continuous with the one before, the first with `compatible`. At the sample
+indices key_at (J,) the values are instead the equivalent closest to key_values (J, channels): the
+branch each key was keyed on (720 degrees stays 720), and what follows continues from there. Returns
+(values (S, channels), key_signs (J,): -1 where a quaternion key's sign is flipped to continue the
+samples before it, else +1).)");
     m.def("compare", &compare, py::arg("frames"), py::arg("blender_quats"), py::arg("rebaked_quats"),
           py::arg("key_frames"), py::arg("key_quats") = py::none(), py::arg("blender_at_keys") = py::none(),
           py::arg("rebaked_at_keys") = py::none(), py::arg("raw_quats") = py::none(),
@@ -462,7 +584,8 @@ each key to key_quats), min_norm of raw_quats (S, 4), long_way_segments (key fra
 k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees).)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
-          py::arg("order") = "XYZ",
+          py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
+          py::arg("progress") = py::none(),
           R"(Rotations between keys, blended properly.
 
 key_times (K,) strictly increasing frames; key_quats (K, 4) (w, x, y, z), any non-zero norm and sign;
@@ -470,13 +593,34 @@ sample_times (S,) any frames (outside the keys the end rotation is held).
 method: what is blended (quaternion, expmap, euler, matrix, geodesic); scheme: how (linear,
 catmull_rom, bspline, squad - geodesic only); knots: uniform (each segment on [0, 1]) or time (the key
 times); order: the Euler order for method euler.
+What the animator meant, each optional: turns (K-1, 3) rotation vectors, key k to key k+1, of any
+angle (default: the short way); kinds (K-1,) 'curve', 'linear' or 'constant' (or codes 0, 1, 2;
+default curve; equal keys with no turn hold); progress (S,) the fraction of its segment each sample
+has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback).
+The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
+    m.def("read_playback", &read_playback, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
+          py::arg("path_channels"), py::arg("short_turns") = false,
+          R"(Blender's own playback of a rotation track, read along a path of frames.
+
+key_times (K,) strictly increasing, each also in path_times (P,) strictly increasing; path_quats
+(P, 4) Blender's rotation at the path frames; path_channels (P, C) its raw channel values there.
+short_turns: each segment's turn is the short way (quaternion targets); otherwise the path's own,
+however many times it goes round. Returns a dict: turns (K-1, 3) rotation vectors; on_arc (K-1,)
+Blender plays the segment on the great arc of its turn (or holds still); coarse (K-1,) the path
+moves more than 45 degrees between two of its frames there (sample it more finely: a turn may have
+been missed); tracked (K-1,) the turn is a rotation vector that the path follows (not so where it
+turns a full turn or more while its axis drifts); arc_progress (P,) the fraction of the turn done along the arc; chord_progress (P,) the
+channels' motion projected on the segment's chord, the fraction of it done. Both NaN outside the
+keys, at the last key and where undefined; at a key a path frame starts the next segment (0).)");
     m.def("resample_many", &resample_many, py::arg("key_offsets"), py::arg("key_times"), py::arg("key_quats"),
           py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
-          py::arg("threads") = 0,
+          py::arg("threads") = 0, py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
+          py::arg("progress") = py::none(),
           R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
 threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
-sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track.
+sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track; turns
+and kinds have K_n - 1 rows per track, progress one per sample, end to end.
 Returns (len(sample_times), 4).)");
 }

@@ -44,47 +44,124 @@ std::string number(double x) {
     return s.str();
 }
 
-// The keys of one track, normalized and sign-aligned, with their knots and the phantom keys past
-// both ends. Index k runs from -1 to K for keys and -2 to K+1 for knots.
+// A track's keys with their turns and kinds, turns beyond 180 degrees split into equal sub-segments,
+// so that neighbouring keys are never more than a quarter of the 3-sphere apart and every arc
+// between them goes the way of the turn.
+struct Track {
+    std::vector<double> t;        // times of the keys and sub-keys
+    std::vector<double> uniform;  // their uniform knots: the key's index, plus j/n on a split segment
+    std::vector<Quat> q;          // unit quaternions, q[k+1] = q[k] exp(w[k]) (signs follow the turns)
+    std::vector<Vec3> w;          // each segment's turn as a quaternion log: half its rotation vector
+    std::vector<Kind> kind;
+    std::vector<std::size_t> first;  // per input segment, its first segment here; then the segment count
+    bool split = false;               // some turn was split
+
+    Track(const double* kt, const double* kq, std::size_t K, const Intent& in) {
+        t.push_back(kt[0]);
+        uniform.push_back(0.0);
+        q.push_back(Eigen::Map<const Quat>(kq).normalized());
+        for (std::size_t k = 0; k + 1 < K; ++k) {
+            const Quat a = q.back(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).normalized();
+            const Vec3 turn = in.turns ? Vec3(0.5 * Eigen::Map<const Vec3>(in.turns + 3 * k))
+                                       : quat::log(quat::mul(quat::conjugate(a), quat::aligned(b, a)));
+            Kind kd = in.kinds ? static_cast<Kind>(in.kinds[k]) : Kind::curve;
+            if (kd == Kind::curve && turn.norm() <= 1e-12) kd = Kind::constant;  // a hold
+            // beyond 180 degrees, sub-segments of at most 120: far from 180, where the vector methods'
+            // points (rotation vectors, Euler angles) would have two equally near choices
+            const long n = turn.norm() <= 0.5 * so3::pi + 1e-12
+                               ? 1L
+                               : static_cast<long>(std::ceil(turn.norm() / (so3::pi / 3.0) - 1e-9));
+            split = split || n > 1;
+            first.push_back(w.size());
+            const Quat step = quat::exp(turn / static_cast<double>(n));
+            for (long j = 1; j <= n; ++j) {
+                const double f = static_cast<double>(j) / static_cast<double>(n);
+                t.push_back(j == n ? kt[k + 1] : kt[k] + f * (kt[k + 1] - kt[k]));
+                uniform.push_back(static_cast<double>(k) + f);
+                w.push_back(turn / static_cast<double>(n));
+                kind.push_back(kd);
+                q.push_back(quat::mul(q.back(), step));
+            }
+        }
+        first.push_back(w.size());
+    }
+};
+
+// How a run of curve segments starts or ends: at the track's end (phantom keys continue the end
+// segment), at a step or hold (zero angular velocity), or next to a linear segment (its far key is
+// the neighbour).
+enum class End { natural, still, neighbour };
+
+// The keys of one run (track keys a .. b), with their knots and the phantom keys past both ends.
+// Index k runs from -1 to K for keys, -1 to K-1 for turns (w(k): key k to key k+1), and -2 to K+1
+// for knots.
 class Keys {
 public:
-    Keys(const double* times, const double* quats, std::size_t count, const Options& o)
-        : K(count), t(times), knot_(count + 4), q_(count + 2) {
+    Keys(const Track& tr, std::size_t a, std::size_t b, const Options& o, End start, End end)
+        : K(b - a + 1), t(tr.t.data() + a), start_end(start), end_end(end), knot_(K + 4), q_(K + 2), w_(K + 1) {
+        const std::vector<double>& kn = o.knots == Knots::time ? tr.t : tr.uniform;
         for (std::size_t k = 0; k < K; ++k) {
-            Quat x = Eigen::Map<const Quat>(quats + 4 * k).normalized();
-            q_[k + 1] = k ? quat::aligned(x, q_[k]) : x;
+            knot_[k + 2] = kn[a + k];
+            q_[k + 1] = tr.q[a + k];
+            if (k + 1 < K) w_[k + 1] = tr.w[a + k];
         }
-        for (std::size_t k = 0; k < K; ++k) knot_[k + 2] = o.knots == Knots::time ? t[k] : static_cast<double>(k);
         if (K < 2) {  // a constant rotation; phantoms only keep the per-method set-up defined
             q_[0] = q_[2] = q_[1];
+            knot_[0] = knot_[1] = knot_[3] = knot_[4] = knot_[2];
             return;
         }
-        const double h0 = knot(1) - knot(0), h1 = knot(K - 1) - knot(K - 2);
-        for (int m = 1; m <= 2; ++m) {
-            knot_[2 - m] = knot(0) - m * h0;
-            knot_[K + 1 + m] = knot(K - 1) + m * h1;
+        const bool bspline = o.scheme == Scheme::bspline;
+        if (bspline) {  // approximating: it starts on its key only as below, so a neighbour is no help
+            if (start == End::neighbour) start = End::natural;
+            if (end == End::neighbour) end = End::natural;
         }
-        if (o.scheme == Scheme::bspline) {  // the lambdas that make the spline start at P[0], end at P[K-1]
-            const weights::W4 a = weights::bspline(&knot(0), knot(0));
-            const weights::W4 b = weights::bspline(&knot(K - 2), knot(K - 1));
-            lambda_start = a[2] / a[0];
-            lambda_end = b[1] / b[3];
+        start_end = start, end_end = end;
+        const double h0 = start == End::neighbour ? knot(0) - kn[a - 1] : knot(1) - knot(0);
+        const double h1 = end == End::neighbour ? kn[b + 1] - knot(K - 1) : knot(K - 1) - knot(K - 2);
+        // bspline at a step or hold: clamped (triple knot) with the end key doubled, so it starts on the
+        // key with zero velocity
+        const bool clamp_start = bspline && start == End::still, clamp_end = bspline && end == End::still;
+        for (int m = 1; m <= 2; ++m) {
+            knot_[2 - m] = clamp_start ? knot(0) : knot(0) - m * h0;
+            knot_[K + 1 + m] = clamp_end ? knot(K - 1) : knot(K - 1) + m * h1;
+        }
+        if (bspline) {  // the lambdas that make the spline start at P[0], end at P[K-1]
+            const weights::W4 wa = weights::bspline(&knot(0), knot(0));
+            const weights::W4 wb = weights::bspline(&knot(K - 2), knot(K - 1));
+            lambda_start = clamp_start ? 0.0 : wa[2] / wa[0];
+            lambda_end = clamp_end ? 0.0 : wb[1] / wb[3];
+        } else {  // at a step or hold the phantom is the next key: the tangent at the end key vanishes
+            if (start == End::still) lambda_start = -1.0;
+            if (end == End::still) lambda_end = -1.0;
         }
         // Phantom keys on the sphere, for geodesic; vector methods make their own from their points.
-        q_[0] = quat::mul(q(0), quat::exp(-lambda_start * quat::log(quat::mul(quat::conjugate(q(0)), q(1)))));
-        q_[K + 1] = quat::mul(q(K - 1), quat::exp(lambda_end * quat::log(quat::mul(quat::conjugate(q(K - 2)), q(K - 1)))));
+        if (start == End::neighbour) {
+            q_[0] = tr.q[a - 1], w_[0] = tr.w[a - 1];
+        } else {
+            w_[0] = lambda_start * w(0);
+            q_[0] = quat::mul(q(0), quat::exp(-w_[0]));
+        }
+        if (end == End::neighbour) {
+            q_[K + 1] = tr.q[b + 1], w_[K] = tr.w[b];
+        } else {
+            w_[K] = lambda_end * w(K - 2);
+            q_[K + 1] = quat::mul(q(K - 1), quat::exp(w_[K]));
+        }
     }
 
     const double& knot(long k) const { return knot_[static_cast<std::size_t>(k + 2)]; }
     const Quat& q(long k) const { return q_[static_cast<std::size_t>(k + 1)]; }
+    const Vec3& w(long k) const { return w_[static_cast<std::size_t>(k + 1)]; }
 
     const std::size_t K;
     const double* const t;
+    End start_end, end_end;
     double lambda_start = 1.0, lambda_end = 1.0;
 
 private:
     std::vector<double> knot_;
     std::vector<Quat> q_;
+    std::vector<Vec3> w_;
 };
 
 // Finds the segment of each sample; sorted samples cost O(1) each.
@@ -202,19 +279,21 @@ weights::W4 scheme_weights(Scheme scheme, const double* kn, double tau) {
 }
 
 // The lecture's blends in a vector space: each key becomes a point, the points are blended with the
-// scheme's weights, and the blend goes back to a rotation.
-template <int N, class ToPoint, class FromPoint>
-void resample_vector(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out,
-                     ToPoint&& to_point, FromPoint&& from_point) {
+// scheme's weights, and the blend goes back to a rotation. Calls f(eval), eval(i, u, tau) a unit
+// quaternion of segment i.
+template <int N, class ToPoint, class FromPoint, class F>
+void with_vector(const Keys& keys, const Options& o, ToPoint&& to_point, FromPoint&& from_point, F&& f) {
     using Point = Eigen::Matrix<double, N, 1>;
     const long K = static_cast<long>(keys.K);
     std::vector<Point> p(keys.K + 2);  // p[k + 1] is key k
     for (long k = 0; k < K; ++k) p[k + 1] = to_point(keys.q(k), k ? &p[k] : nullptr);
     if (K >= 2) {
-        p[0] = p[1] + keys.lambda_start * (p[1] - p[2]);
-        p[K + 1] = p[K] + keys.lambda_end * (p[K] - p[K - 1]);
+        p[0] = keys.start_end == End::neighbour ? to_point(keys.q(-1), &p[1])
+                                                : Point(p[1] + keys.lambda_start * (p[1] - p[2]));
+        p[K + 1] = keys.end_end == End::neighbour ? to_point(keys.q(K), &p[K])
+                                                  : Point(p[K] + keys.lambda_end * (p[K] - p[K - 1]));
     }
-    sample_all(keys, st, S, out, [&](long i, double u, double tau) {
+    f([&](long i, double u, double tau) {
         const weights::W4 w = scheme_weights(o.scheme, &keys.knot(i), tau);
         const Point v = w[0] * p[i] + w[1] * p[i + 1] + w[2] * p[i + 2] + w[3] * p[i + 3];
         return from_point(v, i, u);
@@ -236,95 +315,110 @@ std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys) {
     std::vector<KeyTangent> out(keys.K);
     for (long k = 0; k < static_cast<long>(keys.K); ++k) {
         KeyTangent& t = out[k];
-        const Quat& q = keys.q(k);
-        t.lp = quat::log(quat::mul(quat::conjugate(q), keys.q(k + 1)));
-        t.lm = quat::log(quat::mul(quat::conjugate(q), keys.q(k - 1)));
+        t.lp = keys.w(k);
+        t.lm = -keys.w(k - 1);
         t.h0 = keys.knot(k) - keys.knot(k - 1), t.h1 = keys.knot(k + 1) - keys.knot(k);
         t.v = -t.lm / t.h0 - (t.lp - t.lm) / (t.h0 + t.h1) + t.lp / t.h1;
     }
     return out;
 }
 
-void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const Options& o, double* out) {
+// Geodesic catmull_rom: the Barry-Goldman pyramid of slerps. Its upper levels blend points that move
+// with tau on the 3-sphere: they are blended as they are, never flipped to the other sign for a
+// shorter arc, since a flip where their dot product crosses 0 would make the curve jump.
+// Its first level extrapolates the neighbouring segments, by up to the ratio of the knot intervals:
+// where that would carry a point more than wrap_limit around the sphere (very uneven or very large
+// keys), two points can pass through antipodal and the arc between them jump sides. Such a segment is
+// evaluated as the spherical Bezier (De Casteljau of slerps) with the same end tangents, the
+// pyramid's own at the keys, so the curve stays C1.
+class Pyramid {
+public:
+    Pyramid(const Keys& keys, const std::vector<Arc>& arc) : keys_(keys), arc_(arc) {
+        const long K = static_cast<long>(keys.K);
+        const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
+        bezier_.resize(keys.K - 1);
+        use_bezier_.assign(keys.K - 1, 0);
+        for (long i = 0; i + 1 < K; ++i) {
+            const double* kn = &keys.knot(i);
+            const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+            const double beyond = std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle,
+                                           (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
+            if (beyond + arc[i + 1].angle <= wrap_limit) continue;
+            const double h = t2 - t1;
+            const Quat b1 = quat::mul(keys.q(i), quat::exp(tangent[i].v * (h / 3.0)));
+            const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-tangent[i + 1].v * (h / 3.0)));
+            bezier_[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
+            use_bezier_[i] = 1;
+        }
+    }
+
+    Quat operator()(long i, double u, double tau) const {
+        if (use_bezier_[i]) {
+            const std::array<Arc, 3>& b = bezier_[i];
+            const Quat d0 = b[0](u), d1 = b[1](u), d2 = b[2](u);
+            return Arc(Arc(d0, d1, false)(u), Arc(d1, d2, false)(u), false)(u);
+        }
+        const double* kn = &keys_.knot(i);
+        const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+        const Quat a1 = arc_[i]((tau - t0) / (t1 - t0));
+        const Quat a2 = arc_[i + 1]((tau - t1) / (t2 - t1));
+        const Quat a3 = arc_[i + 2]((tau - t2) / (t3 - t2));
+        const Quat b1 = Arc(a1, a2, false)((tau - t0) / (t2 - t0));
+        const Quat b2 = Arc(a2, a3, false)((tau - t1) / (t3 - t1));
+        return Arc(b1, b2, false)((tau - t1) / (t2 - t1));
+    }
+
+#ifdef ROTBLEND_AVX2
+    // The same levels, for the vector kernel: one per segment.
+    std::vector<detail::PyramidSegment> segments() const {
+        std::vector<detail::PyramidSegment> seg(keys_.K - 1);
+        for (long i = 0; i + 1 < static_cast<long>(keys_.K); ++i) {
+            const double* kn = &keys_.knot(i);
+            const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
+            if (use_bezier_[i]) {
+                const double h = 1.0 / (t2 - t1);
+                seg[i] = levels(bezier_[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
+            } else {
+                seg[i] = levels({arc_[i], arc_[i + 1], arc_[i + 2]}, {t0, t1, t2, t0, t1, t1},
+                                {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1),
+                                 1 / (t2 - t1)});
+            }
+        }
+        return seg;
+    }
+#endif
+
+private:
+    const Keys& keys_;
+    const std::vector<Arc>& arc_;
+    std::vector<std::array<Arc, 3>> bezier_;
+    std::vector<char> use_bezier_;
+};
+
+// Calls f(eval) with the geodesic evaluator of o.scheme over these keys.
+template <class F>
+void with_geodesic(const Keys& keys, const Options& o, F&& f) {
     const long K = static_cast<long>(keys.K);
-    std::vector<Arc> arc(keys.K + 1);  // arc[j + 1]: key j to key j + 1, j = -1 .. K-1
-    for (long j = -1; j < K; ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1));
-    auto arc_at = [&](long j, double u) { return arc[j + 1](u); };
+    // arc[j + 1]: key j to key j + 1, j = -1 .. K-1. The keys' signs follow their turns: never flipped.
+    std::vector<Arc> arc(keys.K + 1);
+    for (long j = -1; j < K; ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
 
     switch (o.scheme) {
         case Scheme::linear:
-            return sample_all(keys, st, S, out, [&](long i, double u, double) { return arc_at(i, u); });
+            return f([&](long i, double u, double) { return arc[i + 1](u); });
 
         case Scheme::catmull_rom: {
-            // Barry-Goldman pyramid of slerps. Its upper levels blend points that move with tau on the
-            // 3-sphere: they are blended as they are, never flipped to the other sign for a shorter arc,
-            // since a flip where their dot product crosses 0 would make the curve jump.
-            // Its first level extrapolates the neighbouring segments, by up to the ratio of the knot
-            // intervals: where that would carry a point more than wrap_limit around the sphere (very
-            // uneven or very large keys), two points can pass through antipodal and the arc between
-            // them jump sides. Such a segment is evaluated as the spherical Bezier (De Casteljau of
-            // slerps) with the same end tangents, the pyramid's own at the keys, so the curve stays C1.
-            const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
-            std::vector<std::array<Arc, 3>> bezier(keys.K - 1);
-            std::vector<char> use_bezier(keys.K - 1, 0);
-            for (long i = 0; i + 1 < K; ++i) {
-                const double* kn = &keys.knot(i);
-                const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
-                const double beyond = std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle,
-                                               (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
-                if (beyond + arc[i + 1].angle <= wrap_limit) continue;
-                const double h = t2 - t1;
-                const Quat b1 = quat::mul(keys.q(i), quat::exp(tangent[i].v * (h / 3.0)));
-                const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-tangent[i + 1].v * (h / 3.0)));
-                bezier[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
-                use_bezier[i] = 1;
-            }
-            auto eval = [&](long i, double u, double tau) {
-                if (use_bezier[i]) {
-                    const std::array<Arc, 3>& b = bezier[i];
-                    const Quat d0 = b[0](u), d1 = b[1](u), d2 = b[2](u);
-                    return Arc(Arc(d0, d1, false)(u), Arc(d1, d2, false)(u), false)(u);
-                }
-                const double* kn = &keys.knot(i);
-                const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
-                const Quat a1 = arc_at(i - 1, (tau - t0) / (t1 - t0));
-                const Quat a2 = arc_at(i, (tau - t1) / (t2 - t1));
-                const Quat a3 = arc_at(i + 1, (tau - t2) / (t3 - t2));
-                const Quat b1 = Arc(a1, a2, false)((tau - t0) / (t2 - t0));
-                const Quat b2 = Arc(a2, a3, false)((tau - t1) / (t3 - t1));
-                return Arc(b1, b2, false)((tau - t1) / (t2 - t1));
-            };
-#ifdef ROTBLEND_AVX2
-            if (o.simd && simd_available()) {  // the same levels, eight samples at a time
-                std::vector<detail::PyramidSegment> seg(keys.K - 1);
-                for (long i = 0; i + 1 < K; ++i) {
-                    const double* kn = &keys.knot(i);
-                    const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
-                    if (use_bezier[i]) {
-                        const double h = 1.0 / (t2 - t1);
-                        seg[i] = levels(bezier[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
-                    } else {
-                        seg[i] = levels({arc[i], arc[i + 1], arc[i + 2]}, {t0, t1, t2, t0, t1, t1},
-                                        {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1),
-                                         1 / (t2 - t1)});
-                    }
-                }
-                return sample_levels_avx2(keys, seg, st, S, out);
-            }
-#endif
-            return sample_all(keys, st, S, out, eval);
+            const Pyramid pyramid(keys, arc);
+            return f(pyramid);
         }
 
-        case Scheme::bspline: {  // cumulative: q[i-1] exp(c1 w[i]) exp(c2 w[i+1]) exp(c3 w[i+2])
-            std::vector<Vec3> w(keys.K + 1);  // w[j]: log(q[j-1]^-1 q[j]), j = 0 .. K
-            for (long j = 0; j <= K; ++j) w[j] = quat::log(quat::mul(quat::conjugate(keys.q(j - 1)), keys.q(j)));
-            return sample_all(keys, st, S, out, [&](long i, double, double tau) {
+        case Scheme::bspline:  // cumulative: q[i-1] exp(c1 w[i-1]) exp(c2 w[i]) exp(c3 w[i+1])
+            return f([&](long i, double, double tau) {
                 const weights::W4 c = weights::cumulative(weights::bspline(&keys.knot(i), tau));
-                Quat r = quat::mul(keys.q(i - 1), quat::exp(c[1] * w[i]));
-                r = quat::mul(r, quat::exp(c[2] * w[i + 1]));
-                return quat::mul(r, quat::exp(c[3] * w[i + 2]));
+                Quat r = quat::mul(keys.q(i - 1), quat::exp(c[1] * keys.w(i - 1)));
+                r = quat::mul(r, quat::exp(c[2] * keys.w(i)));
+                return quat::mul(r, quat::exp(c[3] * keys.w(i + 1)));
             });
-        }
 
         case Scheme::squad: {
             // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key: key k leaves
@@ -338,74 +432,174 @@ void resample_geodesic(const Keys& keys, const double* st, std::size_t S, const 
                 s_in[k] = quat::mul(keys.q(k), quat::exp(-0.5 * (t.lm + t.v * t.h0)));
             }
             // s_in, s_out carry their key's sign, so like the keys' arcs these need no flip; and the outer
-            // slerp, between two moving points, must not flip (see catmull_rom).
+            // slerp, between two moving points, must not flip (see Pyramid).
             std::vector<Arc> inner(keys.K > 0 ? keys.K - 1 : 0);
             for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1], false);
-            return sample_all(keys, st, S, out, [&](long i, double u, double) {
-                return Arc(arc_at(i, u), inner[i](u), false)(2.0 * u * (1.0 - u));
+            return f([&](long i, double u, double) {
+                return Arc(arc[i + 1](u), inner[i](u), false)(2.0 * u * (1.0 - u));
             });
         }
     }
 }
 
-void resample_track(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
-                    const Options& o, double* out) {
-    const Keys keys(kt, kq, K, o);
-    if (K == 1)  // one key: a constant rotation, nothing to blend
-        return sample_all(keys, st, S, out, [](long, double, double) { return quat::identity(); });
+// Calls f(eval) with the evaluator of o.method and o.scheme over these keys (at least two).
+template <class F>
+void with_evaluator(const Keys& keys, const Options& o, F&& f) {
     switch (o.method) {
         case Method::geodesic:
-            return resample_geodesic(keys, st, S, o, out);
+            return with_geodesic(keys, o, f);
 
         case Method::quaternion:
-            return resample_vector<4>(
-                keys, st, S, o, out, [](const Quat& q, const Eigen::Vector4d*) { return q; },
+            return with_vector<4>(
+                keys, o, [](const Quat& q, const Eigen::Vector4d*) { return q; },
                 [&](const Eigen::Vector4d& v, long i, double u) -> Quat {
                     // A blend this short of unit length (possible only with cubic weights far from the
                     // keys) has no direction to keep: fall back to the segment's linear blend, which
                     // aligned keys keep above norm 1/sqrt(2).
                     if (v.squaredNorm() > 1e-18) return v.normalized();
                     return ((1.0 - u) * keys.q(i) + u * keys.q(i + 1)).normalized();
-                });
+                },
+                f);
 
         case Method::expmap:
             // Rotation vectors unwrapped along the keys: of the equivalent (angle + 2 pi n) * axis,
             // the one nearest the previous key's, so no blend takes the long way.
-            return resample_vector<3>(
-                keys, st, S, o, out,
+            return with_vector<3>(
+                keys, o,
                 [](const Quat& q, const Vec3* prev) -> Vec3 {
                     const Vec3 r = quat::to_rotvec(q);
-                    if (!prev) return r;
-                    const double angle = r.norm();
-                    if (angle < 1e-12) {  // identity: any axis
-                        const double turns = std::round(prev->norm() / (2.0 * so3::pi));
-                        return turns == 0.0 ? r : Vec3(2.0 * so3::pi * turns * prev->normalized());
-                    }
-                    const Vec3 axis = r / angle;
-                    const double n = std::round((axis.dot(*prev) - angle) / (2.0 * so3::pi));
-                    return (angle + 2.0 * so3::pi * n) * axis;
+                    return prev ? so3::unwrap(r, *prev) : r;
                 },
-                [](const Vec3& v, long, double) { return quat::from_rotvec(v); });
+                [](const Vec3& v, long, double) { return quat::from_rotvec(v); }, f);
 
         case Method::euler:
-            return resample_vector<3>(
-                keys, st, S, o, out,
+            return with_vector<3>(
+                keys, o,
                 [&](const Quat& q, const Vec3* prev) {
                     return prev ? euler::from_quat(q, o.order, *prev) : euler::from_quat(q, o.order);
                 },
-                [&](const Vec3& v, long, double) { return euler::to_quat(v, o.order); });
+                [&](const Vec3& v, long, double) { return euler::to_quat(v, o.order); }, f);
 
         case Method::matrix:
-            return resample_vector<9>(
-                keys, st, S, o, out,
+            return with_vector<9>(
+                keys, o,
                 [](const Quat& q, const Eigen::Matrix<double, 9, 1>*) {
                     const Mat3 r = quat::to_matrix(q);
                     return Eigen::Map<const Eigen::Matrix<double, 9, 1>>(r.data()).eval();
                 },
                 [](const Eigen::Matrix<double, 9, 1>& v, long, double) {
                     return quat::from_matrix(matrix::nearest_rotation(Eigen::Map<const Mat3>(v.data())));
-                });
+                },
+                f);
     }
+}
+
+// Every sample's sign follows the previous one's; the first follows `first`.
+void chain_signs(double* out, std::size_t S, Quat prev) {
+    for (std::size_t s = 0; s < S; ++s) {
+        Eigen::Map<Quat> r(out + 4 * s);
+        r = quat::aligned(Quat(r), prev);
+        prev = r;
+    }
+}
+
+// A track that is one run of curve segments, timed by the scheme: the whole-track path, with the
+// vector kernel where there is one.
+void resample_plain(const Track& tr, const double* st, std::size_t S, const Options& o, double* out) {
+    const Keys keys(tr, 0, tr.t.size() - 1, o, End::natural, End::natural);
+#ifdef ROTBLEND_AVX2
+    if (o.method == Method::geodesic && o.scheme == Scheme::catmull_rom && o.simd && simd_available()) {
+        std::vector<Arc> arc(keys.K + 1);
+        for (long j = -1; j < static_cast<long>(keys.K); ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
+        return sample_levels_avx2(keys, Pyramid(keys, arc).segments(), st, S, out);
+    }
+#endif
+    with_evaluator(keys, o, [&](auto&& eval) { sample_all(keys, st, S, out, eval); });
+}
+
+// Any track: each sample is placed in its segment, at the fraction of it that its time or the
+// intent's progress gives; constant and linear segments are evaluated where they are, curve
+// segments by the scheme over their run.
+void resample_segments(const Track& tr, const double* kt, std::size_t K, const double* st, std::size_t S,
+                       const Options& o, const double* progress, double* out) {
+    const std::size_t E = tr.w.size();
+    // runs of curve segments: run r is segments run_a[r] .. run_b[r] - 1 (keys run_a[r] .. run_b[r])
+    std::vector<std::size_t> run_a, run_b, run_of(E, 0);
+    for (std::size_t e = 0; e < E; ++e) {
+        if (tr.kind[e] != Kind::curve) continue;
+        if (e == 0 || tr.kind[e - 1] != Kind::curve) run_a.push_back(e), run_b.push_back(e);
+        run_of[e] = run_a.size() - 1;
+        run_b.back() = e + 1;
+    }
+    struct Job {
+        std::size_t sample;
+        long i;
+        double u;
+    };
+    std::vector<std::vector<Job>> jobs(run_a.size());
+    SegmentFinder find(kt, K);
+    for (std::size_t s = 0; s < S; ++s) {
+        Eigen::Map<Quat> r(out + 4 * s);
+        const double x = st[s];
+        if (x <= kt[0]) {
+            r = tr.q.front();
+            continue;
+        }
+        if (x >= kt[K - 1]) {
+            r = tr.q.back();
+            continue;
+        }
+        const std::size_t i = find(x);
+        double u = progress && std::isfinite(progress[s]) ? progress[s] : (x - kt[i]) / (kt[i + 1] - kt[i]);
+        const std::size_t e0 = tr.first[i], n = tr.first[i + 1] - e0;
+        if (tr.kind[e0] == Kind::constant) {
+            r = tr.q[e0];
+            continue;
+        }
+        if (tr.kind[e0] == Kind::curve && (u < 0.0 || u > 1.0)) {
+            // timing that overshoots its segment (BACK, ELASTIC): on along the segment's own turn, past
+            // the key it leaves or arrives at, not along the scheme's cubic extrapolated
+            const Vec3 turn = tr.w[e0] * static_cast<double>(n);
+            r = u < 0.0 ? quat::mul(tr.q[e0], quat::exp(u * turn)) : quat::mul(tr.q[e0 + n], quat::exp((u - 1.0) * turn));
+            continue;
+        }
+        const double scaled = u * static_cast<double>(n);
+        const std::size_t j = static_cast<std::size_t>(std::clamp(std::floor(scaled), 0.0, static_cast<double>(n - 1)));
+        const std::size_t e = e0 + j;
+        u = scaled - static_cast<double>(j);
+        if (tr.kind[e] == Kind::linear) {
+            r = quat::mul(tr.q[e], quat::exp(u * tr.w[e]));
+        } else {
+            jobs[run_of[e]].push_back({s, static_cast<long>(e - run_a[run_of[e]]), u});
+        }
+    }
+    for (std::size_t n = 0; n < run_a.size(); ++n) {
+        if (jobs[n].empty()) continue;
+        const std::size_t a = run_a[n], b = run_b[n];
+        auto end_at = [&](bool at_end, std::size_t e) {
+            return at_end ? End::natural : tr.kind[e] == Kind::constant ? End::still : End::neighbour;
+        };
+        const Keys keys(tr, a, b, o, end_at(a == 0, a - 1), end_at(b == E, b));
+        with_evaluator(keys, o, [&](auto&& eval) {
+            for (const Job& job : jobs[n]) {
+                const double* kn = &keys.knot(job.i);
+                Eigen::Map<Quat>(out + 4 * job.sample) = eval(job.i, job.u, kn[0] + job.u * (kn[1] - kn[0]));
+            }
+        });
+    }
+    chain_signs(out, S, tr.q.front());
+}
+
+void resample_track(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
+                    const Options& o, double* out, const Intent& intent) {
+    const Track tr(kt, kq, K, intent);
+    if (K == 1) {  // one key: a constant rotation, nothing to blend
+        for (std::size_t s = 0; s < S; ++s) Eigen::Map<Quat>(out + 4 * s) = tr.q[0];
+        return;
+    }
+    const bool all_curve = std::all_of(tr.kind.begin(), tr.kind.end(), [](Kind k) { return k == Kind::curve; });
+    if (all_curve && !tr.split && !intent.progress) return resample_plain(tr, st, S, o, out);
+    resample_segments(tr, kt, K, st, S, o, intent.progress, out);
 }
 
 }  // namespace
@@ -450,22 +644,58 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
                              number(st[s]) + ")");
 }
 
+void validate_intent(const Intent& in, const double* kq, std::size_t K, std::size_t S, std::size_t key_base,
+                     std::size_t sample_base, std::string_view where) {
+    const std::string at(where);
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+        const std::string idx = std::to_string(key_base + k);
+        if (in.kinds && (in.kinds[k] < 0 || in.kinds[k] >= static_cast<int>(kind_names.size())))
+            throw InputError(at + "kinds[" + idx + "] = " + std::to_string(in.kinds[k]) +
+                             " is no segment kind (0 curve, 1 linear, 2 constant)");
+        if (!in.turns) continue;
+        const Eigen::Map<const Vec3> turn(in.turns + 3 * k);
+        if (!turn.allFinite()) throw InputError(at + "turns[" + idx + "] has a non-finite component");
+        // the turn must take key k to key k+1 (as rotations, whatever the number of turns)
+        const Quat a = Eigen::Map<const Quat>(kq + 4 * k).normalized(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).normalized();
+        const double off = 2.0 * std::acos(std::min(1.0, std::abs(quat::mul(a, quat::from_rotvec(turn)).dot(b))));
+        if (off > 1e-6)
+            throw InputError(at + "turns[" + idx + "] does not take key_quats[" + idx + "] to the next key (" +
+                             number(off * 180.0 / so3::pi) + " degrees off)");
+    }
+    if (in.progress)
+        for (std::size_t s = 0; s < S; ++s)
+            if (std::isinf(in.progress[s]))
+                throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] is infinite (NaN: the time fraction)");
+}
+
 void resample(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
-              const Options& o, double* out) {
+              const Options& o, double* out, const Intent& intent) {
     check_options(o);
     validate_track(kt, kq, K, st, S);
-    resample_track(kt, kq, K, st, S, o, out);
+    validate_intent(intent, kq, K, S);
+    resample_track(kt, kq, K, st, S, o, out, intent);
 }
+
+namespace {
+// Track n's part of intent arrays that run over all tracks end to end.
+Intent intent_of(const Intent& in, std::size_t n, const std::size_t* ko, const std::size_t* so) {
+    const std::size_t seg = ko[n] - n;  // segments before track n: every track has at least one key
+    return {in.turns ? in.turns + 3 * seg : nullptr, in.kinds ? in.kinds + seg : nullptr,
+            in.progress ? in.progress + so[n] : nullptr};
+}
+}  // namespace
 
 void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, const double* kq,
                    const std::size_t* so, const double* st, const Options& o, const euler::Order* orders,
-                   double* out, unsigned threads) {
+                   double* out, unsigned threads, const Intent& intent) {
     check_options(o);
     for (std::size_t n = 0; n < tracks; ++n) {
         if (ko[n + 1] < ko[n]) throw InputError("key_offsets[" + std::to_string(n + 1) + "] is less than key_offsets[" + std::to_string(n) + "]");
         if (so[n + 1] < so[n]) throw InputError("sample_offsets[" + std::to_string(n + 1) + "] is less than sample_offsets[" + std::to_string(n) + "]");
         validate_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], ko[n], so[n],
                        "track " + std::to_string(n) + ": ");
+        validate_intent(intent_of(intent, n, ko, so), kq + 4 * ko[n], ko[n + 1] - ko[n], so[n + 1] - so[n],
+                        ko[n] - n, so[n], "track " + std::to_string(n) + ": ");
     }
     if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
     threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(tracks, 1)));
@@ -479,7 +709,7 @@ void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, 
                 Options track = o;
                 if (orders) track.order = orders[n];
                 resample_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], track,
-                               out + 4 * so[n]);
+                               out + 4 * so[n], intent_of(intent, n, ko, so));
             } catch (...) {  // only bad_alloc can reach here: the input was validated
                 const std::lock_guard<std::mutex> lock(error_mutex);
                 if (!error) error = std::current_exception();

@@ -94,6 +94,54 @@ def angle(a, b):
     return 4.0 * np.arctan2(np.linalg.norm(a - b), np.linalg.norm(a + b))
 
 
+def playback(holders, frames):
+    """What Blender shows for each holder at each frame (sub-frames too): (len(frames), 4) w x y z per
+    holder, in holders' order."""
+    import numpy as np
+    out = [[] for _ in holders]
+    for f in frames:
+        whole = math.floor(f)
+        bpy.context.scene.frame_set(int(whole), subframe=f - whole)
+        for n, h in enumerate(holders):
+            out[n].append(tuple(holder_quaternion(h)))
+    return [np.array(o) for o in out]
+
+
+def path_turns(quats, at_keys):
+    """The oracle for a segment's turn: the rotation vector from each key along a densely sampled path
+    (quats (P, 4) w x y z, key k at index at_keys[k]), followed continuously (of the rotation vectors
+    of one rotation, the one nearest the previous), in scipy. (K-1, 3)."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+    r = Rotation.from_quat(np.asarray(quats)[:, [1, 2, 3, 0]])
+    turns = []
+    for a, b in zip(at_keys[:-1], at_keys[1:]):
+        prev = np.zeros(3)
+        for v in (r[a].inv() * r[a + 1:b + 1]).as_rotvec():
+            angle = np.linalg.norm(v)
+            if angle < 1e-12:
+                v = 2 * np.pi * round(np.linalg.norm(prev) / (2 * np.pi)) * prev / max(np.linalg.norm(prev), 1e-300)
+            else:
+                axis = v / angle
+                v = (angle + 2 * np.pi * round((axis @ prev - angle) / (2 * np.pi))) * axis
+            prev = v
+        turns.append(prev)
+    return np.array(turns)
+
+
+def along_turns(key_quats, turns, frames, key_frames):
+    """The constant-speed great arcs key k -> key k+1 along turns[k], at frames: (len(frames), 4)."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+    keys = Rotation.from_quat(np.asarray(key_quats)[:, [1, 2, 3, 0]])
+    out = []
+    for f in frames:
+        k = min(int(np.searchsorted(key_frames, f, side="right")) - 1, len(key_frames) - 2)
+        u = (f - key_frames[k]) / (key_frames[k + 1] - key_frames[k])
+        out.append((keys[k] * Rotation.from_rotvec(u * turns[k])).as_quat()[[3, 0, 1, 2]])
+    return np.array(out)
+
+
 def snapshot(action):
     """Every key of every F-curve, for bit-for-bit comparisons."""
     out = {}

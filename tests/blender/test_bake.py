@@ -33,21 +33,31 @@ def shown(holders, frames):
     return out
 
 
-def test_every_mode_bakes_geodesic_linear_as_mathutils_slerp():
+def dense(frames, per_frame=16):
+    """frames and per_frame sub-frames between each, for reading Blender's own path (its turns)."""
+    return np.unique(np.concatenate([np.arange(frames[0], frames[-1], 1 / per_frame), frames]))
+
+
+def oracle_turns(holders):
+    """Each holder's turn per key segment, read from Blender's own playback by scenes.path_turns."""
+    path = dense(FRAMES)
+    at = np.searchsorted(path, FRAMES)
+    return [scenes.path_turns(q, at) for q in scenes.playback([h for _, h in holders], path)]
+
+
+def test_linear_keys_bake_to_constant_speed_great_arcs_along_blenders_own_turns():
+    # LINEAR keys: every scheme bakes them as slerp, along the turn Blender's own channels make
     holders = all_targets()
     keys = shown(holders, FRAMES)  # the key rotations as Blender shows them
-    assert bpy.ops.rotblend.bake(method="geodesic", scheme="linear") == {"FINISHED"}
+    turns = oracle_turns(holders)
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
     frames = np.arange(FRAMES[0], FRAMES[-1] + 1)
-    baked = shown(holders, frames)
-    for _, h in holders:
-        worst = 0.0
-        for f, got in zip(frames, baked[id(h)]):
-            i = min(int(np.searchsorted(FRAMES, f, side="right")) - 1, len(FRAMES) - 2)
-            u = (f - FRAMES[i]) / (FRAMES[i + 1] - FRAMES[i])
-            want = keys[id(h)][i].slerp(keys[id(h)][i + 1], u)
-            worst = max(worst, angle(got, want))
+    baked = scenes.playback([h for _, h in holders], frames)
+    for n, (_, h) in enumerate(holders):
+        want = scenes.along_turns([tuple(q) for q in keys[id(h)]], turns[n], frames, FRAMES)
+        worst = max(angle(a, b) for a, b in zip(baked[n], want))
         assert worst < 1e-6, (h.name, h.rotation_mode, worst)
-    # every target kept its mode and got baked keys on every frame
+    # every target kept its mode
     assert all(h.rotation_mode in MODES for _, h in holders)
 
 
@@ -56,16 +66,23 @@ def test_every_mode_bakes_geodesic_linear_as_mathutils_slerp():
                                                  ("expmap", "linear", "time"), ("euler", "catmull_rom", "uniform"),
                                                  ("matrix", "bspline", "time")])
 def test_bake_matches_rotblend_resample(native, method, scheme, knots):
+    # BEZIER keys with the scheme's own timing: the bake is rotblend.resample along Blender's turns
     holders = all_targets()
+    for ob in {o for o, _ in holders}:
+        for fc in ob.animation_data.action.fcurves:
+            for kp in fc.keyframe_points:
+                kp.interpolation = "BEZIER"
     keys = shown(holders, FRAMES)
-    assert bpy.ops.rotblend.bake(method=method, scheme=scheme, knots=knots, step=0.5) == {"FINISHED"}
+    turns = oracle_turns(holders)
+    assert bpy.ops.rotblend.bake(method=method, scheme=scheme, knots=knots, timing="scheme", step=0.5) == {"FINISHED"}
     frames = np.arange(FRAMES[0], FRAMES[-1] + 0.25, 0.5)
     baked = shown(holders, frames)
-    for _, h in holders:
+    for n, (_, h) in enumerate(holders):
         kq = np.array([tuple(q) for q in keys[id(h)]])
         # method euler blends in the target's own order where it has one (the default)
         order = h.rotation_mode if h.rotation_mode in scenes.EULER_MODES else "XYZ"
-        want = native.resample(FRAMES, kq, frames, method=method, scheme=scheme, knots=knots, order=order)
+        want = native.resample(FRAMES, kq, frames, method=method, scheme=scheme, knots=knots, order=order,
+                               turns=turns[n])
         if method == "euler" and h.rotation_mode not in scenes.EULER_MODES:
             continue  # keys read from quaternion/axis-angle curves; Blender shows the same rotations (checked above)
         worst = max(angle(got, Quaternion(w)) for got, w in zip(baked[id(h)], want))
@@ -127,18 +144,20 @@ def test_frame_range_keeps_keys_outside_it():
         assert inside == list(np.arange(9, 30.25, 0.5))
 
 
-def test_euler_output_is_continuous_and_starts_from_the_animators_angles():
-    # keys that turn 3 full times about Z: a canonical to_euler would wrap at +-180 degrees
+def test_a_one_axis_spin_bakes_to_itself_turns_and_all():
+    # keys that turn 3 full times about Z, LINEAR, the first 720 degrees up: Blender already plays each
+    # segment on its great arc at constant speed, so a bake keeps every key as it was
     frames = [1.0, 11.0, 21.0, 31.0, 41.0, 51.0, 61.0]
     quats = [Quaternion((0, 0, 1), a) for a in np.radians([0, 170, 340, 510, 680, 850, 1020])]
     ob = scenes.keyed_object("spin", "XYZ", frames, quats, location=False)
-    ob.animation_data.action.fcurves.find("rotation_euler", index=2).keyframe_points[0].co.y += 4 * math.pi
-    scenes.select_only(ob)
-    assert bpy.ops.rotblend.bake(method="geodesic", scheme="linear") == {"FINISHED"}
     z = ob.animation_data.action.fcurves.find("rotation_euler", index=2)
-    values = np.array([kp.co[1] for kp in z.keyframe_points])
-    assert np.abs(np.diff(values)).max() < math.radians(20)
-    assert values[0] == pytest.approx(4 * math.pi, abs=1e-6)
+    z.keyframe_points[0].co.y += 4 * math.pi
+    z.update()
+    before = scenes.snapshot(ob.animation_data.action)
+    scenes.select_only(ob)
+    for scheme in ("linear", "catmull_rom"):
+        assert bpy.ops.rotblend.bake(scheme=scheme, in_place=True) == {"FINISHED"}
+        assert scenes.snapshot(ob.animation_data.action) == before
 
 
 def test_quaternion_keys_with_the_other_sign_take_the_short_way():

@@ -24,6 +24,9 @@ if result["enabled"]:
     for f, q in ((1, (1, 0, 0, 0)), (11, (0, 0, 0, 1)), (21, (0, 1, 0, 0))):
         ob.rotation_quaternion = q
         ob.keyframe_insert("rotation_quaternion", frame=f)
+    for fc in ob.animation_data.action.fcurves:  # LINEAR keys: baked as slerp, a key on every frame
+        for kp in fc.keyframe_points:
+            kp.interpolation = "LINEAR"
     ob.select_set(True)
     bpy.context.view_layer.objects.active = ob
     result["bake"] = sorted(bpy.ops.rotblend.bake())

@@ -46,7 +46,11 @@ def test_fox_glb_bakes_its_quaternion_keys(tmp_path, data):
     r = json.load(open(report))
     bones = [t for t in r["targets"] if t["bone"]]
     assert len(bones) >= 20 and all(t["rotation_mode"] == "QUATERNION" for t in bones)
-    assert all(t["keys_written"] == 4 * t["samples"] for t in bones)
+    # every segment is either kept as keyed or rebaked, and a rebaked one has a key on every sample
+    assert all(sum(t["segments"][k] for k in ("kept", "rebaked_linear", "rebaked_curve")) == t["keys_read"] - 1
+               for t in bones)
+    assert all(t["keys_written"] <= 4 * t["samples"] for t in bones)
+    assert sum(t["segments"]["rebaked_linear"] for t in bones) > 0
     facts = run_blender("blend_facts.py", "400", blend=out)
     fox = [o for o in facts["objects"].values() if o["original"]]
     assert fox and sum(fox[0]["raw_quaternion_sign_flips"]["baked"].values()) == 0
@@ -88,7 +92,9 @@ def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra
     assert devs == sorted(devs, reverse=True) and devs[0] > 0
     assert r["targets"][0]["target"] in text  # the printed table starts with the worst
     for t in r["targets"]:
-        assert t["compare"]["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-6)  # slerp: constant speed
+        # slerp: constant speed; segments that Blender already plays at constant speed on the arc (to the
+        # millionth of a segment that its float32 curves hold) are kept as they are
+        assert t["compare"]["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-4)
         assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["samples"]
     facts = run_blender("compare_facts.py", os.path.join(data, name), report,
                         extra[1] if extra[0] == "--bvh-rotate-mode" else "-", extra[3] if "--rekey" in extra else "0")

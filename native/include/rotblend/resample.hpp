@@ -5,6 +5,15 @@
 // P[1] by lambda times the step P[0] -> P[1], on the sphere for geodesic), with knots one end
 // interval further out. lambda is 1 (a reflection) except for bspline, where it is chosen so that
 // the curve starts at P[0] and ends at P[K-1]. Outside [t_0, t_{K-1}] the end rotation is held.
+//
+// What the animator meant (Intent): each key segment has a kind, a turn and, optionally, Blender's
+// timing. The cubic schemes run only over `curve` segments: the keys are split into runs at every
+// other segment. A run next to a `constant` segment (a step, or a hold: two equal keys) starts or
+// ends with zero angular velocity for catmull_rom and squad (its phantom mirrors the next key); next
+// to a `linear` segment the key across it is the neighbour. bspline runs always start and end on their
+// end keys (lambda as above). A segment's turn is its rotation vector (angle * axis, any angle: 720
+// degrees is two turns); a turn beyond 180 degrees is split into equal sub-segments of at most 120
+// degrees, so that every method and scheme follows it.
 #pragma once
 
 #include <array>
@@ -22,6 +31,24 @@ enum class Knots { uniform, time };
 inline constexpr std::array<std::string_view, 5> method_names = {"quaternion", "expmap", "euler", "matrix", "geodesic"};
 inline constexpr std::array<std::string_view, 4> scheme_names = {"linear", "catmull_rom", "bspline", "squad"};
 inline constexpr std::array<std::string_view, 2> knots_names = {"uniform", "time"};
+
+// How a key segment is travelled: by the scheme; at constant speed on the great arc of its turn; or
+// not at all (the first key held until the next).
+enum class Kind : int { curve = 0, linear = 1, constant = 2 };
+inline constexpr std::array<std::string_view, 3> kind_names = {"curve", "linear", "constant"};
+
+// Per track, each part optional (null: the default). turns: (K-1) x 3 rotation vectors with
+// R(key k+1) = R(key k) exp(turns[k]) (default: the short way). kinds: (K-1) Kind codes (default:
+// curve; a curve segment between equal keys with no turn is a hold, constant). progress: per sample,
+// the fraction of its segment travelled (0 at its first key, 1 at the next, and beyond where the
+// timing overshoots): where finite it replaces the fraction of the segment's time, which is how a
+// path can be travelled with Blender's own timing. A curve segment's overshoot goes on along the
+// segment's own turn, past the key it leaves or arrives at.
+struct Intent {
+    const double* turns = nullptr;
+    const int* kinds = nullptr;
+    const double* progress = nullptr;
+};
 
 Method parse_method(std::string_view name);
 Scheme parse_scheme(std::string_view name);
@@ -45,19 +72,23 @@ void check_options(const Options& options);
 // sign), sample_times (S) finite; see validate_track. out: S x 4 unit quaternions, each sample's sign
 // agreeing with the previous sample's.
 void resample(const double* key_times, const double* key_quats, std::size_t K, const double* sample_times,
-              std::size_t S, const Options& options, double* out);
+              std::size_t S, const Options& options, double* out, const Intent& intent = {});
 
 // Throws InputError naming the argument and first offending index. `base` is added to the indexes
 // reported (the track's offset in a batch), `where` prefixes the message ("track 3: ").
 void validate_track(const double* key_times, const double* key_quats, std::size_t K, const double* sample_times,
                     std::size_t S, std::size_t key_base = 0, std::size_t sample_base = 0, std::string_view where = "");
+// The same for an Intent: finite turns, known kinds, progress finite or NaN.
+void validate_intent(const Intent& intent, const double* key_quats, std::size_t K, std::size_t S, std::size_t key_base = 0,
+                     std::size_t sample_base = 0, std::string_view where = "");
 
 // Many tracks in one call: track n has keys key_offsets[n] .. key_offsets[n+1] and samples
 // sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
 // track uses options.order). Tracks are spread over `threads` threads (0: all cores). Validates
-// every track before any work.
+// every track before any work. intent: its arrays for all tracks end to end (turns and kinds: K_n - 1
+// rows for track n, progress: one per sample), each optional.
 void resample_many(std::size_t tracks, const std::size_t* key_offsets, const double* key_times, const double* key_quats,
                    const std::size_t* sample_offsets, const double* sample_times, const Options& options,
-                   const euler::Order* orders, double* out, unsigned threads = 0);
+                   const euler::Order* orders, double* out, unsigned threads = 0, const Intent& intent = {});
 
 }  // namespace rotblend

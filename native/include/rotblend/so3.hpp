@@ -80,4 +80,18 @@ inline Vec3 log(const Mat3& r) {
     return t * n;
 }
 
+// Of the rotation vectors of the same rotation as v ((|v| + 2 pi n) v/|v| for every integer n, any
+// multiple of 2 pi along any axis where v is 0), the one nearest `near`: how a rotation vector is
+// followed continuously along a path, and so how a path's turns beyond pi are counted.
+inline Vec3 unwrap(const Vec3& v, const Vec3& near) {
+    const double angle = v.norm();
+    if (angle < 1e-12) {  // the identity: n turns along near's own axis
+        const double n = std::round(near.norm() / (2.0 * pi));
+        return n == 0.0 ? v : Vec3(2.0 * pi * n * near.normalized());
+    }
+    const Vec3 axis = v / angle;
+    const double n = std::round((axis.dot(near) - angle) / (2.0 * pi));
+    return (angle + 2.0 * pi * n) * axis;
+}
+
 }  // namespace rotblend::so3

@@ -63,4 +63,43 @@ inline void quats_to_axis_angles(const double* q, std::size_t n, const double* c
     }
 }
 
+// A target's rotation channels: Blender's rotation modes.
+struct Channels {
+    enum Kind { quaternion, axis_angle, euler } kind = quaternion;
+    euler::Order order = euler::Order::XYZ;
+    int count() const { return kind == euler ? 3 : 4; }
+};
+
+// n unit quaternions as the channel values of `ch`, each continuous with the previous (Euler angles
+// and axis-angle the equivalent closest to it, quaternions the sign closer to it), the first with
+// `compatible` (count() values) where given. At sample keys[j] (increasing, J of them) the value is
+// instead the equivalent closest to key_values[j], and the samples after it continue from there: so a
+// bake writes each key on the branch it was keyed on (720 degrees stays 720) and whatever is baked
+// between keys continues from them. key_signs[j] (if given): for quaternions, whether the key's sign
+// had to change to continue the samples before it (-1) or not (+1); 1 for the other channels.
+inline void to_channels(const double* q, std::size_t n, const Channels& ch, const double* compatible,
+                        const std::size_t* keys, const double* key_values, std::size_t J, double* out,
+                        double* key_signs = nullptr) {
+    const int C = ch.count();
+    std::size_t j = 0;
+    for (std::size_t s = 0; s < n; ++s) {
+        double* o = out + C * s;
+        while (j < J && keys[j] < s) ++j;
+        const bool at_key = j < J && keys[j] == s;
+        const double* near = at_key ? key_values + C * j : s ? out + C * (s - 1) : compatible;
+        if (ch.kind == Channels::quaternion) {
+            const Quat x = Eigen::Map<const Quat>(q + 4 * s);
+            const Quat y = s || compatible ? quat::aligned(x, Eigen::Map<const Quat>(s ? out + 4 * (s - 1) : compatible)) : x;
+            if (at_key && key_signs) key_signs[j] = y.dot(Eigen::Map<const Quat>(near)) < 0.0 ? -1.0 : 1.0;
+            Eigen::Map<Quat> to(o);
+            to = y;
+        } else if (ch.kind == Channels::euler) {
+            quats_to_eulers(q + 4 * s, 1, ch.order, near, o);
+        } else {
+            quats_to_axis_angles(q + 4 * s, 1, near, o);
+        }
+        if (at_key && key_signs && ch.kind != Channels::quaternion) key_signs[j] = 1.0;
+    }
+}
+
 }  // namespace rotblend::tracks

@@ -1,0 +1,34 @@
+// Reading Blender's own playback of a rotation track, sampled along a path of frames: the turn of
+// each key segment (however many times it goes round, in its direction), whether Blender already
+// plays the segment on the great arc of that turn, and how far along its segment each path frame is.
+// This is what lets a bake keep the animator's spins and timing: it reads them from Blender's path
+// between the keys, not from the end rotations.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace rotblend::playback {
+
+struct Reading {
+    std::vector<double> turns;           // (K-1) x 3 rotation vectors: R(key k+1) = R(key k) exp(turn)
+    std::vector<char> on_arc;            // K-1: Blender's path stays on the great arc of the turn (or holds)
+    std::vector<char> coarse;            // K-1: the path moves more than 45 degrees between two frames
+    std::vector<char> tracked;           // K-1: the turn is a rotation vector the path follows (see read)
+    std::vector<double> arc_progress;    // P: the turned fraction along the arc, NaN outside the keys
+    std::vector<double> chord_progress;  // P: channel values projected on their segment's chord
+};
+
+// key_times (K) strictly increasing, each also one of path_times (P, strictly increasing);
+// path_quats (P x 4) Blender's rotation at the path frames (any non-zero norm); path_channels
+// (P x C) the raw channel values there. short_turns: each turn is the short way between its keys
+// (quaternion targets, where Blender's long way is an artifact); otherwise the path's own. Where a
+// segment is coarse, its turn may have been missed: sample it more finely. A turn is a rotation
+// vector, followed continuously along the path; a path that turns a full turn or more while its axis
+// drifts (720 degrees about Y while Z moves too) comes back near the identity off that axis, where no
+// rotation vector near the last one exists: such a segment is not tracked (its turn is not one
+// rotation vector), and a bake leaves it as Blender plays it.
+Reading read(const double* key_times, std::size_t K, const double* path_times, const double* path_quats,
+             const double* path_channels, std::size_t C, std::size_t P, bool short_turns);
+
+}  // namespace rotblend::playback

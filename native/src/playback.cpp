@@ -1,0 +1,91 @@
+#include "rotblend/playback.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "rotblend/errors.hpp"
+#include "rotblend/quaternion.hpp"
+
+namespace rotblend::playback {
+
+using quat::Quat;
+using so3::Vec3;
+
+Reading read(const double* kt, std::size_t K, const double* pt, const double* pq, const double* pc, std::size_t C,
+             std::size_t P, bool short_turns) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    constexpr double off_arc = 1e-9;  // radians off the arc's axis that still count as on it
+    if (K == 0) throw InputError("key_times: no keys");
+    for (std::size_t p = 0; p < P; ++p) {
+        if (!std::isfinite(pt[p]) || (p && !(pt[p] > pt[p - 1])))
+            throw InputError("path_times[" + std::to_string(p) + "] is not finite and greater than the one before");
+        const Eigen::Map<const Quat> q(pq + 4 * p);
+        if (!q.allFinite() || !(q.squaredNorm() > 0.0))
+            throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
+        for (std::size_t c = 0; c < C; ++c)
+            if (!std::isfinite(pc[C * p + c]))
+                throw InputError("path_channels[" + std::to_string(p) + ", " + std::to_string(c) + "] is not finite");
+    }
+    // the path frame of each key
+    std::vector<std::size_t> at(K);
+    for (std::size_t k = 0, p = 0; k < K; ++k) {
+        while (p < P && pt[p] < kt[k]) ++p;
+        if (p == P || pt[p] != kt[k])
+            throw InputError("key_times[" + std::to_string(k) + "] = " + std::to_string(kt[k]) +
+                             " is not one of path_times (every key frame must be on the path)");
+        at[k] = p;
+    }
+    Reading r;
+    const std::size_t segs = K - 1;
+    r.turns.assign(3 * segs, 0.0);
+    r.on_arc.assign(segs, 1);
+    r.coarse.assign(segs, 0);
+    r.tracked.assign(segs, 1);
+    r.arc_progress.assign(P, nan);
+    r.chord_progress.assign(P, nan);
+    auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).normalized()); };
+    for (std::size_t k = 0; k < segs; ++k) {
+        const std::size_t a = at[k], b = at[k + 1];
+        const Quat qa = unit(a), inv = quat::conjugate(qa);
+        // the path's rotation vector from key k, followed continuously
+        std::vector<Vec3> rv(b - a + 1, Vec3::Zero());
+        Quat prev = qa;
+        for (std::size_t p = a + 1; p <= b; ++p) {
+            const Quat q = unit(p);
+            if (std::abs(q.dot(prev)) < std::cos(so3::pi / 8)) r.coarse[k] = 1;  // more than 45 degrees
+            prev = q;
+            rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, q)), rv[p - a - 1]);
+            // a step of at most 45 degrees moves a followed rotation vector by well under pi/2; more is
+            // a jump to another branch
+            if ((rv[p - a] - rv[p - a - 1]).norm() > 0.5 * so3::pi) r.tracked[k] = 0;
+        }
+        const Vec3 path_turn = rv.back();
+        const Vec3 turn = short_turns ? quat::to_rotvec(quat::mul(inv, unit(b))) : path_turn;
+        Eigen::Map<Vec3>(r.turns.data() + 3 * k) = turn;
+        const double angle = turn.norm();
+        if (angle <= 1e-12) {  // a hold: on the arc only where the path stands still
+            for (const Vec3& v : rv) r.on_arc[k] = r.on_arc[k] && v.norm() <= off_arc;
+        } else {
+            const Vec3 axis = turn / angle;
+            r.on_arc[k] = (path_turn - turn).norm() <= off_arc;
+            for (std::size_t p = a; p < b; ++p) {
+                const Vec3& v = rv[p - a];
+                if ((v - v.dot(axis) * axis).norm() > off_arc) r.on_arc[k] = 0;
+                r.arc_progress[p] = v.dot(axis) / angle;
+            }
+        }
+        // the channels' own progress: their motion projected on the chord from key k to key k+1
+        double chord2 = 0.0;
+        for (std::size_t c = 0; c < C; ++c) chord2 += std::pow(pc[C * b + c] - pc[C * a + c], 2);
+        if (chord2 > 0.0)
+            for (std::size_t p = a; p < b; ++p) {
+                double dot = 0.0;
+                for (std::size_t c = 0; c < C; ++c) dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);
+                r.chord_progress[p] = dot / chord2;
+            }
+    }
+    return r;
+}
+
+}  // namespace rotblend::playback

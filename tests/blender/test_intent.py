@@ -1,0 +1,218 @@
+"""The first rule: a default bake keeps what the animator meant (turns, steps, holds, easing, handles,
+LINEAR keys, keys off the step grid) and mends only what per-channel interpolation gets wrong for
+rotations. Every case is checked against Blender's own playback (frame_set, then matrix_basis) at
+every quarter frame, before and after the bake, or against an independent formula."""
+import json
+import math
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Quaternion
+from scipy.spatial.transform import Rotation
+
+import scenes
+from scenes import angle
+
+SCHEMES = ("catmull_rom", "linear", "bspline", "squad")
+EASINGS = ("SINE", "QUAD", "CUBIC", "QUART", "QUINT", "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC")
+TOLERANCE = math.radians(0.01)
+
+
+def keyed(name, mode, keys, interpolation="BEZIER", easing="AUTO", holder=None, index=-1):
+    """An object (or the given pose bone) keyed in `mode` with (frame, channel values) keys (only
+    channel `index` where given)."""
+    if holder is None:
+        holder = bpy.data.objects.new(name, None)
+        bpy.context.scene.collection.objects.link(holder)
+    holder.rotation_mode = mode
+    prop = scenes.PROP.get(mode, "rotation_euler")
+    for f, v in keys:
+        setattr(holder, prop, v)
+        holder.keyframe_insert(prop, index=index, frame=f, group=getattr(holder, "name", ""))
+    for fc in holder.id_data.animation_data.action.fcurves:
+        if fc.data_path.endswith(prop):
+            for kp in fc.keyframe_points:
+                kp.interpolation, kp.easing = interpolation, easing
+    return holder
+
+
+def bone(name, mode, keys, **kw):
+    arm = bpy.data.objects.new(name, bpy.data.armatures.new(name))
+    bpy.context.scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    b = arm.data.edit_bones.new("b")
+    b.head, b.tail = (0, 0, 0), (0, 0, 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return arm, keyed(name, mode, keys, holder=arm.pose.bones["b"], **kw)
+
+
+def quarters(first, last, margin=2.0):
+    return np.arange(first - margin, last + margin + 1e-9, 0.25)
+
+
+def bake_keeps_playback(holders, owners, frames, **options):
+    """Bakes (default options unless given) and returns each holder's largest angle, at `frames`,
+    between Blender's playback before and after."""
+    before = scenes.playback(holders, frames)
+    scenes.select_only(*owners)
+    assert bpy.ops.rotblend.bake(**options) == {"FINISHED"}
+    after = scenes.playback(holders, frames)
+    return [max(angle(a, b) for a, b in zip(x, y)) for x, y in zip(before, after)]
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_one_axis_spins_keep_their_turns(scheme):
+    # a wheel, a prop and an axis-angle spinner, each going round 180.5 to 3600 degrees between two keys
+    # with Blender's default BEZIER keys, and a pose bone: any scheme plays them exactly as Blender did
+    holders = []
+    for deg in (180.5, 360, 540, 720, 3600):
+        a = math.radians(deg)
+        holders.append(keyed(f"wheel_{deg}", "XYZ", [(1, (0.3, 0, 0)), (25, (0.3, 0, a)), (40, (0.3, 0, a - 1))]))
+        holders.append(keyed(f"prop_{deg}", "ZXY", [(1, (0, 0, 0.5)), (9, (a, 0, 0.5))]))
+        holders.append(keyed(f"axis_{deg}", "AXIS_ANGLE", [(1, (0, 0.6, 0.8, 0)), (13, (a, 0.6, 0.8, 0))]))
+    arm, pb = bone("rig", "YXZ", [(1, (0, 0, 0)), (20, (0, math.radians(720), 0.2))])
+    owners = [h for h in holders] + [arm]
+    worst = bake_keeps_playback(holders + [pb], owners, quarters(1, 40), scheme=scheme)
+    assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders + [pb], worst)]
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert all(t["segments"]["rebaked_curve"] == 0 for t in report["targets"])  # nothing needed mending
+
+
+def test_every_easing_and_hand_set_handles_on_one_axis_play_as_before():
+    # Y alone keyed, X standing at 0.5: one axis. (With X and Z keyed ELASTIC too, Blender's ELASTIC
+    # wobbles them by its amplitude even between equal keys: that is no longer one axis.)
+    holders = []
+    keys = [(1, (0.5, 0, 0)), (15, (0.5, 2.1, 0)), (30, (0.5, 0.7, 0))]
+    for e in EASINGS:
+        for ease in ("EASE_IN", "EASE_OUT", "EASE_IN_OUT"):
+            holders.append(keyed(f"{e}_{ease}", "XYZ", keys, interpolation=e, easing=ease, index=1))
+    for handle in ("FREE", "ALIGNED"):
+        ob = keyed(f"hand_{handle}", "XYZ", keys, index=1)
+        y = ob.animation_data.action.fcurves.find("rotation_euler", index=1)
+        for kp, dy in zip(y.keyframe_points, (1.5, -0.8, 0.4)):  # overshooting, lopsided handles
+            kp.handle_left_type = kp.handle_right_type = handle
+            kp.handle_right = (kp.co.x + 4, kp.co.y + dy)
+            kp.handle_left = (kp.co.x - 2, kp.co.y - 0.3 * dy)
+        y.update()
+        holders.append(ob)
+    worst = bake_keeps_playback(holders, holders, quarters(1, 30))
+    assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders, worst) if w >= TOLERANCE]
+
+
+@pytest.mark.parametrize("mode", ("XYZ", "QUATERNION", "AXIS_ANGLE"))
+def test_stepped_keys_stay_steps_bit_for_bit(mode):
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("blocking", mode, frames, quats, interpolation="CONSTANT", location=False)
+    before = scenes.snapshot(ob.animation_data.action)
+    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]))
+    assert worst[0] < 1e-6
+    assert scenes.snapshot(ob.animation_data.action) == before  # the same keys, still CONSTANT
+
+
+def hold_scene(mode):
+    """Large multi-axis keys with a hold (two equal keys) between frames 12 and 24."""
+    eulers = [(0, 0, 0), (1.6, 0.9, -0.4), (1.6, 0.9, -0.4), (-0.3, 2.2, 1.1), (0.8, 0.1, 2.5)]
+    quats = [Rotation.from_euler("xyz", e).as_quat()[[3, 0, 1, 2]] for e in eulers]
+    return [1.0, 12.0, 24.0, 33.0, 45.0], [Quaternion(q) for q in quats]
+
+
+@pytest.mark.parametrize("scheme,timing", [(s, t) for s in SCHEMES for t in ("keys", "scheme")
+                                           if (s, t) != ("linear", "scheme")])  # that one is constant speed
+def test_a_hold_between_large_multi_axis_keys_holds_and_is_arrived_at_gently(scheme, timing):
+    frames, quats = hold_scene("XYZ")
+    obs = [scenes.keyed_object(f"hold_{m}", m, frames, quats, interpolation="BEZIER", location=False)
+           for m in ("XYZ", "QUATERNION")]
+    scenes.select_only(*obs)
+    assert bpy.ops.rotblend.bake(scheme=scheme, timing=timing, step=0.25) == {"FINISHED"}
+    t = quarters(frames[0], frames[-1], margin=0)
+    for q in scenes.playback(obs, t):
+        hold = (t >= 12) & (t <= 24)
+        drift = max(angle(a, q[np.searchsorted(t, 12)]) for a in q[hold])
+        assert drift < TOLERANCE
+        step = [angle(a, b) for a, b in zip(q[:-1], q[1:])]  # per quarter frame
+        i, j = np.searchsorted(t, 12), np.searchsorted(t, 24)
+        # zero angular velocity into and out of the hold: the quarter frames next to it move far less
+        # than the curve's fastest, and less than the ones before them (a stop, not a crash into the hold)
+        assert step[i - 1] < 0.1 * max(step) and step[j] < 0.1 * max(step), (step[i - 1], step[j], max(step))
+        assert step[i - 1] < step[i - 2] < step[i - 3] and step[j] < step[j + 1] < step[j + 2]
+
+
+@pytest.mark.parametrize("mode", ("QUATERNION", "XYZ", "AXIS_ANGLE"))
+def test_linear_multi_axis_keys_are_constant_speed_great_arcs(mode):
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("lin", mode, frames, quats, interpolation="LINEAR", location=False)
+    keys = scenes.playback([ob], frames)[0]
+    dense = np.unique(np.concatenate([np.arange(frames[0], frames[-1], 1 / 16), frames]))
+    turns = scenes.path_turns(scenes.playback([ob], dense)[0], np.searchsorted(dense, frames))
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(step=0.25) == {"FINISHED"}
+    t = quarters(frames[0], frames[-1], margin=0)
+    want = scenes.along_turns(keys, turns, t, frames)
+    got = scenes.playback([ob], t)[0]
+    assert max(angle(a, b) for a, b in zip(got, want)) < TOLERANCE
+
+
+def test_a_quaternion_sign_flip_is_mended_the_short_way():
+    frames = [1.0, 11.0, 21.0]
+    quats = [Quaternion((0, 0, 1), 0.2), -Quaternion((0.3, 0, 1), 1.0), Quaternion((0, 0.2, 1), 1.9)]
+    ob = scenes.keyed_object("flip", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
+    t = quarters(frames[0], frames[-1], margin=0)
+    before = scenes.playback([ob], t)[0]
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    after = scenes.playback([ob], t)[0]
+    turned = lambda q: sum(angle(a, b) for a, b in zip(q[:-1], q[1:]))  # noqa: E731
+    first = t <= 11
+    assert turned(before[first]) > math.radians(250)  # Blender spins the long way
+    short = angle(tuple(quats[0]), tuple(quats[1]))
+    assert turned(after[first]) < 1.05 * short  # the rebake takes the short way, about as straight as it goes
+    for f, q in zip(frames, quats):
+        assert angle(after[np.searchsorted(t, f)], tuple(q)) < 1e-6
+
+
+def chord_progress(ob, prop, frames, t):
+    """Blender's own timing of each segment, by an independent formula: the channels' motion
+    (fcurve.evaluate) projected on the segment's chord."""
+    curves = [fc for fc in ob.animation_data.action.fcurves if fc.data_path == prop]
+    v = np.array([[fc.evaluate(x) for fc in curves] for x in t])
+    k = np.clip(np.searchsorted(frames, t, side="right") - 1, 0, len(frames) - 2)
+    a = np.array([[fc.evaluate(frames[i]) for fc in curves] for i in k])
+    b = np.array([[fc.evaluate(frames[i + 1]) for fc in curves] for i in k])
+    return k, np.einsum("ij,ij->i", v - a, b - a) / np.einsum("ij,ij->i", b - a, b - a)
+
+
+@pytest.mark.parametrize("scheme", ("linear", "catmull_rom"))
+def test_multi_axis_bezier_segments_take_the_schemes_path_at_blenders_timing(native, scheme):
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("curve", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
+    keys = np.array([tuple(q) for q in scenes.playback([ob], frames)[0]])
+    t = np.arange(frames[0], frames[-1] + 1e-9, 1.0)
+    k, s = chord_progress(ob, "rotation_quaternion", frames, t)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(scheme=scheme) == {"FINISHED"}
+    got = scenes.playback([ob], t)[0]
+    if scheme == "linear":  # an independent formula: slerp at Blender's progress
+        r = Rotation.from_quat(keys[:, [1, 2, 3, 0]])
+        want = [(r[i] * Rotation.from_rotvec(u * (r[i].inv() * r[i + 1]).as_rotvec())).as_quat()[[3, 0, 1, 2]]
+                for i, u in zip(k, s)]
+    else:  # the scheme's own curve (rotblend.resample, checked against scipy in tests/python), at the
+        # time whose fraction of the segment is Blender's progress
+        f = np.asarray(frames)
+        want = native.resample(f, keys, f[k] + s * (f[k + 1] - f[k]), scheme=scheme)
+    assert (s >= 0).all() and (s <= 1).all()  # BEZIER keys with automatic handles do not overshoot
+    assert max(angle(a, b) for a, b in zip(got, want)) < 1e-5
+
+
+def test_keys_off_the_step_grid_are_reproduced_exactly():
+    # glTF-like keys every 0.64 frame and a coarse step: every key pose is still a baked sample
+    frames = list(1.0 + 0.64 * np.arange(6))
+    quats = [Quaternion((1, 0.2 * n, 0.5), 0.4 * n) for n in range(6)]
+    ob = scenes.keyed_object("offgrid", "QUATERNION", frames, quats, interpolation="LINEAR", location=False)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(step=8) == {"FINISHED"}
+    got = scenes.playback([ob], frames)[0]
+    assert max(angle(a, tuple(q)) for a, q in zip(got, quats)) < 1e-6
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert report["targets"][0]["compare"]["key_fidelity_rebaked_max_deg"] < 1e-4
