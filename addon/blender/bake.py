@@ -33,6 +33,7 @@ class Plan:
     progress: np.ndarray  # (S,) Blender's timing where it is kept, else NaN
     keep: np.ndarray  # (K-1,) the segment keeps its original keys: Blender already plays it right
     tracked: np.ndarray  # (K-1,) its turn is one rotation vector (rotblend.read_playback)
+    cyclic: bool  # the keys loop (a Cycles modifier on every rotation channel): the bake loops seamlessly
 
 
 def channel_quats(native, mode, values):
@@ -61,6 +62,24 @@ def read_path(native, target, prop, curves, frames, samples, smooth):
     return path, values, reading
 
 
+def cycles(target, prop, curves):
+    """Whether the target's rotation loops: every keyed rotation channel has a Cycles modifier that
+    repeats (with or without offset). Raises Refusal where only some do, or where one mirrors."""
+    keyed = [fc for fc in curves if fc is not None and len(fc.keyframe_points)]
+    with_cycles = [fc for fc in keyed if any(m.type == "CYCLES" for m in fc.modifiers)]
+    if not with_cycles:
+        return False
+    if len(with_cycles) < len(keyed):
+        raise Refusal(f"{target.name}: only some of {target.data_path(prop)}'s channels have a Cycles modifier; "
+                      "rotblend bakes a loop when every rotation channel has one")
+    for fc in with_cycles:
+        for m in fc.modifiers:
+            if m.type == "CYCLES" and {m.mode_before, m.mode_after} - {"REPEAT", "REPEAT_OFFSET", "NONE"}:
+                raise Refusal(f"{target.name}: {target.data_path(prop)}[{fc.array_index}] has a Cycles modifier that "
+                              f"mirrors ({m.mode_before}, {m.mode_after}); rotblend bakes repeating loops only")
+    return True
+
+
 def plan_target(native, target, options):
     """A Plan, or None where the target has no rotation keys; raises Refusal for what must not bake."""
     anim_data = target.owner.animation_data
@@ -73,9 +92,11 @@ def plan_target(native, target, options):
         if anim_data.drivers.find(target.data_path(prop), index=c):
             raise Refusal(f"{target.name}: {path} has a driver; rotblend bakes keys only (remove the driver, or "
                           "leave this target out)")
-        if fc is not None and len(fc.modifiers) and not options.bake_modifiers:
-            raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(m.type for m in fc.modifiers)}); "
+        others = [m.type for m in fc.modifiers if m.type != "CYCLES"] if fc is not None else []
+        if others and not options.bake_modifiers:
+            raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(others)}); "
                           "turn on 'Bake Modifiers' to bake through them")
+    cyclic = cycles(target, prop, curves)
     keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
     frames = frames_mod.union_of_key_frames(keyed, options.frame_start, options.frame_end)
     if len(frames) == 0:
@@ -105,7 +126,7 @@ def plan_target(native, target, options):
     return Plan(target, anim_data, action, prop, curves, frames, path_values[np.searchsorted(path, frames)],
                 channel_quats(native, mode, values), samples, sample_values,
                 channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
-                reading["tracked"])
+                reading["tracked"], cyclic)
 
 
 def output_actions(plans, in_place):
@@ -156,9 +177,13 @@ def write_plan(native, plan, action, quats, options):
     path = target.data_path(prop)
     written = 0
     for c in range(values.shape[1]):
-        fc = fcurves.find(action, anim_data, path, c) or fcurves.new(action, anim_data, path, c, target.group)
-        if options.bake_modifiers:
-            for m in list(fc.modifiers):
+        fc = fcurves.find(action, anim_data, path, c)
+        if fc is None:
+            fc = fcurves.new(action, anim_data, path, c, target.group)
+            if plan.cyclic:  # the new channels loop as the old ones did
+                fc.modifiers.new("CYCLES")
+        if options.bake_modifiers:  # baked through; a Cycles modifier stays: the baked keys loop with it
+            for m in [m for m in fc.modifiers if m.type != "CYCLES"]:
                 fc.modifiers.remove(m)
         old = write.read_keys(fc if same else None)
         written += write.write_keys(fc, write.rebuilt_keys(old, plan.key_frames, signs, modes, plan.samples,
@@ -203,7 +228,7 @@ def resample(native, plans, options):
         np.vstack([p.key_quats for p in plans]), offsets, np.concatenate([p.samples for p in plans]),
         method=options.method, scheme=options.scheme, knots=options.knots, order=[p.order for p in plans],
         turns=np.vstack([p.turns for p in plans]), kinds=np.concatenate([p.kinds for p in plans]),
-        progress=np.concatenate([p.progress for p in plans]))
+        progress=np.concatenate([p.progress for p in plans]), cyclic=[p.cyclic for p in plans])
     out = []
     for n, p in enumerate(plans):
         r = q[offsets[n]: offsets[n + 1]]

@@ -131,11 +131,26 @@ std::pair<Array, Array> key_arrays(const py::handle& key_times, const py::handle
 struct IntentArrays {
     Array turns, progress;
     py::array_t<int, py::array::c_style | py::array::forcecast> kinds;
+    std::vector<unsigned char> cyclic;
     rotblend::Intent intent;
 };
 
 void read_intent(IntentArrays& ia, const py::object& turns, const py::object& kinds, const py::object& progress,
-                 py::ssize_t segments, py::ssize_t samples) {
+                 const py::object& cyclic, py::ssize_t segments, py::ssize_t samples, py::ssize_t tracks) {
+    if (!cyclic.is_none()) {
+        if (py::isinstance<py::bool_>(cyclic)) {
+            ia.cyclic.assign(static_cast<std::size_t>(tracks), cyclic.cast<bool>());
+        } else {
+            try {
+                for (const bool c : cyclic.cast<std::vector<bool>>()) ia.cyclic.push_back(c);
+            } catch (const py::cast_error&) {
+                throw InputError("cyclic: expected True, False or one of them per track");
+            }
+            if (static_cast<py::ssize_t>(ia.cyclic.size()) != tracks)
+                throw InputError("cyclic: " + std::to_string(ia.cyclic.size()) + " flags for " + std::to_string(tracks) + " tracks");
+        }
+        ia.intent.cyclic = ia.cyclic.data();
+    }
     if (!turns.is_none()) {
         ia.turns = as_array(turns, "turns", {segments, 3});
         ia.intent.turns = ia.turns.data();
@@ -170,14 +185,14 @@ void read_intent(IntentArrays& ia, const py::object& turns, const py::object& ki
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
                              const std::string& order, const py::object& turns, const py::object& kinds,
-                             const py::object& progress) {
+                             const py::object& progress, const py::object& cyclic) {
     const rotblend::Options o = options(method, scheme, knots, order);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
     rotblend::validate_track(kt.data(), kq.data(), K, st.data(), S);
     IntentArrays ia;
-    read_intent(ia, turns, kinds, progress, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0));
+    read_intent(ia, turns, kinds, progress, cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0), 1);
     rotblend::validate_intent(ia.intent, kq.data(), K, S);
     py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
     double* o_ptr = out.mutable_data();
@@ -212,7 +227,8 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
                                   const py::handle& key_quats, const py::handle& sample_offsets,
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
                                   const std::string& knots, const py::object& order, unsigned threads,
-                                  const py::object& turns, const py::object& kinds, const py::object& progress) {
+                                  const py::object& turns, const py::object& kinds, const py::object& progress,
+                                  const py::object& cyclic) {
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
@@ -239,7 +255,8 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
             orders.push_back(rotblend::euler::parse_order(names[n], "order[" + std::to_string(n) + "]"));
     }
     IntentArrays ia;
-    read_intent(ia, turns, kinds, progress, kt.shape(0) - static_cast<py::ssize_t>(tracks), st.shape(0));
+    read_intent(ia, turns, kinds, progress, cyclic, kt.shape(0) - static_cast<py::ssize_t>(tracks), st.shape(0),
+                static_cast<py::ssize_t>(tracks));
     py::array_t<double> out({st.shape(0), py::ssize_t{4}});
     double* o_ptr = out.mutable_data();
     {
@@ -585,7 +602,7 @@ k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3)
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
-          py::arg("progress") = py::none(),
+          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(),
           R"(Rotations between keys, blended properly.
 
 key_times (K,) strictly increasing frames; key_quats (K, 4) (w, x, y, z), any non-zero norm and sign;
@@ -596,7 +613,8 @@ times); order: the Euler order for method euler.
 What the animator meant, each optional: turns (K-1, 3) rotation vectors, key k to key k+1, of any
 angle (default: the short way); kinds (K-1,) 'curve', 'linear' or 'constant' (or codes 0, 1, 2;
 default curve; equal keys with no turn hold); progress (S,) the fraction of its segment each sample
-has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback).
+has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback);
+cyclic: the keys loop (the last key is the first again): tangents wrap around the seam.
 The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
     m.def("read_playback", &read_playback, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
@@ -617,10 +635,11 @@ keys, at the last key and where undefined; at a key a path frame starts the next
           py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("threads") = 0, py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
-          py::arg("progress") = py::none(),
+          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(),
           R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
 threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
 sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track; turns
-and kinds have K_n - 1 rows per track, progress one per sample, end to end.
+and kinds have K_n - 1 rows per track, progress one per sample, end to end; cyclic one flag for
+all or one per track.
 Returns (len(sample_times), 4).)");
 }

@@ -88,9 +88,10 @@ struct Track {
 };
 
 // How a run of curve segments starts or ends: at the track's end (phantom keys continue the end
-// segment), at a step or hold (zero angular velocity), or next to a linear segment (its far key is
-// the neighbour).
-enum class End { natural, still, neighbour };
+// segment), at a step or hold (zero angular velocity), next to a linear segment (its far key is the
+// neighbour), or at the seam of a cycle (the neighbour is the key across the seam: the last segment
+// continues into the first).
+enum class End { natural, still, neighbour, wrap };
 
 // The keys of one run (track keys a .. b), with their knots and the phantom keys past both ends.
 // Index k runs from -1 to K for keys, -1 to K-1 for turns (w(k): key k to key k+1), and -2 to K+1
@@ -116,8 +117,15 @@ public:
             if (end == End::neighbour) end = End::natural;
         }
         start_end = start, end_end = end;
-        const double h0 = start == End::neighbour ? knot(0) - kn[a - 1] : knot(1) - knot(0);
-        const double h1 = end == End::neighbour ? kn[b + 1] - knot(K - 1) : knot(K - 1) - knot(K - 2);
+        const std::size_t E = tr.w.size();  // the track's last key; at the seam, key E is key 0
+        const bool near_start = start == End::neighbour || start == End::wrap;
+        const bool near_end = end == End::neighbour || end == End::wrap;
+        const double h0 = start == End::neighbour ? knot(0) - kn[a - 1]
+                          : start == End::wrap    ? kn[E] - kn[E - 1]
+                                                  : knot(1) - knot(0);
+        const double h1 = end == End::neighbour ? kn[b + 1] - knot(K - 1)
+                          : end == End::wrap    ? kn[1] - kn[0]
+                                                : knot(K - 1) - knot(K - 2);
         // bspline at a step or hold: clamped (triple knot) with the end key doubled, so it starts on the
         // key with zero velocity
         const bool clamp_start = bspline && start == End::still, clamp_end = bspline && end == End::still;
@@ -135,14 +143,16 @@ public:
             if (end == End::still) lambda_end = -1.0;
         }
         // Phantom keys on the sphere, for geodesic; vector methods make their own from their points.
-        if (start == End::neighbour) {
-            q_[0] = tr.q[a - 1], w_[0] = tr.w[a - 1];
+        if (near_start) {
+            w_[0] = start == End::wrap ? tr.w[E - 1] : tr.w[a - 1];
+            q_[0] = start == End::wrap ? quat::mul(q(0), quat::exp(-w_[0])) : tr.q[a - 1];
         } else {
             w_[0] = lambda_start * w(0);
             q_[0] = quat::mul(q(0), quat::exp(-w_[0]));
         }
-        if (end == End::neighbour) {
-            q_[K + 1] = tr.q[b + 1], w_[K] = tr.w[b];
+        if (near_end) {
+            w_[K] = end == End::wrap ? tr.w[0] : tr.w[b];
+            q_[K + 1] = end == End::wrap ? quat::mul(q(K - 1), quat::exp(w_[K])) : tr.q[b + 1];
         } else {
             w_[K] = lambda_end * w(K - 2);
             q_[K + 1] = quat::mul(q(K - 1), quat::exp(w_[K]));
@@ -288,10 +298,9 @@ void with_vector(const Keys& keys, const Options& o, ToPoint&& to_point, FromPoi
     std::vector<Point> p(keys.K + 2);  // p[k + 1] is key k
     for (long k = 0; k < K; ++k) p[k + 1] = to_point(keys.q(k), k ? &p[k] : nullptr);
     if (K >= 2) {
-        p[0] = keys.start_end == End::neighbour ? to_point(keys.q(-1), &p[1])
-                                                : Point(p[1] + keys.lambda_start * (p[1] - p[2]));
-        p[K + 1] = keys.end_end == End::neighbour ? to_point(keys.q(K), &p[K])
-                                                  : Point(p[K] + keys.lambda_end * (p[K] - p[K - 1]));
+        const auto near = [](End e) { return e == End::neighbour || e == End::wrap; };
+        p[0] = near(keys.start_end) ? to_point(keys.q(-1), &p[1]) : Point(p[1] + keys.lambda_start * (p[1] - p[2]));
+        p[K + 1] = near(keys.end_end) ? to_point(keys.q(K), &p[K]) : Point(p[K] + keys.lambda_end * (p[K] - p[K - 1]));
     }
     f([&](long i, double u, double tau) {
         const weights::W4 w = scheme_weights(o.scheme, &keys.knot(i), tau);
@@ -521,7 +530,7 @@ void resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
 // intent's progress gives; constant and linear segments are evaluated where they are, curve
 // segments by the scheme over their run.
 void resample_segments(const Track& tr, const double* kt, std::size_t K, const double* st, std::size_t S,
-                       const Options& o, const double* progress, double* out) {
+                       const Options& o, const double* progress, bool cyclic, double* out) {
     const std::size_t E = tr.w.size();
     // runs of curve segments: run r is segments run_a[r] .. run_b[r] - 1 (keys run_a[r] .. run_b[r])
     std::vector<std::size_t> run_a, run_b, run_of(E, 0);
@@ -541,15 +550,17 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
     for (std::size_t s = 0; s < S; ++s) {
         Eigen::Map<Quat> r(out + 4 * s);
         const double x = st[s];
-        if (x <= kt[0]) {
+        // outside the keys the end keys hold; a cycle's ends are on its curve (a bspline loop passes
+        // near its keys, the same way at both ends)
+        if (x < kt[0] || (x == kt[0] && !cyclic)) {
             r = tr.q.front();
             continue;
         }
-        if (x >= kt[K - 1]) {
+        if (x > kt[K - 1] || (x == kt[K - 1] && !cyclic)) {
             r = tr.q.back();
             continue;
         }
-        const std::size_t i = find(x);
+        const std::size_t i = x == kt[K - 1] ? K - 2 : find(x);
         double u = progress && std::isfinite(progress[s]) ? progress[s] : (x - kt[i]) / (kt[i + 1] - kt[i]);
         const std::size_t e0 = tr.first[i], n = tr.first[i + 1] - e0;
         if (tr.kind[e0] == Kind::constant) {
@@ -576,10 +587,13 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
     for (std::size_t n = 0; n < run_a.size(); ++n) {
         if (jobs[n].empty()) continue;
         const std::size_t a = run_a[n], b = run_b[n];
-        auto end_at = [&](bool at_end, std::size_t e) {
-            return at_end ? End::natural : tr.kind[e] == Kind::constant ? End::still : End::neighbour;
+        // the segment across a run's end: at the track's ends, none, or in a cycle the one across the seam
+        auto end_at = [&](bool at_end, std::size_t e, std::size_t across_seam) {
+            if (at_end && !cyclic) return End::natural;
+            if (tr.kind[at_end ? across_seam : e] == Kind::constant) return End::still;
+            return at_end ? End::wrap : End::neighbour;
         };
-        const Keys keys(tr, a, b, o, end_at(a == 0, a - 1), end_at(b == E, b));
+        const Keys keys(tr, a, b, o, end_at(a == 0, a - 1, E - 1), end_at(b == E, b, 0));
         with_evaluator(keys, o, [&](auto&& eval) {
             for (const Job& job : jobs[n]) {
                 const double* kn = &keys.knot(job.i);
@@ -598,8 +612,9 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
         return;
     }
     const bool all_curve = std::all_of(tr.kind.begin(), tr.kind.end(), [](Kind k) { return k == Kind::curve; });
-    if (all_curve && !tr.split && !intent.progress) return resample_plain(tr, st, S, o, out);
-    resample_segments(tr, kt, K, st, S, o, intent.progress, out);
+    const bool cyclic = intent.cyclic && *intent.cyclic;
+    if (all_curve && !tr.split && !intent.progress && !cyclic) return resample_plain(tr, st, S, o, out);
+    resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
 }
 
 }  // namespace
@@ -681,7 +696,7 @@ namespace {
 Intent intent_of(const Intent& in, std::size_t n, const std::size_t* ko, const std::size_t* so) {
     const std::size_t seg = ko[n] - n;  // segments before track n: every track has at least one key
     return {in.turns ? in.turns + 3 * seg : nullptr, in.kinds ? in.kinds + seg : nullptr,
-            in.progress ? in.progress + so[n] : nullptr};
+            in.progress ? in.progress + so[n] : nullptr, in.cyclic ? in.cyclic + n : nullptr};
 }
 }  // namespace
 

@@ -216,3 +216,37 @@ def test_keys_off_the_step_grid_are_reproduced_exactly():
     assert max(angle(a, tuple(q)) for a, q in zip(got, quats)) < 1e-6
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["targets"][0]["compare"]["key_fidelity_rebaked_max_deg"] < 1e-4
+
+
+@pytest.mark.parametrize("mode,output_mode", [("XYZ", "KEEP"), ("QUATERNION", "KEEP"), ("XYZ", "QUATERNION")])
+@pytest.mark.parametrize("timing", ("keys", "scheme"))
+def test_a_cycle_loops_seamlessly_and_keeps_looping(mode, output_mode, timing):
+    # a walk-cycle-like loop: the last key is the first again, a Cycles modifier on every channel
+    eulers = [(0, 0, 0), (0.7, 0.3, 0), (0.1, 0.9, 0.5), (-0.5, 0.2, 0.1), (0, 0, 0)]
+    frames = [1.0, 9.0, 17.0, 25.0, 33.0]
+    quats = [Quaternion(Rotation.from_euler("xyz", e).as_quat()[[3, 0, 1, 2]]) for e in eulers]
+    ob = scenes.keyed_object("walk", mode, frames, quats, interpolation="BEZIER", location=False)
+    for fc in ob.animation_data.action.fcurves:
+        fc.modifiers.new("CYCLES")
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(output_mode=output_mode, step=0.25, timing=timing) == {"FINISHED"}
+    baked = [fc for fc in ob.animation_data.action.fcurves if "rotation" in fc.data_path]
+    assert baked and all([m.type for m in fc.modifiers] == ["CYCLES"] for fc in baked)
+    period = frames[-1] - frames[0]
+    t = np.arange(frames[0], frames[-1] + 1e-9, 0.25)
+    one, two = scenes.playback([ob], t)[0], scenes.playback([ob], t + period)[0]
+    assert max(angle(a, b) for a, b in zip(one, two)) < TOLERANCE  # it goes on looping past the last key
+    # no jump at the seam: the step across it is like its neighbours
+    around = scenes.playback([ob], frames[-1] + np.arange(-1, 1.01, 0.25))[0]
+    step = [angle(a, b) for a, b in zip(around[:-1], around[1:])]
+    assert max(step) < 1.5 * min(step)
+    if timing == "keys":  # Blender's timing per segment: the velocity may turn a little at a key (README)
+        return
+    # seamless with the scheme's timing: the angular velocity changes no more across the seam than
+    # across a key inside the loop, where the curve is C1 (the change is the curve's own acceleration)
+    def kink(f):
+        r = Rotation.from_quat(np.asarray(scenes.playback([ob], f + np.array([-0.25, 0.0, 0.25]))[0])[:, [1, 2, 3, 0]])
+        into, out_of = (r[0].inv() * r[1]).as_rotvec(), (r[1].inv() * r[2]).as_rotvec()
+        assert np.linalg.norm(into) > math.radians(0.1)  # it moves through there
+        return np.linalg.norm(into - out_of)
+    assert kink(frames[-1]) < 2 * max(kink(f) for f in frames[1:-1])

@@ -47,9 +47,24 @@ def test_driver_on_a_rotation_channel():
 
 def test_fcurve_modifier_unless_asked():
     bad = rig()
-    bad.animation_data.action.fcurves.find("rotation_quaternion", index=1).modifiers.new("CYCLES")
-    refuse(r"bad: rotation_quaternion\[1\] has F-curve modifiers \(CYCLES\).*Bake Modifiers")
+    bad.animation_data.action.fcurves.find("rotation_quaternion", index=1).modifiers.new("NOISE")
+    refuse(r"bad: rotation_quaternion\[1\] has F-curve modifiers \(NOISE\).*Bake Modifiers")
     assert bpy.ops.rotblend.bake(bake_modifiers=True) == {"FINISHED"}
+
+
+def test_a_cycles_modifier_on_some_channels_only():
+    # a loop is baked when every rotation channel loops; one looping channel alone is no loop
+    bad = rig()
+    bad.animation_data.action.fcurves.find("rotation_quaternion", index=1).modifiers.new("CYCLES")
+    refuse(r"bad: only some of rotation_quaternion's channels have a Cycles modifier")
+    refuse(r"bad: only some of rotation_quaternion's channels", bake_modifiers=True)
+
+
+def test_a_mirroring_cycles_modifier():
+    bad = rig()
+    for i in range(4):
+        bad.animation_data.action.fcurves.find("rotation_quaternion", index=i).modifiers.new("CYCLES").mode_after = "MIRROR"
+    refuse(r"bad: rotation_quaternion\[0\] has a Cycles modifier that mirrors \(REPEAT, MIRROR\)")
 
 
 def test_zero_quaternion_key():

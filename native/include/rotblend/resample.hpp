@@ -44,10 +44,14 @@ inline constexpr std::array<std::string_view, 3> kind_names = {"curve", "linear"
 // timing overshoots): where finite it replaces the fraction of the segment's time, which is how a
 // path can be travelled with Blender's own timing. A curve segment's overshoot goes on along the
 // segment's own turn, past the key it leaves or arrives at.
+// cyclic: the keys loop (a walk cycle; the last key is the first again): the runs' tangents wrap
+// around the seam, so the loop is seamless. Where Intents run over many tracks end to end, cyclic has
+// one flag per track.
 struct Intent {
     const double* turns = nullptr;
     const int* kinds = nullptr;
     const double* progress = nullptr;
+    const unsigned char* cyclic = nullptr;
 };
 
 Method parse_method(std::string_view name);
@@ -86,7 +90,7 @@ void validate_intent(const Intent& intent, const double* key_quats, std::size_t 
 // sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
 // track uses options.order). Tracks are spread over `threads` threads (0: all cores). Validates
 // every track before any work. intent: its arrays for all tracks end to end (turns and kinds: K_n - 1
-// rows for track n, progress: one per sample), each optional.
+// rows for track n, progress: one per sample, cyclic: one per track), each optional.
 void resample_many(std::size_t tracks, const std::size_t* key_offsets, const double* key_times, const double* key_quats,
                    const std::size_t* sample_offsets, const double* sample_times, const Options& options,
                    const euler::Order* orders, double* out, unsigned threads = 0, const Intent& intent = {});
