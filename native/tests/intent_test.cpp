@@ -1,0 +1,325 @@
+// What the animator meant, in the core: turns of any size, steps, holds, linear segments, progress
+// (Blender's timing), cycles; and reading them off a path (playback), and writing them back as
+// channels (tracks::to_channels).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "rotblend/errors.hpp"
+#include "rotblend/playback.hpp"
+#include "rotblend/resample.hpp"
+#include "rotblend/tracks.hpp"
+#include "test_util.hpp"
+
+using namespace rotblend;
+using quat::Quat;
+using so3::Vec3;
+
+namespace {
+
+constexpr double pi = so3::pi;
+
+struct Case {
+    std::vector<double> times, quats, turns, progress;
+    std::vector<int> kinds;
+    unsigned char cyclic = 0;
+    Intent intent() const {
+        return {turns.empty() ? nullptr : turns.data(), kinds.empty() ? nullptr : kinds.data(),
+                progress.empty() ? nullptr : progress.data(), cyclic ? &cyclic : nullptr};
+    }
+};
+
+void add_key(Case& c, double t, const Quat& q) {
+    c.times.push_back(t);
+    c.quats.insert(c.quats.end(), q.data(), q.data() + 4);
+}
+
+std::vector<Quat> run(const Case& c, const std::vector<double>& st, Options o) {
+    std::vector<double> out(4 * st.size());
+    resample(c.times.data(), c.quats.data(), c.times.size(), st.data(), st.size(), o, out.data(), c.intent());
+    std::vector<Quat> r;
+    for (std::size_t s = 0; s < st.size(); ++s) r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
+    return r;
+}
+
+std::vector<double> grid(double a, double b, double step) {
+    std::vector<double> t;
+    for (double x = a; x <= b + 1e-9; x += step) t.push_back(x);
+    return t;
+}
+
+const Options every[] = {
+    {Method::geodesic, Scheme::catmull_rom}, {Method::geodesic, Scheme::linear}, {Method::geodesic, Scheme::bspline},
+    {Method::geodesic, Scheme::squad},       {Method::quaternion, Scheme::catmull_rom}, {Method::expmap, Scheme::bspline},
+    {Method::euler, Scheme::catmull_rom},    {Method::matrix, Scheme::catmull_rom}};
+
+Options with_knots(Options o, Knots k) {
+    o.knots = k;
+    return o;
+}
+
+}  // namespace
+
+TEST(Intent, OneAxisTurnsOfAnySizeAreFollowedByEveryGeodesicScheme) {
+    const Vec3 axis = Vec3(0.3, -0.5, 0.8).normalized();
+    const Quat start = quat::from_axis_angle(Vec3(1, 0, 0), 0.4);
+    for (double degrees : {180.5, 360.0, 540.0, 720.0, 3600.0}) {
+        const double angle = degrees * pi / 180.0;
+        Case c;
+        add_key(c, 0.0, start);
+        add_key(c, 10.0, quat::mul(start, quat::from_axis_angle(axis, angle)));
+        const Vec3 turn = angle * axis;
+        c.turns.assign(turn.data(), turn.data() + 3);
+        const std::vector<double> st = grid(0.0, 10.0, 0.125);
+        for (double x : st) c.progress.push_back(x / 10.0);  // timing: the time fraction, given as progress
+        for (Scheme s : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad}) {
+            const std::vector<Quat> got = run(c, st, {Method::geodesic, s});
+            for (std::size_t n = 0; n < st.size(); ++n) {
+                const Quat want = quat::mul(start, quat::from_axis_angle(axis, angle * st[n] / 10.0));
+                EXPECT_LT(test::rotation_angle(got[n], want), 1e-9) << degrees << " " << static_cast<int>(s) << " " << st[n];
+            }
+        }
+    }
+}
+
+TEST(Intent, EveryMethodGoesRoundAsManyTimesAsTheTurnSays) {
+    // the vector methods follow the turn through its sub-segments: the total angle turned is the turn's
+    const Vec3 axis(0, 0, 1);
+    for (double degrees : {200.0, 540.0, 1080.0}) {
+        const double angle = degrees * pi / 180.0;
+        Case c;
+        add_key(c, 0.0, quat::identity());
+        add_key(c, 12.0, quat::from_axis_angle(axis, angle));
+        c.turns = {0.0, 0.0, angle};
+        const std::vector<double> st = grid(0.0, 12.0, 0.01);
+        for (const Options& o : every) {
+            const std::vector<Quat> got = run(c, st, o);
+            double total = 0.0;
+            for (std::size_t n = 1; n < got.size(); ++n) total += test::rotation_angle(got[n - 1], got[n]);
+            EXPECT_NEAR(total, angle, 1e-6 * angle) << degrees << " method " << static_cast<int>(o.method);
+        }
+    }
+}
+
+TEST(Intent, HoldsAreExactForEverySchemeAndArrivedAtWithZeroVelocity) {
+    std::mt19937_64 rng(8);
+    Case c;
+    Quat q = test::random_quat(rng);
+    const double times[] = {0, 7, 15, 26, 31, 40};
+    for (int k = 0; k < 6; ++k) {
+        if (k != 3) q = quat::mul(q, quat::exp(0.9 * test::random_axis(rng)));  // keys 2 and 3 are equal
+        add_key(c, times[k], q);
+    }
+    const std::vector<double> st = grid(0.0, 40.0, 0.01);
+    for (const Options& base : every)
+        for (Knots kn : {Knots::time, Knots::uniform}) {
+            const Options o = with_knots(base, kn);
+            const std::vector<Quat> got = run(c, st, o);
+            const Quat held(c.quats.data() + 8);
+            double drift = 0.0;
+            for (std::size_t n = 0; n < st.size(); ++n)
+                if (st[n] >= 15.0 && st[n] <= 26.0) drift = std::max(drift, test::rotation_angle(got[n], held.normalized()));
+            EXPECT_LT(drift, 1e-12);
+            if (o.scheme == Scheme::linear) continue;  // constant speed up to the hold, by definition
+            // the speed 0.01 frame from the hold is a small fraction of the segment's mean speed
+            const std::size_t into = 1500, out = 2600;  // st[1500] = 15, st[2600] = 26
+            const double mean_in = test::rotation_angle(got[700], got[1500]) / 8.0, mean_out = test::rotation_angle(got[2600], got[3100]) / 5.0;
+            EXPECT_LT(test::rotation_angle(got[into - 1], got[into]) / 0.01, 0.05 * mean_in) << static_cast<int>(o.method);
+            EXPECT_LT(test::rotation_angle(got[out], got[out + 1]) / 0.01, 0.05 * mean_out) << static_cast<int>(o.method);
+        }
+}
+
+TEST(Intent, StepsHoldTheirFirstKeyAndLinearSegmentsAreSlerpWhateverTheScheme) {
+    std::mt19937_64 rng(3);
+    Case c;
+    Quat q = test::random_quat(rng);
+    for (int k = 0; k < 5; ++k) {
+        add_key(c, 4.0 * k, q);
+        q = quat::mul(q, quat::exp(0.7 * test::random_axis(rng)));
+    }
+    c.kinds = {static_cast<int>(Kind::curve), static_cast<int>(Kind::constant), static_cast<int>(Kind::linear),
+               static_cast<int>(Kind::curve)};
+    const std::vector<double> st = grid(0.0, 16.0, 0.05);
+    for (const Options& o : every) {
+        const std::vector<Quat> got = run(c, st, o);
+        for (std::size_t n = 0; n < st.size(); ++n) {
+            const Quat k1(c.quats.data() + 4), k2(c.quats.data() + 8), k3(c.quats.data() + 12);
+            if (st[n] >= 4.0 && st[n] < 8.0) {
+                EXPECT_LT(test::rotation_angle(got[n], k1), 1e-12);
+            }
+            if (st[n] >= 8.0 && st[n] <= 12.0) {
+                EXPECT_LT(test::rotation_angle(got[n], quat::slerp(k2, k3, (st[n] - 8.0) / 4.0)), 1e-9);
+            }
+        }
+    }
+}
+
+TEST(Intent, ProgressIsWhereAlongItsSegmentASampleIs) {
+    // progress replaces the time fraction; past [0, 1] it goes on along the segment's own turn
+    std::mt19937_64 rng(5);
+    Case c;
+    Quat q = test::random_quat(rng);
+    for (int k = 0; k < 4; ++k) {
+        add_key(c, 3.0 * k, q);
+        q = quat::mul(q, quat::exp(0.6 * test::random_axis(rng)));
+    }
+    const std::vector<double> st = grid(0.0, 9.0, 0.25);
+    std::vector<double> virtual_time;
+    for (double x : st) {
+        const double i = std::min(std::floor(x / 3.0), 2.0), u = x / 3.0 - i;
+        const double eased = u * u * (3.0 - 2.0 * u);  // smoothstep timing
+        c.progress.push_back(eased);
+        virtual_time.push_back(3.0 * (i + eased));
+    }
+    Case plain = c;
+    plain.progress.clear();
+    for (const Options& o : every) {
+        const std::vector<Quat> got = run(c, st, o), want = run(plain, virtual_time, o);
+        for (std::size_t n = 0; n < st.size(); ++n) EXPECT_LT(test::rotation_angle(got[n], want[n]), 1e-12);
+    }
+    c.progress.assign(st.size(), 1.25);  // an overshoot of a quarter past the next key
+    const std::vector<Quat> over = run(c, {1.0}, {});
+    const Quat a(c.quats.data()), b(c.quats.data() + 4);
+    EXPECT_LT(test::rotation_angle(over[0], quat::slerp(a, b, 1.25)), 1e-12);
+}
+
+TEST(Intent, ACycleIsSeamless) {
+    std::mt19937_64 rng(11);
+    Case c;
+    Quat q = test::random_quat(rng);
+    const Quat first = q;
+    for (int k = 0; k < 5; ++k) {
+        add_key(c, 5.0 * k, k == 4 ? first : q);
+        q = quat::mul(q, quat::exp(0.8 * test::random_axis(rng)));
+    }
+    c.cyclic = 1;
+    const double h = 1e-4;
+    for (const Options& o : every) {
+        if (o.scheme == Scheme::linear) continue;
+        const std::vector<Quat> end = run(c, {20.0 - h, 20.0}, o), start = run(c, {0.0, h}, o);
+        EXPECT_LT(test::rotation_angle(end[1], start[0]), 1e-12);  // one place at the seam
+        // the angular velocity just before the seam is the one just after (the curve is C1 there)
+        const Vec3 into = quat::to_rotvec(quat::mul(quat::conjugate(end[0]), end[1])) / h;
+        const Vec3 out = quat::to_rotvec(quat::mul(quat::conjugate(start[0]), start[1])) / h;
+        EXPECT_LT((into - out).norm(), 1e-3 * into.norm() + 1e-6) << static_cast<int>(o.method) << " " << static_cast<int>(o.scheme);
+    }
+}
+
+TEST(Intent, BadIntentIsAnInputErrorNamingIt) {
+    Case c;
+    add_key(c, 0.0, quat::identity());
+    add_key(c, 1.0, quat::from_axis_angle(Vec3(0, 0, 1), 1.0));
+    const double st[] = {0.5};
+    double out[4];
+    c.turns = {0.0, 0.0, 1.0 + 2.0 * pi};  // the right rotation, one more turn: fine
+    EXPECT_NO_THROW(resample(c.times.data(), c.quats.data(), 2, st, 1, {}, out, c.intent()));
+    c.turns = {0.0, 1.0, 0.0};
+    EXPECT_THROW(
+        try { resample(c.times.data(), c.quats.data(), 2, st, 1, {}, out, c.intent()); } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("turns[0] does not take key_quats[0] to the next key"), std::string::npos);
+            throw;
+        },
+        InputError);
+    c.turns.clear();
+    c.kinds = {7};
+    EXPECT_THROW(resample(c.times.data(), c.quats.data(), 2, st, 1, {}, out, c.intent()), InputError);
+    c.kinds.clear();
+    c.progress = {std::numeric_limits<double>::infinity()};
+    EXPECT_THROW(resample(c.times.data(), c.quats.data(), 2, st, 1, {}, out, c.intent()), InputError);
+}
+
+TEST(Playback, ReadsTurnsArcsAndProgressOffAPath) {
+    // one axis (Euler Z alone, with X standing at 0.5) with smoothstep timing, 2.3 turns
+    const double turn = 2.3 * 2.0 * pi;
+    std::vector<double> pt, pq, pc;
+    for (int p = 0; p <= 400; ++p) {
+        const double t = p * 0.05, u = t / 20.0, e = u * u * (3.0 - 2.0 * u);
+        pt.push_back(t);
+        const Vec3 eul(0.5, 0.0, turn * e);
+        const Quat q = euler::to_quat(eul, euler::Order::XYZ);
+        pq.insert(pq.end(), q.data(), q.data() + 4);
+        pc.insert(pc.end(), eul.data(), eul.data() + 3);
+    }
+    const double kt[] = {0.0, 20.0};
+    const playback::Reading r = playback::read(kt, 2, pt.data(), pq.data(), pc.data(), 3, pt.size(), false);
+    EXPECT_NEAR(Eigen::Map<const Vec3>(r.turns.data()).norm(), turn, 1e-9);
+    EXPECT_TRUE(r.on_arc[0] && r.tracked[0] && !r.coarse[0]);
+    for (std::size_t p = 0; p + 1 < pt.size(); ++p) {
+        const double u = pt[p] / 20.0, e = u * u * (3.0 - 2.0 * u);
+        EXPECT_NEAR(r.arc_progress[p], e, 1e-9);
+        EXPECT_NEAR(r.chord_progress[p], e, 1e-12);
+    }
+    EXPECT_TRUE(std::isnan(r.arc_progress.back()));  // the last key starts no segment
+    // the same path read as a quaternion target: the short way, 0.3 turns the other way round
+    const playback::Reading s = playback::read(kt, 2, pt.data(), pq.data(), pc.data(), 3, pt.size(), true);
+    EXPECT_NEAR(Eigen::Map<const Vec3>(s.turns.data()).norm(), 0.3 * 2.0 * pi, 1e-9);
+    EXPECT_FALSE(s.on_arc[0]);  // Blender's path is not that short arc
+    // read every 40th frame only: 83 degrees a step, more than 45: coarse
+    std::vector<double> ct, cq, cc;
+    for (std::size_t p = 0; p < pt.size(); p += 40) {
+        ct.push_back(pt[p]);
+        cq.insert(cq.end(), pq.begin() + 4 * p, pq.begin() + 4 * p + 4);
+        cc.insert(cc.end(), pc.begin() + 3 * p, pc.begin() + 3 * p + 3);
+    }
+    EXPECT_TRUE(playback::read(kt, 2, ct.data(), cq.data(), cc.data(), 3, ct.size(), false).coarse[0]);
+}
+
+TEST(Playback, ATwoAxisPathIsOffTheArcAndAFullTurnWithADriftingAxisIsNotTracked) {
+    std::vector<double> pt, pq, pc;
+    for (int p = 0; p <= 400; ++p) {
+        const double t = p * 0.05;
+        pt.push_back(t);
+        const Vec3 eul(0.0, 4.0 * pi * t / 20.0, 0.2 * t / 20.0);  // 720 degrees about Y while Z moves
+        const Quat q = euler::to_quat(eul, euler::Order::YXZ);
+        pq.insert(pq.end(), q.data(), q.data() + 4);
+        pc.insert(pc.end(), eul.data(), eul.data() + 3);
+    }
+    const double kt[] = {0.0, 20.0};
+    const playback::Reading r = playback::read(kt, 2, pt.data(), pq.data(), pc.data(), 3, pt.size(), false);
+    EXPECT_FALSE(r.on_arc[0]);
+    EXPECT_FALSE(r.tracked[0]);
+    const double missing[] = {0.0, 20.01};
+    EXPECT_THROW(playback::read(missing, 2, pt.data(), pq.data(), pc.data(), 3, pt.size(), false), InputError);
+}
+
+TEST(Tracks, ToChannelsKeepsEachKeysBranchAndContinuesFromIt) {
+    // a Z spin of 3 turns sampled every 30 degrees; the key at sample 12 is keyed at 360 + 720 degrees
+    std::vector<double> q;
+    for (int s = 0; s <= 36; ++s) {
+        const Quat x = quat::from_axis_angle(Vec3(0, 0, 1), s * pi / 6.0);
+        q.insert(q.end(), x.data(), x.data() + 4);
+    }
+    const std::size_t keys[] = {12};
+    const double key_values[] = {0.0, 0.0, 6.0 * pi};
+    std::vector<double> out(3 * 37);
+    double signs[1];
+    tracks::Channels ch;
+    ch.kind = tracks::Channels::euler;
+    tracks::to_channels(q.data(), 37, ch, nullptr, keys, key_values, 1, out.data(), signs);
+    EXPECT_NEAR(out[3 * 11 + 2], 11 * pi / 6.0, 1e-12);  // continuous from 0
+    EXPECT_NEAR(out[3 * 12 + 2], 6.0 * pi, 1e-12);        // the key's own branch
+    EXPECT_NEAR(out[3 * 36 + 2], 6.0 * pi + 4.0 * pi, 1e-9);  // and on from there
+    EXPECT_EQ(signs[0], 1.0);
+    // quaternions: a key stored with the other sign takes the sign that continues the samples
+    ch.kind = tracks::Channels::quaternion;
+    const double qkey[] = {-q[48], -q[49], -q[50], -q[51]};
+    std::vector<double> qo(4 * 37);
+    tracks::to_channels(q.data(), 37, ch, nullptr, keys, qkey, 1, qo.data(), signs);
+    EXPECT_EQ(signs[0], -1.0);
+    for (int s = 1; s <= 36; ++s)
+        EXPECT_GT(Eigen::Map<const Quat>(&qo[4 * s]).dot(Eigen::Map<const Quat>(&qo[4 * (s - 1)])), 0.9);
+}
+
+TEST(So3, UnwrapFollowsARotationVectorAcrossPi) {
+    const Vec3 axis = Vec3(1, 2, 2) / 3.0;
+    Vec3 prev = Vec3::Zero();
+    for (int s = 1; s <= 100; ++s) {
+        const double angle = s * 0.2;  // 20 rad: over three turns
+        const Vec3 principal = quat::to_rotvec(quat::from_axis_angle(axis, angle));
+        prev = so3::unwrap(principal, prev);
+        EXPECT_LT((prev - angle * axis).norm(), 1e-9) << s;
+    }
+    EXPECT_LT((so3::unwrap(Vec3::Zero(), 6.2 * axis) - 2.0 * pi * axis).norm(), 1e-12);  // identity: a whole turn
+}

@@ -1,0 +1,101 @@
+"""What the animator meant, through the Python module: turns, kinds, progress and cycles in resample,
+rotblend.read_playback and rotblend.to_channels, against scipy (an independent implementation)."""
+import numpy as np
+import pytest
+import rotblend
+from scipy.spatial.transform import Rotation
+
+
+def wxyz(r):
+    return r.as_quat()[..., [3, 0, 1, 2]]
+
+
+def rot(q):
+    return Rotation.from_quat(np.asarray(q)[..., [1, 2, 3, 0]])
+
+
+def test_linear_segments_follow_their_turns_however_large():
+    rng = np.random.default_rng(4)
+    turns = rng.normal(size=(4, 3))
+    turns *= (np.array([0.5, 3.5, 7.0, 13.0]) / np.linalg.norm(turns, axis=1))[:, None]  # up to two turns
+    keys = [Rotation.from_rotvec(rng.normal(size=3))]
+    for w in turns:
+        keys.append(keys[-1] * Rotation.from_rotvec(w))
+    kt = np.array([0.0, 3.0, 4.0, 9.0, 10.0])
+    st = np.linspace(0, 10, 401)
+    got = rotblend.resample(kt, wxyz(Rotation.concatenate(keys)), st, turns=turns, kinds=["linear"] * 4)
+    k = np.clip(np.searchsorted(kt, st, side="right") - 1, 0, 3)
+    u = (st - kt[k]) / (kt[k + 1] - kt[k])
+    want = Rotation.concatenate([keys[i] * Rotation.from_rotvec(f * turns[i]) for i, f in zip(k, u)])
+    assert (rot(got).inv() * want).magnitude().max() < 1e-9
+
+
+def test_read_playback_gives_back_the_turn_and_the_timing_of_a_one_axis_path():
+    axis = np.array([0.48, 0.6, 0.64])
+    t = np.linspace(0, 12, 481)
+    timing = np.sin(0.5 * np.pi * t / 12) ** 2  # an ease in and out
+    start = Rotation.from_euler("xyz", [0.3, -0.2, 1.0])
+    path = start * Rotation.from_rotvec(np.outer(9.0 * timing, axis))  # 9 rad: 1.4 turns
+    reading = rotblend.read_playback(np.array([0.0, 12.0]), t, wxyz(path), timing[:, None])
+    assert np.allclose(reading["turns"][0], 9.0 * axis, atol=1e-9)
+    assert reading["on_arc"][0] and reading["tracked"][0] and not reading["coarse"][0]
+    assert np.allclose(reading["arc_progress"][:-1], timing[:-1], atol=1e-9)
+    assert np.allclose(reading["chord_progress"][:-1], timing[:-1], atol=1e-12)
+
+
+def test_to_channels_keeps_each_keys_euler_branch():
+    z = np.radians(np.arange(0, 1081, 15.0))
+    q = wxyz(Rotation.from_euler("xyz", np.stack([0.2 + 0 * z, 0 * z, z], 1)))
+    key_at = np.array([0, 24, 72])
+    key_values = np.array([[0.2, 0, 0], [0.2, 0, np.radians(360)], [0.2, 0, np.radians(1080)]])
+    values, signs = rotblend.to_channels(q, "XYZ", key_at=key_at, key_values=key_values)
+    assert np.allclose(values[:, 2], z, atol=1e-9) and np.allclose(values[:, 0], 0.2)
+    assert (signs == 1).all()
+    # the same rotations in the other Euler branch at the middle key: the samples after it follow it
+    other = np.array([[0.2 - np.pi, np.pi, np.radians(360) + np.pi]])
+    values, _ = rotblend.to_channels(q, "XYZ", key_at=key_at[1:2], key_values=other)
+    assert np.allclose(values[24], other[0], atol=1e-9)
+    assert (rot(rotblend.eulers_to_quats(values, "XYZ")).inv() * rot(q)).magnitude().max() < 1e-9  # same rotations
+
+
+def test_a_cycle_is_seamless_in_angular_velocity():
+    rng = np.random.default_rng(2)
+    keys = Rotation.from_rotvec(rng.normal(size=(5, 3)))
+    kq = wxyz(keys)
+    kq[-1] = kq[0]
+    kt = np.array([0.0, 4.0, 8.0, 12.0, 16.0])
+    h = 1e-4
+    out = rotblend.resample(kt, kq, [16 - h, 16.0, 0.0, h], cyclic=True)
+    r = rot(out)
+    into, out_of = (r[0].inv() * r[1]).as_rotvec() / h, (r[2].inv() * r[3]).as_rotvec() / h
+    assert np.linalg.norm(into - out_of) < 1e-3 * np.linalg.norm(into)
+    plain = rot(rotblend.resample(kt, kq, [16 - h, 16.0, 0.0, h]))
+    a, b = (plain[0].inv() * plain[1]).as_rotvec() / h, (plain[2].inv() * plain[3]).as_rotvec() / h
+    assert np.linalg.norm(a - b) > 0.05 * np.linalg.norm(a)  # without cyclic the seam has a corner
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(kinds=["curve", "wobbly"]), "kinds: unknown kind 'wobbly'"),
+    (dict(kinds=[0]), r"kinds: expected shape \(2,\)"),
+    (dict(turns=np.zeros((2, 2))), r"turns: expected shape \(2, 3\)"),
+    (dict(turns=np.array([[0, 0, 1.0], [0, 0, 0]])), r"turns\[0\] does not take key_quats\[0\] to the next key"),
+    (dict(progress=[np.inf, 0, 0]), r"progress\[0\] is infinite"),
+    (dict(cyclic="yes"), "cyclic: expected True, False"),
+])
+def test_bad_intent_is_a_value_error_naming_it(kwargs, message):
+    kq = wxyz(Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.5], [0, 0.5, 0.5]]))
+    with pytest.raises(ValueError, match=message):
+        rotblend.resample([0.0, 1.0, 2.0], kq, [0.0, 0.5, 1.5], **kwargs)
+
+
+def test_bad_playback_and_channels_input_is_a_value_error():
+    t = np.linspace(0, 1, 5)
+    q = np.tile([1.0, 0, 0, 0], (5, 1))
+    with pytest.raises(ValueError, match=r"key_times\[1\] = 0.9.* is not one of path_times"):
+        rotblend.read_playback(np.array([0.0, 0.9]), t, q, np.zeros((5, 1)))
+    with pytest.raises(ValueError, match=r"path_quats: expected shape \(5, 4\)"):
+        rotblend.read_playback(np.array([0.0, 1.0]), t, q[:4], np.zeros((5, 1)))
+    with pytest.raises(ValueError, match=r"key_at\[1\] = 1: sample indices must increase"):
+        rotblend.to_channels(q, "XYZ", key_at=[2, 1], key_values=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="mode: unknown"):
+        rotblend.to_channels(q, "QXZ")
