@@ -45,20 +45,20 @@ def channel_quats(native, mode, values):
     return native.eulers_to_quats(values, mode)
 
 
-def read_path(native, target, prop, curves, frames, samples, smooth):
-    """Blender's playback along the samples, finer where it turns more than 45 degrees between two of
-    them (so that no turn is missed; only in `smooth` segments: a step's jump stays a jump however
-    finely it is read): (path, raw channel values there, rotblend.read_playback)."""
+def read_path(native, target, prop, curves, frames, path, values, smooth):
+    """Blender's playback along the path (its raw channel values there given), finer where it turns
+    more than 45 degrees between two path frames (so that no turn is missed; only in `smooth`
+    segments: a step's jump stays a jump however finely it is read): (path, raw channel values there,
+    rotblend.read_playback)."""
     mode = target.rotation_mode
-    path = samples
     for _ in range(8):
-        values = read.values_at(target, prop, curves, path)
         reading = native.read_playback(frames, path, channel_quats(native, mode, values), values,
                                        short_turns=mode == "QUATERNION")
         coarse = reading["coarse"] & smooth
         if not coarse.any():
             break
         path = segments.refine(path, frames, coarse)
+        values = read.values_at(target, prop, curves, path)
     return path, values, reading
 
 
@@ -110,21 +110,37 @@ def plan_target(native, target, options):
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
-    first = read.values_at(target, prop, curves, samples)
-    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, samples, first))
+    path = segments.near_keys(samples, frames)  # the samples, and Blender's rates at the keys
+    first = read.values_at(target, prop, curves, path)
+    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, path, first))
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
-    path, path_values, reading = read_path(native, target, prop, curves, frames, samples, smooth)
+    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, use_chord = segments.plan_segments(kinds, reading, frames, path, options.timing)
+    key_quats = channel_quats(native, mode, values)
+    chord = reading["chord_progress"][at]
+    if use_chord.any():  # Blender's timing, read where the rebake then passes the keys at Blender's speed
+        speeds = native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
+                                      knots=options.knots, order=order, turns=reading["turns"], kinds=codes,
+                                      cyclic=cyclic)
+        slopes = segments.key_rate_warps(frames, path, reading["chord_progress"], use_chord, reading["key_speed"],
+                                         speeds, cyclic)
+        if (slopes != 1).any():
+            warped = segments.warped_times(frames, samples, slopes, use_chord)
+            again = np.union1d(warped, frames)
+            values_again = read.values_at(target, prop, curves, again)
+            chord = native.read_playback(frames, again, channel_quats(native, mode, values_again), values_again,
+                                         short_turns=mode == "QUATERNION")["chord_progress"][
+                                             np.searchsorted(again, warped)]
     # a segment keeps its keys only where every keyed channel has a key at both its ends, and the keys
     # alone make Blender's playback (no modifier baked through)
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     keep &= shared[:-1] & shared[1:] & (not options.bake_modifiers)
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
-                                        reading["arc_progress"][at], reading["chord_progress"][at], use_arc, use_chord)
+                                        reading["arc_progress"][at], chord, use_arc, use_chord)
     sample_values = path_values[at]
     return Plan(target, anim_data, action, prop, curves, frames, path_values[np.searchsorted(path, frames)],
-                channel_quats(native, mode, values), samples, sample_values,
+                key_quats, samples, sample_values,
                 channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
                 reading["tracked"], cyclic)
 

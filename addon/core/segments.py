@@ -116,6 +116,59 @@ def with_keys(samples, frames):
     return out[is_key | ~near]
 
 
+def near_keys(samples, frames, delta=1e-3):
+    """The samples with a frame just after and just before every key (delta, or a tenth of a short
+    segment): where Blender's timing is read for its rate at the keys (c1_timing)."""
+    h = np.diff(frames)
+    d = np.minimum(delta, 0.1 * h)
+    return np.union1d(samples, np.concatenate([frames[:-1] + d, frames[1:] - d]))
+
+
+def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, cyclic=False):
+    """Where to read Blender's timing so that the rebake passes each key at Blender's own angular
+    speed: per `timed` segment, the end slopes (a, b) of a time warp w on [0, 1] (w(0) = 0, w(1) = 1,
+    monotone), (K-1, 2), 1 where nothing changes.
+
+    A timed segment k feeds the scheme's curve the time t_k + h_k * progress(t), and the rebake's speed
+    at a key is the scheme's speed there (scheme_speed (K, 2): into, out of each key, per frame) times
+    the rate of that time. Reading Blender's progress at warped times t_k + h_k w(x) scales that rate by
+    w' at the ends: so with w'(0) = Blender's speed / (scheme speed * rate) the rebake leaves key k at
+    Blender's speed, and likewise arrives at key k+1. Blender's curves are C1, so its speed at a key
+    (blender_speed (K,)) is one number; the scheme's curve is C1; so the rebake is C1 at keys between
+    two timed segments (and across a cycle's seam). The slopes stay within [0, 3], where a cubic warp
+    is monotone (Fritsch and Carlson): timing never runs backwards; where they would go beyond, the
+    speed at that key is Blender's only in part. Where the scheme stands still at a key (a hold's end)
+    or Blender's timing does, the slope stays 1."""
+    K = len(frames)
+    h = np.diff(frames)
+    at = np.searchsorted(path, frames)
+    still = 1e-3 * max(np.nanmax(scheme_speed, initial=0.0), 1e-12)
+    target = blender_speed.copy()
+    if cyclic:  # the last key is the first again: one speed at the seam
+        target[0] = target[K - 1] = 0.5 * (blender_speed[0] + blender_speed[K - 1])
+    slopes = np.ones((K - 1, 2))
+    for k in np.flatnonzero(timed):
+        i, j = at[k] + 1, at[k + 1] - 1
+        rate_out = h[k] * progress[i] / (path[i] - frames[k])  # the time fed to the scheme, per frame
+        rate_in = h[k] * (1.0 - progress[j]) / (frames[k + 1] - path[j])
+        for end, rate, speed, want in ((0, rate_out, scheme_speed[k, 1], target[k]),
+                                       (1, rate_in, scheme_speed[k + 1, 0], target[k + 1])):
+            if speed > still and rate > 1e-9:
+                slopes[k, end] = np.clip(want / (speed * rate), 0.0, 3.0)
+    return slopes
+
+
+def warped_times(frames, samples, slopes, timed):
+    """The samples' times, each timed segment's warped by its slopes (key_rate_warps); others as they are."""
+    k = np.clip(segment_of(frames, samples), 0, len(frames) - 2)
+    inside = (samples > frames[0]) & (samples < frames[-1]) & timed[k]
+    h = np.diff(frames)[k]
+    x = (samples - frames[k]) / h
+    a, b = slopes[k, 0], slopes[k, 1]
+    w = x * x * (3 - 2 * x) + a * x * (1 - x) ** 2 - b * x * x * (1 - x)
+    return np.where(inside, frames[k] + h * w, samples)
+
+
 def refine(path, frames, coarse, factor=4):
     """The path with `factor` times as many frames in each coarse segment."""
     extra = [np.linspace(frames[k], frames[k + 1], factor * (np.count_nonzero(

@@ -375,6 +375,19 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     return out;
 }
 
+py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
+                                  const std::string& scheme, const std::string& knots, const std::string& order,
+                                  const py::object& turns, const py::object& kinds, const py::object& cyclic) {
+    const rotblend::Options o = options(method, scheme, knots, order);
+    const auto [kt, kq] = key_arrays(key_times, key_quats);
+    const auto K = static_cast<std::size_t>(kt.shape(0));
+    IntentArrays ia;
+    read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1);
+    py::array_t<double> out({kt.shape(0), py::ssize_t{2}});
+    rotblend::scheme_speeds(kt.data(), kq.data(), K, o, ia.intent, out.mutable_data());
+    return out;
+}
+
 py::dict read_playback(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats,
                        const py::handle& path_channels, bool short_turns) {
     const Array kt = as_array(key_times, "key_times", {-1});
@@ -403,6 +416,7 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     d["tracked"] = tracked;
     d["arc_progress"] = to_numpy(r.arc_progress);
     d["chord_progress"] = to_numpy(r.chord_progress);
+    d["key_speed"] = to_numpy(r.key_speed);
     return d;
 }
 
@@ -630,7 +644,15 @@ moves more than 45 degrees between two of its frames there (sample it more finel
 been missed); tracked (K-1,) the turn is a rotation vector that the path follows (not so where it
 turns a full turn or more while its axis drifts); arc_progress (P,) the fraction of the turn done along the arc; chord_progress (P,) the
 channels' motion projected on the segment's chord, the fraction of it done. Both NaN outside the
-keys, at the last key and where undefined; at a key a path frame starts the next segment (0).)");
+keys, at the last key and where undefined; at a key a path frame starts the next segment (0);
+key_speed (K,) Blender's angular speed at each key, radians per frame, from the path frames next to
+it (add frames close to the keys for a close reading).)");
+    m.def("scheme_speeds", &scheme_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
+          py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
+          py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
+          R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
+each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
+segment on that side.)");
     m.def("resample_many", &resample_many, py::arg("key_offsets"), py::arg("key_times"), py::arg("key_quats"),
           py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",

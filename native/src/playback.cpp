@@ -45,6 +45,19 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
     auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).normalized()); };
+    auto angle = [&](std::size_t p, std::size_t q) {  // accurate for tiny angles too, unlike acos of the dot
+        const Quat a = unit(p), b = quat::aligned(unit(q), a);
+        return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
+    };
+    r.key_speed.assign(K, 0.0);
+    for (std::size_t k = 0; k < K; ++k) {
+        double sum = 0.0;
+        int sides = 0;
+        if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1]))
+            sum += angle(at[k] - 1, at[k]) / (pt[at[k]] - pt[at[k] - 1]), ++sides;
+        if (at[k] + 1 < P) sum += angle(at[k], at[k] + 1) / (pt[at[k] + 1] - pt[at[k]]), ++sides;
+        r.key_speed[k] = sides ? sum / sides : 0.0;
+    }
     for (std::size_t k = 0; k < segs; ++k) {
         const std::size_t a = at[k], b = at[k + 1];
         const Quat qa = unit(a), inv = quat::conjugate(qa);

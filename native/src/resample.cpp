@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -689,6 +690,33 @@ void resample(const double* kt, const double* kq, std::size_t K, const double* s
     validate_track(kt, kq, K, st, S);
     validate_intent(intent, kq, K, S);
     resample_track(kt, kq, K, st, S, o, out, intent);
+}
+
+void scheme_speeds(const double* kt, const double* kq, std::size_t K, const Options& o, const Intent& intent,
+                   double* out) {
+    check_options(o);
+    validate_track(kt, kq, K, kt, K);
+    validate_intent(intent, kq, K, 0);
+    const Intent shape{intent.turns, intent.kinds, nullptr, intent.cyclic};
+    const Track tr(kt, kq, K, shape);
+    std::vector<double> st;  // t_k - e, t_k, t_k + e for every key, e a millionth of the segment
+    for (std::size_t k = 0; k < K; ++k) {
+        const double before = k ? kt[k] - kt[k - 1] : 0.0, after = k + 1 < K ? kt[k + 1] - kt[k] : 0.0;
+        st.insert(st.end(), {kt[k] - 1e-6 * before, kt[k], kt[k] + 1e-6 * after});
+    }
+    std::vector<double> q(4 * st.size());
+    resample_track(kt, kq, K, st.data(), st.size(), o, q.data(), shape);
+    const auto angle = [&](std::size_t a, std::size_t b) {
+        const Quat x(q.data() + 4 * a), y = quat::aligned(Quat(q.data() + 4 * b), x);
+        return 4.0 * std::atan2((x - y).norm(), (x + y).norm());
+    };
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t k = 0; k < K; ++k) {
+        const bool left = k > 0 && tr.kind[tr.first[k] - 1] == Kind::curve;
+        const bool right = k + 1 < K && tr.kind[tr.first[k]] == Kind::curve;
+        out[2 * k] = left ? angle(3 * k, 3 * k + 1) / (st[3 * k + 1] - st[3 * k]) : nan;
+        out[2 * k + 1] = right ? angle(3 * k + 1, 3 * k + 2) / (st[3 * k + 2] - st[3 * k + 1]) : nan;
+    }
 }
 
 namespace {

@@ -183,26 +183,47 @@ def chord_progress(ob, prop, frames, t):
     return k, np.einsum("ij,ij->i", v - a, b - a) / np.einsum("ij,ij->i", b - a, b - a)
 
 
+def velocity(ob, f, dt):
+    """Blender's angular velocity of ob over [f, f + dt] (body frame, radians per frame), by frame_set."""
+    a, b = Rotation.from_quat(np.asarray(scenes.playback([ob], [f, f + dt])[0])[:, [1, 2, 3, 0]])
+    return (a.inv() * b).as_rotvec() / dt
+
+
 @pytest.mark.parametrize("scheme", ("linear", "catmull_rom"))
 def test_multi_axis_bezier_segments_take_the_schemes_path_at_blenders_timing(native, scheme):
     frames, quats = scenes.key_rotations()
     ob = scenes.keyed_object("curve", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
     keys = np.array([tuple(q) for q in scenes.playback([ob], frames)[0]])
-    t = np.arange(frames[0], frames[-1] + 1e-9, 1.0)
-    k, s = chord_progress(ob, "rotation_quaternion", frames, t)
-    scenes.select_only(ob)
-    assert bpy.ops.rotblend.bake(scheme=scheme) == {"FINISHED"}
-    got = scenes.playback([ob], t)[0]
-    if scheme == "linear":  # an independent formula: slerp at Blender's progress
-        r = Rotation.from_quat(keys[:, [1, 2, 3, 0]])
-        want = [(r[i] * Rotation.from_rotvec(u * (r[i].inv() * r[i + 1]).as_rotvec())).as_quat()[[3, 0, 1, 2]]
-                for i, u in zip(k, s)]
-    else:  # the scheme's own curve (rotblend.resample, checked against scipy in tests/python), at the
-        # time whose fraction of the segment is Blender's progress
-        f = np.asarray(frames)
-        want = native.resample(f, keys, f[k] + s * (f[k + 1] - f[k]), scheme=scheme)
+    dt = 0.002  # baked frames this close: their secants are the curve's tangents to a fraction of a percent
+    blender_speed = [np.linalg.norm(velocity(ob, f - dt, 2 * dt)) for f in frames[1:-1]]  # central
+    k, s = chord_progress(ob, "rotation_quaternion", frames, np.arange(frames[0], frames[-1], 0.5))
     assert (s >= 0).all() and (s <= 1).all()  # BEZIER keys with automatic handles do not overshoot
-    assert max(angle(a, b) for a, b in zip(got, want)) < 1e-5
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake(scheme=scheme, step=dt) == {"FINISHED"}
+    # the path: every baked frame lies on the scheme's own curve through the keys (rotblend.resample,
+    # checked against scipy in tests/python), somewhere in its segment
+    t = np.arange(frames[0], frames[-1], 0.5)
+    got = scenes.playback([ob], t)[0]
+    f = np.asarray(frames)
+    for i, g in zip(np.searchsorted(f, t, side="right") - 1, got):
+        lo, hi = f[i], f[i + 1]
+        for _ in range(6):  # a finer and finer grid around the nearest point
+            grid = np.linspace(lo, hi, 41)
+            d = [angle(g, c) for c in native.resample(f, keys, grid, scheme=scheme)]
+            n = int(np.argmin(d))
+            lo, hi = grid[max(n - 1, 0)], grid[min(n + 1, 40)]
+        assert min(d) < 1e-5, (i, min(d))
+    # the timing: each key is passed at Blender's own angular speed there, and the velocity has no
+    # jump at a key (C1), where Blender's curves have none either; both within 5% (README: the speed
+    # is read from Blender's curves a thousandth of a frame from the key, and written as float32 keys)
+    for n, key in enumerate(frames[1:-1]):
+        into, out = velocity(ob, key - dt, dt), velocity(ob, key, dt)
+        if scheme == "linear":  # slerp turns a corner at each key, at Blender's speed on both sides
+            assert np.linalg.norm(into) == pytest.approx(blender_speed[n], rel=0.05)
+            assert np.linalg.norm(out) == pytest.approx(blender_speed[n], rel=0.05)
+        else:
+            assert np.linalg.norm(velocity(ob, key - dt, 2 * dt)) == pytest.approx(blender_speed[n], rel=0.05)
+            assert np.linalg.norm(out - into) < 0.05 * np.linalg.norm(out)
 
 
 def test_keys_off_the_step_grid_are_reproduced_exactly():
@@ -240,10 +261,8 @@ def test_a_cycle_loops_seamlessly_and_keeps_looping(mode, output_mode, timing):
     around = scenes.playback([ob], frames[-1] + np.arange(-1, 1.01, 0.25))[0]
     step = [angle(a, b) for a, b in zip(around[:-1], around[1:])]
     assert max(step) < 1.5 * min(step)
-    if timing == "keys":  # Blender's timing per segment: the velocity may turn a little at a key (README)
-        return
-    # seamless with the scheme's timing: the angular velocity changes no more across the seam than
-    # across a key inside the loop, where the curve is C1 (the change is the curve's own acceleration)
+    # seamless: the angular velocity changes no more across the seam than across a key inside the loop,
+    # where the curve is C1 (the change per quarter frame is the curve's own acceleration)
     def kink(f):
         r = Rotation.from_quat(np.asarray(scenes.playback([ob], f + np.array([-0.25, 0.0, 0.25]))[0])[:, [1, 2, 3, 0]])
         into, out_of = (r[0].inv() * r[1]).as_rotvec(), (r[1].inv() * r[2]).as_rotvec()

@@ -17,6 +17,8 @@ struct Reading {
     std::vector<char> tracked;           // K-1: the turn is a rotation vector the path follows (see read)
     std::vector<double> arc_progress;    // P: the turned fraction along the arc, NaN outside the keys
     std::vector<double> chord_progress;  // P: channel values projected on their segment's chord
+    std::vector<double> key_speed;       // K: Blender's angular speed at each key (radians per frame), from
+                                         // the path frames next to it (the mean of the sides it has)
 };
 
 // key_times (K) strictly increasing, each also one of path_times (P, strictly increasing);

@@ -86,6 +86,13 @@ void validate_track(const double* key_times, const double* key_quats, std::size_
 void validate_intent(const Intent& intent, const double* key_quats, std::size_t K, std::size_t S, std::size_t key_base = 0,
                      std::size_t sample_base = 0, std::string_view where = "");
 
+// The angular speed of the scheme's curve, timed by the scheme (the intent's progress is not used),
+// on each side of each key: out (K x 2) radians per frame into and out of key k, NaN where key k has
+// no curve segment on that side. A timing scaled by Blender's speed over these travels the curve at
+// Blender's own speed at the keys.
+void scheme_speeds(const double* key_times, const double* key_quats, std::size_t K, const Options& options,
+                   const Intent& intent, double* out);
+
 // Many tracks in one call: track n has keys key_offsets[n] .. key_offsets[n+1] and samples
 // sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
 // track uses options.order). Tracks are spread over `threads` threads (0: all cores). Validates
