@@ -31,7 +31,7 @@ def segment_counts(plan):
 def entry(plan, m, **extra):
     """A target's line in a report."""
     return dict(plan.target.as_dict(), rotation_mode=plan.target.rotation_mode, keys_read=int(len(plan.key_frames)),
-                samples=int(len(plan.samples)), **extra, compare=summary(m))
+                samples=int(len(plan.samples)), **extra, compare=summary(plan, m))
 
 
 def metrics(native, plan, rebaked):
@@ -49,18 +49,36 @@ def metrics(native, plan, rebaked):
                           rebaked_at_keys=rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
 
 
-def summary(m):
-    """The numbers a person reads first (what the panel's table and the bake report show)."""
+def _worst(values):
+    """The largest finite value (None where there is none: no such segment or key)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return round(float(v.max()), 6) if len(v) else None
+
+
+def linear_only(plan, ratios):
+    """Per-segment max/min speed, kept for LINEAR segments only: there constant speed is what the keys
+    ask for; elsewhere a speed that varies is the animator's easing (or a mocap elbow reversing)."""
+    return [float(r) if kind == "linear" else None for r, kind in zip(ratios, plan.channel_kinds)]
+
+
+def summary(plan, m):
+    """The numbers a person reads first (what the panel's table and the bake report show). Each is
+    better smaller, except the deviation, which says how much the bake changes."""
     def r6(x):
         return round(float(x), 6)
     return {
         "max_deviation_deg": r6(m["deviation"]["max"]),
         "frame_of_max_deviation": float(m["deviation"]["frame_of_max"]),
         "mean_deviation_deg": r6(m["deviation"]["mean"]),
-        "speed_ratio_blender": r6(m["speed_blender"]["worst_segment_ratio"]),
-        "speed_ratio_rebaked": r6(m["speed_rebaked"]["worst_segment_ratio"]),
+        "max_corner_blender": _worst(m["corners_blender"]),
+        "max_corner_rebaked": _worst(m["corners_rebaked"]),
         "max_acceleration_blender": r6(m["speed_blender"]["max_acceleration"]),
         "max_acceleration_rebaked": r6(m["speed_rebaked"]["max_acceleration"]),
+        "hold_drift_blender_deg": _worst(m["hold_drift_blender"]),
+        "hold_drift_rebaked_deg": _worst(m["hold_drift_rebaked"]),
+        "linear_speed_ratio_blender": _worst(linear_only(plan, m["speed_blender"]["segment_ratio"])),
+        "linear_speed_ratio_rebaked": _worst(linear_only(plan, m["speed_rebaked"]["segment_ratio"])),
         "key_fidelity_rebaked_max_deg": r6(np.max(m["key_fidelity_rebaked"], initial=0.0)),
         "min_norm": r6(m["min_norm"]) if "min_norm" in m else None,
         "long_way_segments": len(m.get("long_way_segments", ())),
@@ -69,17 +87,25 @@ def summary(m):
 
 
 def series(plan, m):
-    """The per-frame series, for the JSON report and the plot."""
+    """The per-frame, per-key and per-segment series, for the JSON report and the plot."""
     def lst(a):
-        return [round(float(x), 6) for x in a]
+        return [None if x is None or not np.isfinite(x) else round(float(x), 6) for x in a]
     return {
         "frames": lst(plan.samples),
         "key_frames": lst(plan.key_frames),
         "deviation_deg": lst(m["deviation"]["per_frame"]),
         "speed_blender_deg_per_frame": lst(m["speed_blender"]["per_interval"]),
         "speed_rebaked_deg_per_frame": lst(m["speed_rebaked"]["per_interval"]),
-        "segment_speed_ratio_blender": lst(m["speed_blender"]["segment_ratio"]),
-        "segment_speed_ratio_rebaked": lst(m["speed_rebaked"]["segment_ratio"]),
+        "segment_kinds": list(plan.channel_kinds),
+        "segment_kept": [bool(k) for k in plan.keep],
+        "linear_speed_ratio_blender": lst(linear_only(plan, m["speed_blender"]["segment_ratio"])),
+        "linear_speed_ratio_rebaked": lst(linear_only(plan, m["speed_rebaked"]["segment_ratio"])),
+        "turns_blender_deg": lst(m.get("turns_blender", ())),
+        "turns_rebaked_deg": lst(m.get("turns_rebaked", ())),
+        "hold_drift_blender_deg": lst(m["hold_drift_blender"]),
+        "hold_drift_rebaked_deg": lst(m["hold_drift_rebaked"]),
+        "corners_blender_deg_per_frame": lst(m["corners_blender"]),
+        "corners_rebaked_deg_per_frame": lst(m["corners_rebaked"]),
         "key_fidelity_blender_deg": lst(m["key_fidelity_blender"]),
         "key_fidelity_rebaked_deg": lst(m["key_fidelity_rebaked"]),
         "long_way_segments_at": lst(m.get("long_way_segments", ())),

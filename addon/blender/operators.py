@@ -83,7 +83,7 @@ class ROTBLEND_OT_compare(bpy.types.Operator):
         for t in report["targets"]:  # worst first
             c, row = t["compare"], rows.add()
             row.target, row.max_deviation, row.frame = t["target"], c["max_deviation_deg"], c["frame_of_max_deviation"]
-            row.speed_blender, row.speed_rebaked = c["speed_ratio_blender"], c["speed_ratio_rebaked"]
+            row.corner_blender, row.corner_rebaked = c["max_corner_blender"] or 0.0, c["max_corner_rebaked"] or 0.0
             row.long_way = c["long_way_segments"]
         _write_text("rotblend compare", report)
         worst = report["targets"][0]
@@ -103,7 +103,7 @@ def draw_compare_table(layout, s, count=8):
         col.label(text=row.target, icon="BONE_DATA" if "bone" in row.target else "OBJECT_DATA")
         line = col.row()
         line.label(text=f"{row.max_deviation:.1f}\u00b0 at {row.frame:g}")
-        line.label(text=f"{row.speed_blender:.1f}\u00d7\u2192{row.speed_rebaked:.1f}\u00d7 speed")
+        line.label(text=f"corner {row.corner_blender:.2f}\u2192{row.corner_rebaked:.2f}")
         if row.long_way:
             col.label(text=f"{row.long_way} long-way segment{'s' if row.long_way > 1 else ''}", icon="ERROR")
     if len(s.compare_rows) > count:

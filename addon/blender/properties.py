@@ -60,8 +60,10 @@ class RotblendCompareRow(bpy.types.PropertyGroup):
     target: bpy.props.StringProperty()
     max_deviation: FloatProperty(description="Blender's largest deviation from the rebake, degrees")
     frame: FloatProperty(description="Frame of the largest deviation")
-    speed_blender: FloatProperty(description="Worst max/min speed within a key segment, Blender (1: constant)")
-    speed_rebaked: FloatProperty(description="Worst max/min speed within a key segment, rebaked (1: constant)")
+    corner_blender: FloatProperty(description="Sharpest corner at a key, Blender: the jump of angular velocity, "
+                                              "degrees per frame (0: smooth)")
+    corner_rebaked: FloatProperty(description="Sharpest corner at a key, rebaked: the jump of angular velocity, "
+                                              "degrees per frame (0: smooth)")
     long_way: bpy.props.IntProperty(description="Key segments where Blender turns the long way")
 
 

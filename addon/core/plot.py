@@ -29,9 +29,9 @@ def write_plot(report, path, count=3):
         mid = [0.5 * (a + b) for a, b in zip(s["frames"][:-1], s["frames"][1:])]
         ax = row[0]
         ax.plot(mid, s["speed_blender_deg_per_frame"], color="#d9480f", lw=1.2,
-                label=f"Blender's interpolation (speed varies up to {_ratio(c['speed_ratio_blender'])} in a segment)")
+                label=f"Blender's interpolation (sharpest corner at a key {_corner(c['max_corner_blender'])})")
         ax.plot(mid, s["speed_rebaked_deg_per_frame"], color="#1864ab", lw=1.2,
-                label=f"rebaked (up to {_ratio(c['speed_ratio_rebaked'])})")
+                label=f"rebaked ({_corner(c['max_corner_rebaked'])})")
         for k in s["key_frames"]:
             ax.axvline(k, color="0.8", lw=0.6, zorder=0)
         for n, k in enumerate(s["long_way_segments_at"]):
@@ -55,5 +55,5 @@ def write_plot(report, path, count=3):
     return int(round(WIDTH_IN * DPI)), int(round(ROW_IN * rows * DPI)), [t["target"] for t in targets]
 
 
-def _ratio(x):
-    return f"{x:.2f}x"
+def _corner(x):
+    return "none" if x is None else f"{x:.2f} deg/frame"

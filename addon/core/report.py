@@ -28,18 +28,20 @@ def summary_line(report):
 
 
 def compare_lines(report, count=10):
-    """A short table: per target, Blender's worst deviation from the rebake and the speed variation
-    (worst per-segment max/min) before and after."""
-    def ratio(x):
-        return f"{x:7.2f}"
-    lines = [f"{'target':40} {'max dev':>8} {'at':>7} {'speed var':>9} {'->':>2} {'rebaked':>7} "
-             f"{'max accel':>9} {'->':>2} {'rebaked':>7} {'long way':>8}",
-             f"{'':40} {'(deg)':>8} {'(frame)':>7} {'(max/min in a segment)':>22} {'(deg/frame^2)':>21}"]
+    """A short table: per target, Blender's worst deviation from the rebake, then what a smaller value
+    makes better, Blender's and the rebake's: the sharpest corner at a key, the largest acceleration,
+    the drift during holds, and Blender's long-way segments."""
+    def num(x, width, fmt=".2f"):
+        return f"{'-' if x is None else format(x, fmt):>{width}}"
+    lines = [f"{'target':36} {'max dev':>8} {'at':>7} {'corner':>7} {'->':>2} {'rebaked':>7} "
+             f"{'accel':>7} {'->':>2} {'rebaked':>7} {'hold':>6} {'->':>2} {'rebaked':>7} {'long way':>8}",
+             f"{'':36} {'(deg)':>8} {'(frame)':>7} {'(deg/frame)':>18} {'(deg/frame^2)':>18} {'(drift, deg)':>17}"]
     for t in sorted(report["targets"], key=lambda t: -t["compare"]["max_deviation_deg"])[:count]:
         c = t["compare"]
-        lines.append(f"{t['target'][:40]:40} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
-                     f"{ratio(c['speed_ratio_blender']):>9} {'->':>2} {ratio(c['speed_ratio_rebaked']):>7} "
-                     f"{c['max_acceleration_blender']:9.2f} {'->':>2} {c['max_acceleration_rebaked']:7.2f} "
+        lines.append(f"{t['target'][:36]:36} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
+                     f"{num(c['max_corner_blender'], 7)} {'->':>2} {num(c['max_corner_rebaked'], 7)} "
+                     f"{num(c['max_acceleration_blender'], 7)} {'->':>2} {num(c['max_acceleration_rebaked'], 7)} "
+                     f"{num(c['hold_drift_blender_deg'], 6)} {'->':>2} {num(c['hold_drift_rebaked_deg'], 7)} "
                      f"{c['long_way_segments']:8d}")
     more = len(report["targets"]) - count
     if more > 0:

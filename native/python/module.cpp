@@ -342,6 +342,24 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     out["deviation"] = d;
     out["speed_blender"] = speed_dict(mt::speed(f.data(), b.data(), S, kf.data(), K), kf.data());
     out["speed_rebaked"] = speed_dict(mt::speed(f.data(), r.data(), S, kf.data(), K), kf.data());
+    out["corners_blender"] = to_numpy(mt::corners(f.data(), b.data(), S, kf.data(), K));
+    out["corners_rebaked"] = to_numpy(mt::corners(f.data(), r.data(), S, kf.data(), K));
+    // each segment's turn along each curve (degrees), where every key is one of the frames
+    bool keys_on_frames = true;
+    for (py::ssize_t k = 0, s = 0; k < K && keys_on_frames; ++k) {
+        while (s < S && f.data()[s] < kf.data()[k]) ++s;
+        keys_on_frames = s < S && f.data()[s] == kf.data()[k];
+    }
+    if (keys_on_frames && K >= 1) {
+        for (const auto& [name, q] : {std::pair<const char*, const Array*>{"turns_blender", &b}, {"turns_rebaked", &r}}) {
+            const rotblend::playback::Reading rd = rotblend::playback::read(
+                kf.data(), static_cast<std::size_t>(K), f.data(), q->data(), q->data(), 4, static_cast<std::size_t>(S), false);
+            std::vector<double> deg(static_cast<std::size_t>(K - 1));
+            for (std::size_t k = 0; k < deg.size(); ++k)
+                deg[k] = 180.0 / rotblend::so3::pi * Eigen::Map<const Vec3>(rd.turns.data() + 3 * k).norm();
+            out[name] = to_numpy(deg);
+        }
+    }
     if (!key_quats.is_none()) {
         const Array kq = unit_quats(key_quats, "key_quats", K);
         // degrees between each curve at the key frames and the keys
@@ -355,6 +373,8 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
         };
         fidelity(blender_at_keys, "blender_at_keys", "key_fidelity_blender");
         fidelity(rebaked_at_keys, "rebaked_at_keys", "key_fidelity_rebaked");
+        out["hold_drift_blender"] = to_numpy(mt::hold_drift(f.data(), b.data(), S, kf.data(), kq.data(), K));
+        out["hold_drift_rebaked"] = to_numpy(mt::hold_drift(f.data(), r.data(), S, kf.data(), kq.data(), K));
     }
     if (!raw_quats.is_none()) {
         const Array a = as_array(raw_quats, "raw_quats", {S, 4});
@@ -612,7 +632,12 @@ deviation {per_frame, max, mean, frame_of_max}; speed_blender and speed_rebaked 
 per frame), max_acceleration, segment_ratio (max/min speed per key segment, 1 = constant),
 worst_segment_ratio, worst_segment_frame}; and where given: key_fidelity_blender / _rebaked (angle at
 each key to key_quats), min_norm of raw_quats (S, 4), long_way_segments (key frames k whose raw keys
-k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees).)");
+k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees);
+corners_blender / _rebaked (K,) the change of angular velocity at each key (degrees per frame, as
+vectors: 0 at the end keys, NaN where a key is not one of the frames); turns_blender / _rebaked
+(K-1,) each segment's turn along the curve in degrees (where every key is one of the frames);
+hold_drift_blender / _rebaked (K-1,) with key_quats: the largest angle from the held key inside each
+segment between two equal keys, NaN elsewhere.)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),

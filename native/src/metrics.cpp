@@ -93,4 +93,34 @@ std::vector<std::size_t> euler_jumps(const double* e, std::size_t S) {
     return out;
 }
 
+std::vector<double> corners(const double* frames, const double* quats, std::size_t S, const double* key_frames,
+                            std::size_t K) {
+    using quat::Quat;
+    std::vector<double> out(K, std::numeric_limits<double>::quiet_NaN());
+    auto velocity = [&](std::size_t a, std::size_t b) {  // body frame of a (= of b: the axis is its own)
+        const Quat rel = quat::mul(quat::conjugate(Eigen::Map<const Quat>(quats + 4 * a)), Eigen::Map<const Quat>(quats + 4 * b));
+        return so3::Vec3(quat::to_rotvec(rel) / (frames[b] - frames[a]));
+    };
+    for (std::size_t k = 0, s = 0; k < K; ++k) {
+        while (s < S && frames[s] < key_frames[k]) ++s;
+        if (s == S || frames[s] != key_frames[k]) continue;
+        out[k] = s == 0 || s + 1 == S ? 0.0 : degrees_per_radian * (velocity(s, s + 1) - velocity(s - 1, s)).norm();
+    }
+    return out;
+}
+
+std::vector<double> hold_drift(const double* frames, const double* quats, std::size_t S, const double* key_frames,
+                               const double* key_quats, std::size_t K) {
+    std::vector<double> out(K ? K - 1 : 0, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0, s = 0; k + 1 < K; ++k) {
+        if (rotation_angle(key_quats + 4 * k, key_quats + 4 * (k + 1)) > 1e-9) continue;
+        while (s < S && frames[s] < key_frames[k]) ++s;
+        double worst = 0.0;
+        for (std::size_t n = s; n < S && frames[n] <= key_frames[k + 1]; ++n)
+            worst = std::max(worst, degrees_per_radian * rotation_angle(quats + 4 * n, key_quats + 4 * k));
+        out[k] = worst;
+    }
+    return out;
+}
+
 }  // namespace rotblend::metrics

@@ -19,7 +19,7 @@ def two_keys_170_degrees():
 
 
 def table_and_report():
-    rows = [(r.target, r.max_deviation, r.frame, r.speed_blender, r.speed_rebaked, r.long_way)
+    rows = [(r.target, r.max_deviation, r.frame, r.corner_blender, r.corner_rebaked, r.long_way)
             for r in bpy.context.scene.rotblend.compare_rows]
     report = json.loads(bpy.data.texts["rotblend compare"].as_string())
     return rows, report
@@ -38,8 +38,8 @@ def test_nlerp_deviation_of_blenders_linear_keys_and_constant_rebaked_speed():
     assert expected == pytest.approx(6.73, abs=0.01)
     assert s["deviation_deg"][s["frames"].index(10.0)] == pytest.approx(expected, abs=1e-4)
     c = report["targets"][0]["compare"]
-    assert c["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-6)
-    assert c["speed_ratio_blender"] > 1.2  # nlerp is slow at the ends and fast in the middle
+    assert c["linear_speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-6)  # LINEAR keys: the rebake's speed
+    assert c["linear_speed_ratio_blender"] > 1.2  # nlerp is slow at the ends and fast in the middle
     # halfway, (q0 + q1) / 2 of unit quaternions 85 degrees apart on the 3-sphere has norm cos 42.5
     assert c["min_norm"] == pytest.approx(math.cos(half / 2), abs=1e-6)
     assert c["long_way_segments"] == 0
@@ -71,8 +71,8 @@ def test_the_table_is_what_the_report_says_worst_first():
         assert row[0] == t["target"]
         assert row[1] == pytest.approx(c["max_deviation_deg"], rel=1e-6)
         assert row[2] == c["frame_of_max_deviation"]
-        assert row[3] == pytest.approx(c["speed_ratio_blender"], rel=1e-6)
-        assert row[4] == pytest.approx(c["speed_ratio_rebaked"], rel=1e-6)
+        assert row[3] == pytest.approx(c["max_corner_blender"], rel=1e-6)
+        assert row[4] == pytest.approx(c["max_corner_rebaked"], rel=1e-6)
     assert [r[1] for r in rows] == sorted((r[1] for r in rows), reverse=True)
     bezier = next(t for t in report["targets"] if t["object"] == "ob_XYZ")
     assert bezier["compare"]["max_deviation_deg"] > 1  # default-style keys stray from the rebake
@@ -108,7 +108,7 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     assert [m.name for m in skin.data.materials] == ["skin material"] and skin.modifiers["Armature"].object == arm
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["ghosts"] == ["rig.original"]
-    assert {"max_deviation_deg", "speed_ratio_blender", "speed_ratio_rebaked", "long_way_segments", "min_norm"} <= \
+    assert {"max_deviation_deg", "max_corner_blender", "max_corner_rebaked", "long_way_segments", "min_norm"} <= \
         set(report["targets"][0]["compare"])
     ghost = bpy.data.objects["rig.original"]
     assert ghost.animation_data.action is original and arm.animation_data.action is not original
@@ -136,3 +136,40 @@ def test_the_ghost_keeps_the_modes_of_the_original_when_the_bake_switches_to_qua
     fcs = [original.fcurves.find(pb.path_from_id("rotation_euler"), index=i) for i in range(3)]
     want = Euler([fc.evaluate(20) for fc in fcs], "ZXY").to_quaternion()
     assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
+
+
+def test_the_intent_measures_turns_holds_and_corners():
+    from scipy.spatial.transform import Rotation
+    # a hold between large multi-axis keys (BEZIER), a quaternion sign flip, LINEAR corners
+    eulers = [(0, 0, 0), (1.6, 0.9, -0.4), (1.6, 0.9, -0.4), (-0.3, 2.2, 1.1)]
+    quats = [Quaternion(Rotation.from_euler("xyz", e).as_quat()[[3, 0, 1, 2]]) for e in eulers]
+    hold = scenes.keyed_object("hold", "XYZ", [1.0, 12.0, 24.0, 33.0], quats, interpolation="BEZIER", location=False)
+    q = [Quaternion((0, 0, 1), a) for a in (0.0, 0.6, 1.2)]
+    q[1] = -q[1]
+    flip = scenes.keyed_object("flip", "QUATERNION", [1.0, 11.0, 21.0], q, interpolation="BEZIER", location=False)
+    corner = scenes.keyed_object("corner", "QUATERNION", [1.0, 9.0, 13.0, 30.0], quats, interpolation="LINEAR",
+                                 location=False)
+    scenes.select_only(hold, flip, corner)
+    assert bpy.ops.rotblend.compare() == {"FINISHED"}
+    _, report = table_and_report()
+    t = {x["target"]: x for x in report["targets"]}
+    s, c = t["hold"]["series"], t["hold"]["compare"]
+    assert s["segment_kinds"] == ["curve", "hold", "curve"] and s["segment_kept"] == [False, True, False]
+    assert c["hold_drift_blender_deg"] < 1e-4 and c["hold_drift_rebaked_deg"] < 1e-4
+    assert s["hold_drift_rebaked_deg"][0] is None  # no hold there
+    # the rebake keeps each segment's turn, as Blender's channels make it
+    assert s["turns_rebaked_deg"] == pytest.approx(s["turns_blender_deg"], abs=1e-3)
+    # Blender turns the long way into and out of the flipped key; the rebake the short way
+    s = t["flip"]["series"]
+    assert min(s["turns_blender_deg"]) > 180 and max(s["turns_rebaked_deg"]) < 40
+    # corners at LINEAR keys, recomputed with scipy from Blender's own playback
+    s = t["corner"]["series"]
+    frames = s["frames"]
+    for n, key in enumerate((9.0, 13.0), start=1):
+        i = frames.index(key)
+        r = Rotation.from_quat(np.array(scenes.playback([corner], [frames[i - 1], key, frames[i + 1]])[0])[:, [1, 2, 3, 0]])
+        jump = (r[1].inv() * r[2]).as_rotvec() / (frames[i + 1] - key) - (r[0].inv() * r[1]).as_rotvec() / (key - frames[i - 1])
+        assert s["corners_blender_deg_per_frame"][n] == pytest.approx(math.degrees(np.linalg.norm(jump)), rel=1e-3)
+    assert s["corners_blender_deg_per_frame"][0] == 0
+    ratios = s["linear_speed_ratio_rebaked"]  # LINEAR segments only: the middle one is a hold
+    assert ratios[1] is None and ratios[0] == pytest.approx(1.0, abs=1e-6) and ratios[2] == pytest.approx(1.0, abs=1e-6)

@@ -94,7 +94,8 @@ def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra
     for t in r["targets"]:
         # slerp: constant speed; segments that Blender already plays at constant speed on the arc (to the
         # millionth of a segment that its float32 curves hold) are kept as they are
-        assert t["compare"]["speed_ratio_rebaked"] == pytest.approx(1.0, abs=1e-4)
+        ratio = t["compare"]["linear_speed_ratio_rebaked"]  # None: no LINEAR segment
+        assert ratio is None or ratio == pytest.approx(1.0, abs=1e-4)
         assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["samples"]
     facts = run_blender("compare_facts.py", os.path.join(data, name), report,
                         extra[1] if extra[0] == "--bvh-rotate-mode" else "-", extra[3] if "--rekey" in extra else "0")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", ".."))
-from addon.core import checks, frames, options, plot, report  # noqa: E402  the source tree's, no bpy needed
+from addon.core import checks, frames, options, plot, report, segments  # noqa: E402  the source tree's, no bpy needed
 
 
 def test_option_names_are_rotblends():
@@ -26,6 +26,7 @@ def test_option_names_are_rotblends():
     (dict(frame_start=10, frame_end=5), r"frame_end \(5\) is before frame_start \(10\)"),
     (dict(ghost=True, in_place=True), "ghost: plays the original action"),
     (dict(output_mode="EULER"), "output_mode: unknown output_mode 'EULER'"),
+    (dict(timing="blender"), "timing: unknown timing 'blender'"),
 ])
 def test_bad_options(change, message):
     with pytest.raises(options.OptionError, match=message):
@@ -55,9 +56,9 @@ def fake_report():
     for n, dev in enumerate((1.5, 9.0)):
         f = [0.0, 1.0, 2.0, 3.0]
         r["targets"].append({"target": f"t{n}", "keys_read": 2, "keys_written": 12, "compare": {
-            "max_deviation_deg": dev, "frame_of_max_deviation": 1.0, "speed_ratio_blender": 2.0,
-            "speed_ratio_rebaked": 1.0, "max_acceleration_blender": 0.5, "max_acceleration_rebaked": 0.1,
-            "long_way_segments": n}, "series": {
+            "max_deviation_deg": dev, "frame_of_max_deviation": 1.0, "max_corner_blender": 2.0,
+            "max_corner_rebaked": None, "max_acceleration_blender": 0.5, "max_acceleration_rebaked": 0.1,
+            "hold_drift_blender_deg": None, "hold_drift_rebaked_deg": None, "long_way_segments": n}, "series": {
             "frames": f, "key_frames": [0.0, 3.0], "deviation_deg": [0, dev, 1, 0],
             "speed_blender_deg_per_frame": [1, 2, 1], "speed_rebaked_deg_per_frame": [1.3, 1.3, 1.3],
             "long_way_segments_at": [0.0] if n else []}})
@@ -83,3 +84,56 @@ def test_plot_size_and_the_message_without_matplotlib(tmp_path, monkeypatch):
     with pytest.raises(plot.NoMatplotlib, match="matplotlib is not available.*the JSON report was written"):
         plot.write_plot(fake_report(), tmp_path / "q.png")
     assert not (tmp_path / "q.png").exists()
+
+
+def test_what_each_segments_moving_channels_say():
+    frames = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    bezier, ease = 2, 12  # Blender's codes for BEZIER and SINE
+    channels = [(frames, [0, 1, bezier, bezier, 0]), (frames[[0, 2, 3, 4]], [1, 1, ease, 1]), None]
+    moving = np.array([[True, False, False], [True, True, False], [False, False, False], [True, True, True]])
+    # segment 0: X alone moves, CONSTANT; 1: X LINEAR and Y LINEAR (Y's key at 0 governs); 2: none;
+    # 3: X BEZIER, Y SINE: both curves (the third channel has no F-curve and never counts)
+    assert segments.channel_kinds(frames, channels, moving) == ["constant", "linear", "hold", "curve"]
+    moving[1, 1], channels[1] = True, (frames[[0, 2, 3, 4]], [0, 1, ease, 1])
+    assert segments.channel_kinds(frames, channels, moving)[1] == "mixed"  # LINEAR X with CONSTANT Y
+
+
+def test_moving_channels_and_keys_among_the_samples():
+    frames = np.array([0.0, 1.0, 2.0])
+    path = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
+    values = np.array([[0, 1], [0, 2], [0, 2], [1, 2], [2, 2]], float)
+    assert segments.moving_channels(frames, path, values).tolist() == [[False, True], [True, False]]
+    samples = segments.with_keys(np.array([0.0, 8.0]), np.array([0.0, 1.3, 1.3000000001, 8.0]))
+    assert samples.tolist() == [0.0, 1.3, 1.3000000001, 8.0]  # keys stay keys, however close
+    assert segments.with_keys(np.array([0.0, 1.0000001, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == [0, 1, 2]
+    near = segments.near_keys(np.array([0.0, 1.0, 2.0]), np.array([0.0, 1.0, 2.0]))
+    assert near.tolist() == pytest.approx([0, 0.001, 0.999, 1, 1.001, 1.999, 2])
+
+
+def test_time_warps_are_monotone_and_meet_their_slopes():
+    frames = np.array([0.0, 4.0, 20.0])
+    timed = np.array([True, True])
+    t = np.linspace(0, 20, 2001)
+    for a, b in ((0.0, 3.0), (3.0, 0.0), (1.0, 1.0), (0.2, 2.5)):
+        slopes = np.array([[a, b], [b, a]])
+        w = segments.warped_times(frames, t, slopes, timed)
+        assert (np.diff(w) >= -1e-12).all() and w[0] == 0 and w[-1] == 20  # never backwards, keys at keys
+        assert w[np.searchsorted(t, 4.0)] == 4.0
+        d = np.diff(w) / np.diff(t)
+        assert d[0] == pytest.approx(a, abs=0.01) and d[np.searchsorted(t, 4.0)] == pytest.approx(b, abs=0.01)
+    assert (segments.warped_times(frames, t, np.full((2, 2), 2.0), np.array([False, False])) == t).all()
+
+
+def test_key_rate_warps_ask_for_blenders_speed_at_each_key():
+    # one segment, timed linearly (rate 1 at both ends): the scheme's curve twice as fast as Blender
+    # at the start, and as fast at the end: slopes 0.5 and 1
+    frames = np.array([0.0, 10.0])
+    path = np.array([0.0, 0.001, 9.999, 10.0])
+    progress = path / 10.0
+    slopes = segments.key_rate_warps(frames, path, progress, np.array([True]), np.array([1.0, 2.0]),
+                                     np.array([[np.nan, 2.0], [2.0, np.nan]]))
+    assert slopes[0] == pytest.approx([0.5, 1.0])
+    # a scheme standing still at a key (the end of a hold) keeps Blender's rate there; clamped at 3
+    slopes = segments.key_rate_warps(frames, path, progress, np.array([True]), np.array([1.0, 100.0]),
+                                     np.array([[np.nan, 0.0], [2.0, np.nan]]))
+    assert slopes[0] == pytest.approx([1.0, 3.0])

@@ -40,6 +40,19 @@ double min_norm(const double* raw_quats, std::size_t S);
 // components and turns the long way (up to 360 degrees) between keys k and k + 1.
 std::vector<std::size_t> long_way_segments(const double* raw_key_quats, std::size_t K);
 
+// Per key, how sharply the curve turns there: the change of angular velocity (degrees per frame)
+// between the sample intervals just before and just after the key, as vectors, so that a change of
+// direction counts as well as one of speed. Blender's LINEAR keys show such corners; a smooth scheme
+// leaves only what its acceleration makes over one interval. 0 at the end keys, NaN for a key that
+// is not one of the frames.
+std::vector<double> corners(const double* frames, const double* quats, std::size_t S, const double* key_frames,
+                            std::size_t K);
+
+// Per key segment whose two keys are the same rotation (a hold), the largest angle (degrees) the curve
+// strays from the first key inside it; NaN for the other segments. key_quats (K x 4) unit.
+std::vector<double> hold_drift(const double* frames, const double* quats, std::size_t S, const double* key_frames,
+                               const double* key_quats, std::size_t K);
+
 // Indexes s of consecutive Euler samples (S x 3) where an angle changes by more than 180 degrees.
 std::vector<std::size_t> euler_jumps(const double* eulers, std::size_t S);
 
