@@ -76,15 +76,17 @@ def main(argv):
         if args.rekey is not None and args.rekey < 1:
             raise opts.OptionError(f"rekey: must be 1 or more (got {args.rekey})")
         importers.open_input(args.input, args.bvh_rotate_mode)
-        if args.rekey:
-            importers.rekey_rotations(args.rekey)
         chosen = targets.from_names(_names(args.objects), _names(args.bones))
+        truth = None
+        if args.rekey:
+            truth = compare.key_rotations(mod, chosen)  # every original key: the ground truth
+            importers.rekey_rotations(args.rekey)
         if args.command == "bake":
-            report = bake.bake(mod, chosen, options)
+            report = bake.bake(mod, chosen, options, truth=truth)
             report["output"] = args.output
             bpy.ops.wm.save_as_mainfile(filepath=args.output, check_existing=False)
         else:
-            report = compare.compare(mod, chosen, options)
+            report = compare.compare(mod, chosen, options, truth)
         report["input"] = args.input
     except (Refusal, opts.OptionError, KeyError, ValueError, OSError, ImportError, RuntimeError) as e:
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)

@@ -256,9 +256,10 @@ def resample(native, plans, options):
     return out
 
 
-def bake(native, targets, options, progress=None):
+def bake(native, targets, options, progress=None, truth=None):
     """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
-    progress(done) is called after each target is written."""
+    progress(done) is called after each target is written. truth: compare.key_rotations read before
+    the keys were thinned (--rekey): each curve is also measured against it."""
     from . import compare  # the bake's report carries the comparison's summary
 
     t0 = time.perf_counter()
@@ -273,9 +274,12 @@ def bake(native, targets, options, progress=None):
     for n, p in enumerate(plans):
         action = actions[p.action.name_full]
         prop, written = write_plan(native, p, action, baked[n], options)
+        extra = {"ground_truth": compare.against_truth(native, p, baked[n], truth[p.target.name])} \
+            if truth and p.target.name in truth else {}
         report["targets"].append(compare.entry(
             p, metrics[n], written_as=prop, keys_written=int(written), segments=compare.segment_counts(p),
-            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name))
+            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name,
+            **extra))
         if progress:
             progress(n + 1)
     if options.ghost:

@@ -5,7 +5,7 @@ import time
 import numpy as np
 
 from ..core import report as report_mod
-from . import bake
+from . import bake, read
 from .targets import EULER_MODES
 
 
@@ -113,14 +113,50 @@ def series(plan, m):
     }
 
 
-def compare(native, targets, options):
-    """The comparison report for these targets, worst (largest deviation) first."""
+def key_rotations(native, targets):
+    """Each target's rotation at every frame a rotation channel is keyed at, as Blender plays it:
+    {target name: (frames, (K, 4) quaternions)}. Read before --rekey thins the keys, it is the ground
+    truth the thinned curves are measured against."""
+    out = {}
+    for t in targets:
+        ad = t.owner.animation_data
+        if not ad or not ad.action:
+            continue
+        prop, curves = read.rotation_curves(t, ad.action, ad)
+        keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
+        if keyed:
+            frames = np.unique(np.concatenate(keyed))
+            values = read.values_at(t, prop, curves, frames)
+            out[t.name] = (frames, bake.channel_quats(native, t.rotation_mode, values))
+    return out
+
+
+def against_truth(native, plan, rebaked, truth):
+    """Blender's curve and the rebake against the ground truth at its frames among the samples:
+    the largest and the mean angle (degrees), and the per-frame angles."""
+    frames, quats = truth
+    at = np.searchsorted(plan.samples, frames).clip(0, len(plan.samples) - 1)
+    on = np.abs(plan.samples[at] - frames) < 1e-6
+    out = {"frames": [float(f) for f in frames[on]]}
+    for name, curve in (("blender", plan.blender_quats), ("rebaked", rebaked)):
+        d = native.compare(frames[on], quats[on], curve[at[on]], frames[on])["deviation"] if on.any() else None
+        out[f"{name}_max_deg"] = round(float(d["max"]), 6) if d else None
+        out[f"{name}_mean_deg"] = round(float(d["mean"]), 6) if d else None
+        out[f"{name}_deg"] = [round(float(x), 6) for x in d["per_frame"]] if d else []
+    return out
+
+
+def compare(native, targets, options, truth=None):
+    """The comparison report for these targets, worst (largest deviation) first. truth: key_rotations
+    read before the keys were thinned (--rekey): each curve is also measured against it."""
     t0 = time.perf_counter()
     report = report_mod.new_report(options, native.__version__)
     plans = bake.prepare(native, targets, options, report)
-    _, per_plan = analyse(native, plans, options)
-    for p, m in zip(plans, per_plan):
-        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m)))
+    rebaked, per_plan = analyse(native, plans, options)
+    for p, q, m in zip(plans, rebaked, per_plan):
+        extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
+            if truth and p.target.name in truth else {}
+        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if np.isin(p.samples, p.key_frames).all()]
     if on_keys:
         report["notes"] = [f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both "

@@ -31,12 +31,12 @@ def read_keys(fcurve):
 
 
 def _new_keys(frames, values, interpolation, template):
-    """Keys at (frames, values) with this interpolation; other properties as the template's first key
-    (or Blender's defaults)."""
+    """Keys at (frames, values) with this interpolation (one, or one per key); other properties as the
+    template's first key (or Blender's defaults)."""
     n = len(frames)
     co = np.stack([frames, values], axis=1)
     keys = {"co": co, "handle_left": co.copy(), "handle_right": co.copy(),
-            "interpolation": np.full((n, 1), interpolation, np.int32)}
+            "interpolation": np.broadcast_to(np.asarray(interpolation, np.int32), (n,)).reshape(n, 1).copy()}
     for name, m, dtype in BULK:
         if name not in keys:
             default = template[name][:1] if len(template[name]) else np.zeros((1, m), dtype)
@@ -53,34 +53,47 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
     else a new one; inside each SAMPLES segment the samples. modes: (K-1,) KEEP, STEP or SAMPLES;
     values: the channel at `samples`, which hold every key frame. An old key next to a changed
     segment gets FREE handles, so that Blender, recomputing automatic handles from its new
-    neighbours, does not move them."""
+    neighbours, does not move them. All in arrays: no Python step per key."""
     eps = 1e-6
-    frames_old = old["co"][:, 0]
-    parts = [{k: v[frames_old < key_frames[0] - eps] for k, v in old.items()}]
+    f_old = old["co"][:, 0]
     K = len(key_frames)
+    modes = np.asarray(modes, dtype=object)
+    before, after = np.concatenate([[None], modes]), np.concatenate([modes, [None]])
     at = np.searchsorted(samples, key_frames)
-    outside = {0: bool(len(parts[0]["co"])), K - 1: bool(np.count_nonzero(frames_old > key_frames[-1] + eps))}
-    for k in range(K):
-        before = modes[k - 1] if k else None
-        after = modes[k] if k < K - 1 else None
-        match = np.flatnonzero(np.abs(frames_old - key_frames[k]) < eps)
-        if len(match) and (KEEP in (before, after) or outside.get(k, False)):
-            key = {n: v[match[:1]].copy() for n, v in old.items()}
-            shift = 0.0 if KEEP in (before, after) else values[at[k]] - key["co"][0, 1]
-            for n in ("co", "handle_left", "handle_right"):
-                key[n][:, 1] = key[n][:, 1] * key_signs[k] + shift
-            if before in (STEP, SAMPLES) or after in (STEP, SAMPLES):
-                key["handle_left_type"][:] = FREE
-                key["handle_right_type"][:] = FREE
-            if after in (STEP, SAMPLES):
-                key["interpolation"][:] = CONSTANT if after == STEP else LINEAR
-        else:
-            key = _new_keys(key_frames[k:k + 1], values[at[k]:at[k] + 1], CONSTANT if after == STEP else LINEAR, old)
-        parts.append(key)
-        if after == SAMPLES:
-            inner = slice(at[k] + 1, at[k + 1])
-            parts.append(_new_keys(samples[inner], values[inner], LINEAR, old))
-    parts.append({k: v[frames_old > key_frames[-1] + eps] for k, v in old.items()})
+    # the old key at each key frame, where there is one
+    j = np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
+    match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
+    next_to_kept = (before == KEEP) | (after == KEEP)
+    beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
+    beyond[0] = (f_old < key_frames[0] - eps).any()
+    beyond[-1] |= (f_old > key_frames[-1] + eps).any()
+    reuse = match & (next_to_kept | beyond)
+    changed = np.isin(before, (STEP, SAMPLES)) | np.isin(after, (STEP, SAMPLES))
+
+    kept = {n: v[j[reuse]].copy() for n, v in old.items()}
+    shift = np.where(next_to_kept[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
+    for n in ("co", "handle_left", "handle_right"):
+        kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
+    for n in ("handle_left_type", "handle_right_type"):
+        kept[n][changed[reuse]] = FREE
+    rebaked_after = np.isin(after[reuse], (STEP, SAMPLES))
+    kept["interpolation"][rebaked_after, 0] = np.where(after[reuse][rebaked_after] == STEP, CONSTANT, LINEAR)
+
+    fresh = ~reuse
+    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(after[fresh] == STEP, CONSTANT, LINEAR), old)
+    # the samples strictly inside each SAMPLES segment
+    seg = np.clip(np.searchsorted(key_frames, samples, side="right") - 1, 0, max(K - 2, 0))
+    inner = np.ones(len(samples), bool)
+    inner[at] = False
+    inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
+    if K > 1:
+        inner &= modes[seg] == SAMPLES
+    inside = _new_keys(samples[inner], values[inner], LINEAR, old)
+
+    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n, _, _ in KEY_PROPS}
+    order = np.argsort(middle["co"][:, 0], kind="stable")
+    parts = [{n: v[f_old < key_frames[0] - eps] for n, v in old.items()}, {n: v[order] for n, v in middle.items()},
+             {n: v[f_old > key_frames[-1] + eps] for n, v in old.items()}]
     return {n: np.concatenate([p[n] for p in parts]) for n, _, _ in KEY_PROPS}
 
 

@@ -25,35 +25,33 @@ def channel_kinds(frames, channels, moving):
     'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree.
     channels: per channel (key_frames, interpolation codes) or None (no F-curve: it never moves);
     moving: (K-1, channels) bool."""
-    kinds = []
-    governing = []
-    for ch in channels:
+    n = len(frames) - 1
+    seen = np.zeros((n, 3), bool)  # constant, linear, curve
+    for c, ch in enumerate(channels):
         if ch is None:
-            governing.append(None)
             continue
         kf, codes = ch
         # the key that governs each segment: the channel's last key at or before its start
         i = np.clip(np.searchsorted(kf, frames[:-1] + 1e-9, side="right") - 1, 0, len(kf) - 1)
-        governing.append(np.asarray(codes)[i])
-    for k in range(len(frames) - 1):
-        seen = set()
-        for c, g in enumerate(governing):
-            if g is None or not moving[k, c]:
-                continue
-            code = int(g[k])
-            seen.add("constant" if code == CONSTANT else "linear" if code == LINEAR else "curve")
-        kinds.append("hold" if not seen else seen.pop() if len(seen) == 1 else "mixed")
-    return kinds
+        code = np.asarray(codes)[i]
+        kind = np.where(code == CONSTANT, 0, np.where(code == LINEAR, 1, 2))
+        seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
+    names = np.array(["constant", "linear", "curve"])
+    count = seen.sum(axis=1)
+    return [("hold" if m == 0 else names[s.argmax()] if m == 1 else "mixed") for m, s in zip(count, seen)]
 
 
 def moving_channels(frames, path, values):
     """(K-1, C) bool: whether each channel changes anywhere in each segment [frames[k], frames[k+1]]
     (path (P,) frames holding every key frame, values (P, C) there)."""
     at = np.searchsorted(path, frames)
+    seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, len(frames) - 2)
+    # a path frame differs from its segment's first key; the next key counts for the segment before it
+    differs = values != values[at[seg]]
     out = np.zeros((len(frames) - 1, values.shape[1]), bool)
-    for k in range(len(frames) - 1):
-        seg = values[at[k]:at[k + 1] + 1]
-        out[k] = (seg != seg[0]).any(axis=0)
+    np.logical_or.at(out, seg, differs)
+    ends = at[1:]  # the next key's value against the segment's first
+    out |= values[ends] != values[at[:-1]]
     return out
 
 
@@ -110,10 +108,12 @@ def with_keys(samples, frames):
     """The sample frames with every key frame inside their range added: keys stay keys."""
     inside = frames[(frames >= samples[0] - 1e-9) & (frames <= samples[-1] + 1e-9)]
     out = np.union1d(samples, inside)
+    if not len(inside):
+        return out
     # a sample within 1e-6 of a key is that key (no two keys on one frame)
-    near = np.abs(out[:, None] - inside[None, :]).min(axis=1, initial=np.inf) < 1e-6 if len(inside) else np.zeros(len(out), bool)
-    is_key = np.isin(out, inside)
-    return out[is_key | ~near]
+    i = np.clip(np.searchsorted(inside, out), 1, len(inside) - 1) if len(inside) > 1 else np.zeros(len(out), int)
+    near = np.minimum(np.abs(out - inside[i]), np.abs(out - inside[np.maximum(i - 1, 0)])) < 1e-6
+    return out[np.isin(out, inside) | ~near]
 
 
 def near_keys(samples, frames, delta=1e-3):
@@ -146,15 +146,16 @@ def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, c
     target = blender_speed.copy()
     if cyclic:  # the last key is the first again: one speed at the seam
         target[0] = target[K - 1] = 0.5 * (blender_speed[0] + blender_speed[K - 1])
+    k = np.flatnonzero(timed)
+    i, j = at[k] + 1, at[k + 1] - 1
+    rate = np.stack([h[k] * progress[i] / (path[i] - frames[k]),  # the time fed to the scheme, per frame
+                     h[k] * (1.0 - progress[j]) / (frames[k + 1] - path[j])], axis=1)
+    speed = np.stack([scheme_speed[k, 1], scheme_speed[k + 1, 0]], axis=1)  # out of key k, into key k+1
+    want = np.stack([target[k], target[k + 1]], axis=1)
+    ok = (speed > still) & (rate > 1e-9)
     slopes = np.ones((K - 1, 2))
-    for k in np.flatnonzero(timed):
-        i, j = at[k] + 1, at[k + 1] - 1
-        rate_out = h[k] * progress[i] / (path[i] - frames[k])  # the time fed to the scheme, per frame
-        rate_in = h[k] * (1.0 - progress[j]) / (frames[k + 1] - path[j])
-        for end, rate, speed, want in ((0, rate_out, scheme_speed[k, 1], target[k]),
-                                       (1, rate_in, scheme_speed[k + 1, 0], target[k + 1])):
-            if speed > still and rate > 1e-9:
-                slopes[k, end] = np.clip(want / (speed * rate), 0.0, 3.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slopes[k] = np.where(ok, np.clip(want / (speed * rate), 0.0, 3.0), 1.0)
     return slopes
 
 

@@ -105,6 +105,15 @@ def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra
         assert t["compare"]["max_deviation_deg"] == pytest.approx(f["deviation_at_max"], abs=2e-3), t["target"]
     if name.startswith("cmu"):
         assert sum(t["compare"]["long_way_segments"] for t in r["targets"]) > 0  # the importer's sign flips
+        # --rekey 8: both curves against the dropped original frames, the ground truth; at the keys kept
+        # (every 8th, and the last) both are the truth itself
+        for t in r["targets"]:
+            g = t["ground_truth"]
+            assert len(g["frames"]) == len(g["blender_deg"]) == len(g["rebaked_deg"]) > 8
+            kept = [n for n, f in enumerate(g["frames"]) if n % 8 == 0]
+            assert max(g["blender_deg"][n] for n in kept) < 1e-3 and max(g["rebaked_deg"][n] for n in kept) < 1e-3
+            assert g["blender_max_deg"] == pytest.approx(max(g["blender_deg"]), abs=1e-5)
+        assert max(t["ground_truth"]["blender_max_deg"] for t in r["targets"]) > 1  # thinning loses motion
 
 
 def test_compare_default_options_on_the_fox_read_at_a_glance(tmp_path, data):
