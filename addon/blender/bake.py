@@ -62,6 +62,33 @@ def read_path(native, target, prop, curves, frames, path, values, smooth):
     return path, values, reading
 
 
+def blender_timing(native, target, prop, curves, frames, samples, path, values, timed, scheme_speeds, cyclic):
+    """Blender's progress through each timed segment at the samples, read at warped times so that the
+    rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps). path,
+    values: Blender's playback read so far (every key frame among them); its rate at the keys is read
+    just next to them."""
+    mode = target.rotation_mode
+
+    def read_also(have, have_values, wanted):
+        """(frames, raw values, rotblend.read_playback) along have and wanted, Blender read at the new ones."""
+        new = np.setdiff1d(wanted, have)
+        at = np.union1d(have, new)
+        v = np.empty((len(at), have_values.shape[1]))
+        v[np.searchsorted(at, have)] = have_values
+        v[np.searchsorted(at, new)] = read.values_at(target, prop, curves, new)
+        return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=mode == "QUATERNION")
+
+    at, reading = read_also(path, values, segments.near_keys(frames, timed))
+    slopes = segments.key_rate_warps(frames, at, reading["chord_progress"], timed, reading["key_speed"],
+                                     scheme_speeds, cyclic)
+    if (slopes == 1).all():
+        return reading["chord_progress"][np.searchsorted(at, samples)]
+    warped = segments.warped_times(frames, samples, slopes, timed)
+    keys = np.searchsorted(path, frames)
+    at, reading = read_also(frames, values[keys], warped)
+    return reading["chord_progress"][np.searchsorted(at, warped)]
+
+
 def cycles(target, prop, curves):
     """Whether the target's rotation loops: every keyed rotation channel has a Cycles modifier that
     repeats (with or without offset). Raises Refusal where only some do, or where one mirrors."""
@@ -110,28 +137,19 @@ def plan_target(native, target, options):
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
-    path = segments.near_keys(samples, frames)  # the samples, and Blender's rates at the keys
-    first = read.values_at(target, prop, curves, path)
-    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, path, first))
+    first = read.values_at(target, prop, curves, samples)
+    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, samples, first))
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
-    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth)
+    path, path_values, reading = read_path(native, target, prop, curves, frames, samples, first, smooth)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, use_chord = segments.plan_segments(kinds, reading, frames, path, options.timing)
     key_quats = channel_quats(native, mode, values)
     chord = reading["chord_progress"][at]
-    if use_chord.any():  # Blender's timing, read where the rebake then passes the keys at Blender's speed
-        speeds = native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
-                                      knots=options.knots, order=order, turns=reading["turns"], kinds=codes,
-                                      cyclic=cyclic)
-        slopes = segments.key_rate_warps(frames, path, reading["chord_progress"], use_chord, reading["key_speed"],
-                                         speeds, cyclic)
-        if (slopes != 1).any():
-            warped = segments.warped_times(frames, samples, slopes, use_chord)
-            again = np.union1d(warped, frames)
-            values_again = read.values_at(target, prop, curves, again)
-            chord = native.read_playback(frames, again, channel_quats(native, mode, values_again), values_again,
-                                         short_turns=mode == "QUATERNION")["chord_progress"][
-                                             np.searchsorted(again, warped)]
+    if use_chord.any():
+        chord = blender_timing(native, target, prop, curves, frames, samples, path, path_values, use_chord,
+                               native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
+                                                    knots=options.knots, order=order, turns=reading["turns"],
+                                                    kinds=codes, cyclic=cyclic), cyclic)
     # a segment keeps its keys only where every keyed channel has a key at both its ends, and the keys
     # alone make Blender's playback (no modifier baked through)
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
@@ -139,8 +157,7 @@ def plan_target(native, target, options):
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
                                         reading["arc_progress"][at], chord, use_arc, use_chord)
     sample_values = path_values[at]
-    return Plan(target, anim_data, action, prop, curves, frames, path_values[np.searchsorted(path, frames)],
-                key_quats, samples, sample_values,
+    return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
                 reading["tracked"], cyclic)
 

@@ -11,22 +11,26 @@ KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, fl
              ("easing", 1, np.int32), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
              ("type", 1, np.int32), ("handle_left_type", 1, object), ("handle_right_type", 1, object))
 BULK = [p for p in KEY_PROPS if p[2] is not object]
+EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
+HANDLE_TYPES = ("handle_left_type", "handle_right_type")
 FREE = "FREE"  # a handle Blender leaves where it is when it recomputes automatic handles
 DEFAULT_HANDLE = "AUTO_CLAMPED"  # what keyframe_points.add gives
 KEEP, STEP, SAMPLES = "keep", "step", "samples"
 
 
 def read_keys(fcurve):
-    """{property: (N, n) array} of every key."""
+    """{property: (N, n) array} of every key, and "source": each key's index. The handle types are
+    read one key at a time, so they are left None here: write_keys reads those of the old keys it
+    keeps, from the same F-curve, before it replaces them."""
     kps = fcurve.keyframe_points if fcurve is not None else ()
-    out = {}
+    out = {"source": np.arange(len(kps)).reshape(-1, 1)}
     for name, n, dtype in BULK:
         a = np.empty(len(kps) * n, dtype=dtype)
         if len(kps):
             kps.foreach_get(name, a)
         out[name] = a.reshape(len(kps), n)
-    for name in ("handle_left_type", "handle_right_type"):
-        out[name] = np.array([getattr(kp, name) for kp in kps], dtype=object).reshape(len(kps), 1)
+    for name in HANDLE_TYPES:
+        out[name] = np.full((len(kps), 1), None, dtype=object)
     return out
 
 
@@ -41,8 +45,9 @@ def _new_keys(frames, values, interpolation, template):
         if name not in keys:
             default = template[name][:1] if len(template[name]) else np.zeros((1, m), dtype)
             keys[name] = np.repeat(default, n, axis=0).astype(dtype)
-    for name in ("handle_left_type", "handle_right_type"):
+    for name in HANDLE_TYPES:
         keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=object)
+    keys["source"] = np.full((n, 1), -1)
     return keys
 
 
@@ -74,7 +79,7 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
     shift = np.where(next_to_kept[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
     for n in ("co", "handle_left", "handle_right"):
         kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
-    for n in ("handle_left_type", "handle_right_type"):
+    for n in HANDLE_TYPES:
         kept[n][changed[reuse]] = FREE
     rebaked_after = np.isin(after[reuse], (STEP, SAMPLES))
     kept["interpolation"][rebaked_after, 0] = np.where(after[reuse][rebaked_after] == STEP, CONSTANT, LINEAR)
@@ -90,21 +95,29 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
         inner &= modes[seg] == SAMPLES
     inside = _new_keys(samples[inner], values[inner], LINEAR, old)
 
-    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n, _, _ in KEY_PROPS}
+    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old}
     order = np.argsort(middle["co"][:, 0], kind="stable")
     parts = [{n: v[f_old < key_frames[0] - eps] for n, v in old.items()}, {n: v[order] for n, v in middle.items()},
              {n: v[f_old > key_frames[-1] + eps] for n, v in old.items()}]
-    return {n: np.concatenate([p[n] for p in parts]) for n, _, _ in KEY_PROPS}
+    return {n: np.concatenate([p[n] for p in parts]) for n in old}
 
 
 def write_keys(fcurve, keys):
-    """Replaces every key of fcurve by keys ({property: (N, n) array})."""
+    """Replaces every key of fcurve by keys ({property: (N, n) array}, with "source": the index of the
+    old key each one keeps, -1 for a new one)."""
     kps = fcurve.keyframe_points
+    source = keys["source"][:, 0]
+    for name in HANDLE_TYPES:  # the kept old keys' handle types, read before they are replaced
+        col = keys[name][:, 0]
+        for i in np.flatnonzero(np.equal(col, None)):
+            col[i] = getattr(kps[int(source[i])], name)
     kps.clear()
     kps.add(len(keys["co"]))
     for name, _, _ in BULK:
+        if name in EASING and not (source >= 0).any():
+            continue  # all new LINEAR keys: Blender's defaults serve
         kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
-    for name in ("handle_left_type", "handle_right_type"):
+    for name in HANDLE_TYPES:
         for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
             setattr(kps[int(i)], name, keys[name][i, 0])
     for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them

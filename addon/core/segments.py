@@ -62,27 +62,24 @@ def plan_segments(kinds, reading, frames, path, timing):
     A LINEAR segment is kept only where Blender already plays it at constant speed on the arc (one
     Euler channel); elsewhere it becomes the constant-speed great arc it asks for."""
     n = len(kinds)
-    codes = np.full(n, CURVE, np.int32)
-    keep = np.zeros(n, bool)
-    use_arc = np.zeros(n, bool)
-    use_chord = np.zeros(n, bool)
-    at = np.searchsorted(path, frames)
-    for k, kind in enumerate(kinds):
-        on_arc = bool(reading["on_arc"][k])
-        if not reading["tracked"][k]:  # a turn no rotation vector holds: as Blender plays it
-            kind = "mixed"
-        if kind in ("constant", "hold"):
-            codes[k], keep[k] = STILL, True
-        elif kind == "linear":
-            seg = slice(at[k], at[k + 1])
-            fraction = (path[seg] - frames[k]) / (frames[k + 1] - frames[k])
-            codes[k] = LINE
-            # within what float32 curves can say: a millionth of the segment
-            keep[k] = on_arc and np.allclose(reading["arc_progress"][seg], fraction, rtol=0, atol=1e-6)
-        elif kind == "mixed" or (on_arc and timing == "keys"):
-            codes[k], keep[k], use_arc[k] = LINE, True, on_arc
-        else:
-            use_chord[k] = timing == "keys"
+    kinds = np.asarray(kinds, dtype=object)
+    on_arc = reading["on_arc"] & reading["tracked"]
+    kinds = np.where(reading["tracked"], kinds, "mixed")  # a turn no rotation vector holds: as Blender plays it
+    # LINEAR segments that Blender already plays at constant speed on the arc, to within what float32
+    # curves can say (a millionth of the segment): their largest gap between progress and time
+    seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, n - 1)
+    fraction = (path - frames[seg]) / (frames[seg + 1] - frames[seg])
+    gap = np.abs(np.nan_to_num(reading["arc_progress"], nan=np.inf) - fraction)
+    inside = (path >= frames[0]) & (path < frames[-1])
+    worst = np.zeros(n)
+    np.maximum.at(worst, seg[inside], gap[inside])
+    still = np.isin(kinds, ("constant", "hold"))
+    linear = kinds == "linear"
+    mixed = ~still & ~linear & ((kinds == "mixed") | (on_arc & (timing == "keys")))
+    codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)
+    keep = still | (linear & on_arc & (worst <= 1e-6)) | mixed
+    use_arc = mixed & on_arc
+    use_chord = (codes == CURVE) & (timing == "keys")
     return codes, keep, use_arc, use_chord
 
 
@@ -116,12 +113,12 @@ def with_keys(samples, frames):
     return out[np.isin(out, inside) | ~near]
 
 
-def near_keys(samples, frames, delta=1e-3):
-    """The samples with a frame just after and just before every key (delta, or a tenth of a short
-    segment): where Blender's timing is read for its rate at the keys (c1_timing)."""
-    h = np.diff(frames)
-    d = np.minimum(delta, 0.1 * h)
-    return np.union1d(samples, np.concatenate([frames[:-1] + d, frames[1:] - d]))
+def near_keys(frames, timed, delta=1e-3):
+    """Frames just after and just before the keys of each timed segment (delta, or a tenth of a short
+    segment): where Blender's timing is read for its rate at the keys (key_rate_warps)."""
+    k = np.flatnonzero(timed)
+    d = np.minimum(delta, 0.1 * (frames[k + 1] - frames[k]))
+    return np.union1d(frames[k] + d, frames[k + 1] - d)
 
 
 def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, cyclic=False):

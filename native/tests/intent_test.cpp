@@ -36,6 +36,18 @@ void add_key(Case& c, double t, const Quat& q) {
     c.quats.insert(c.quats.end(), q.data(), q.data() + 4);
 }
 
+// K keys `spacing` frames apart, each a random turn of `step` (quaternion log) from the one before.
+Case random_keys(unsigned seed, int K, double spacing, double step) {
+    std::mt19937_64 rng(seed);
+    Case c;
+    Quat q = test::random_quat(rng);
+    for (int k = 0; k < K; ++k) {
+        add_key(c, spacing * k, q);
+        q = quat::mul(q, quat::exp(step * test::random_axis(rng)));
+    }
+    return c;
+}
+
 std::vector<Quat> run(const Case& c, const std::vector<double>& st, Options o) {
     std::vector<double> out(4 * st.size());
     resample(c.times.data(), c.quats.data(), c.times.size(), st.data(), st.size(), o, out.data(), c.intent());
@@ -132,13 +144,7 @@ TEST(Intent, HoldsAreExactForEverySchemeAndArrivedAtWithZeroVelocity) {
 }
 
 TEST(Intent, StepsHoldTheirFirstKeyAndLinearSegmentsAreSlerpWhateverTheScheme) {
-    std::mt19937_64 rng(3);
-    Case c;
-    Quat q = test::random_quat(rng);
-    for (int k = 0; k < 5; ++k) {
-        add_key(c, 4.0 * k, q);
-        q = quat::mul(q, quat::exp(0.7 * test::random_axis(rng)));
-    }
+    Case c = random_keys(3, 5, 4.0, 0.7);
     c.kinds = {static_cast<int>(Kind::curve), static_cast<int>(Kind::constant), static_cast<int>(Kind::linear),
                static_cast<int>(Kind::curve)};
     const std::vector<double> st = grid(0.0, 16.0, 0.05);
@@ -158,13 +164,7 @@ TEST(Intent, StepsHoldTheirFirstKeyAndLinearSegmentsAreSlerpWhateverTheScheme) {
 
 TEST(Intent, ProgressIsWhereAlongItsSegmentASampleIs) {
     // progress replaces the time fraction; past [0, 1] it goes on along the segment's own turn
-    std::mt19937_64 rng(5);
-    Case c;
-    Quat q = test::random_quat(rng);
-    for (int k = 0; k < 4; ++k) {
-        add_key(c, 3.0 * k, q);
-        q = quat::mul(q, quat::exp(0.6 * test::random_axis(rng)));
-    }
+    Case c = random_keys(5, 4, 3.0, 0.6);
     const std::vector<double> st = grid(0.0, 9.0, 0.25);
     std::vector<double> virtual_time;
     for (double x : st) {

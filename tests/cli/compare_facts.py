@@ -7,7 +7,6 @@ import sys
 
 import bpy
 import numpy as np
-from mathutils import Quaternion
 
 args = sys.argv[sys.argv.index("--") + 1:]
 sys.path.insert(0, os.environ["ROTBLEND_ADDON_DIR"])

@@ -1,6 +1,5 @@
 """The rotblend command line on real data: the CMU motion-capture clip and the Khronos Fox."""
 import json
-import math
 import os
 
 import struct
