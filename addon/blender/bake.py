@@ -137,10 +137,11 @@ def plan_target(native, target, options):
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
-    first = read.values_at(target, prop, curves, samples)
-    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, samples, first))
+    path = segments.inside_every_segment(samples, frames)
+    first = read.values_at(target, prop, curves, path)
+    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, path, first))
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
-    path, path_values, reading = read_path(native, target, prop, curves, frames, samples, first, smooth)
+    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, use_chord = segments.plan_segments(kinds, reading, frames, path, options.timing)
     key_quats = channel_quats(native, mode, values)

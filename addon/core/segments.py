@@ -113,6 +113,15 @@ def with_keys(samples, frames):
     return out[np.isin(out, inside) | ~near]
 
 
+def inside_every_segment(samples, frames):
+    """The samples, and frames a third and two thirds into each segment that has fewer than two samples
+    inside (keys on every frame): so that what Blender plays between its keys is read everywhere."""
+    k = np.searchsorted(samples, frames)
+    sparse = np.flatnonzero(np.diff(k) < 3)  # the keys are samples: fewer than two between them
+    h = frames[sparse + 1] - frames[sparse]
+    return np.union1d(samples, np.concatenate([frames[sparse] + h / 3, frames[sparse] + 2 * h / 3]))
+
+
 def near_keys(frames, timed, delta=1e-3):
     """Frames just after and just before the keys of each timed segment (delta, or a tenth of a short
     segment): where Blender's timing is read for its rate at the keys (key_rate_warps)."""

@@ -269,3 +269,25 @@ def test_a_cycle_loops_seamlessly_and_keeps_looping(mode, output_mode, timing):
         assert np.linalg.norm(into) > math.radians(0.1)  # it moves through there
         return np.linalg.norm(into - out_of)
     assert kink(frames[-1]) < 2 * max(kink(f) for f in frames[1:-1])
+
+
+def test_keys_on_every_frame_are_read_between_them_too():
+    # motion capture style: LINEAR keys on every frame. Blender's Euler channels are not a great arc
+    # between two frames (several move), so they are rebaked as slerp; a one-channel spin stays
+    frames = [float(f) for f in range(1, 13)]
+    quats = [Quaternion(Rotation.from_euler("xyz", [0.3 * f, 0.2 * f, -0.1 * f]).as_quat()[[3, 0, 1, 2]]) for f in range(12)]
+    mocap = scenes.keyed_object("mocap", "XYZ", frames, quats, interpolation="LINEAR", location=False)
+    spin = keyed("spin", "XYZ", [(f, (0, 0, 0.4 * f)) for f in frames], interpolation="LINEAR", index=2)
+    before = scenes.snapshot(spin.animation_data.action)
+    keys = scenes.playback([mocap], frames)[0]
+    turns = scenes.path_turns(scenes.playback([mocap], np.arange(1, 12.001, 1 / 16))[0], np.arange(0, 177, 16))
+    scenes.select_only(mocap, spin)
+    assert bpy.ops.rotblend.bake(step=0.25) == {"FINISHED"}
+    t = np.arange(1, 12.001, 0.25)
+    got = scenes.playback([mocap], t)[0]
+    want = scenes.along_turns(keys, turns, t, frames)
+    assert max(angle(a, b) for a, b in zip(got, want)) < 1e-6
+    assert scenes.snapshot(spin.animation_data.action) == before
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    mocap_segments = next(x for x in report["targets"] if x["target"] == "mocap")["segments"]
+    assert mocap_segments["rebaked_linear"] == 11 and mocap_segments["kept"] == 0
