@@ -45,6 +45,24 @@ def key(holder, mode, frames, quats, interpolation="LINEAR", group=None):
             kp.interpolation = interpolation
 
 
+def keyed(name, mode, keys, interpolation="BEZIER", easing="AUTO", holder=None, index=-1):
+    """An object (or the given pose bone) keyed in `mode` with (frame, channel values) keys (only
+    channel `index` where given)."""
+    if holder is None:
+        holder = bpy.data.objects.new(name, None)
+        bpy.context.scene.collection.objects.link(holder)
+    holder.rotation_mode = mode
+    prop = PROP.get(mode, "rotation_euler")
+    for f, v in keys:
+        setattr(holder, prop, v)
+        holder.keyframe_insert(prop, index=index, frame=f, group=getattr(holder, "name", ""))
+    for fc in holder.id_data.animation_data.action.fcurves:
+        if fc.data_path.endswith(prop):
+            for kp in fc.keyframe_points:
+                kp.interpolation, kp.easing = interpolation, easing
+    return holder
+
+
 def keyed_object(name, mode, frames, quats, interpolation="LINEAR", location=True):
     ob = bpy.data.objects.new(name, None)
     bpy.context.scene.collection.objects.link(ob)

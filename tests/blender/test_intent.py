@@ -12,29 +12,11 @@ from mathutils import Quaternion
 from scipy.spatial.transform import Rotation
 
 import scenes
-from scenes import angle
+from scenes import angle, keyed
 
 SCHEMES = ("catmull_rom", "linear", "bspline", "squad")
 EASINGS = ("SINE", "QUAD", "CUBIC", "QUART", "QUINT", "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC")
 TOLERANCE = math.radians(0.01)
-
-
-def keyed(name, mode, keys, interpolation="BEZIER", easing="AUTO", holder=None, index=-1):
-    """An object (or the given pose bone) keyed in `mode` with (frame, channel values) keys (only
-    channel `index` where given)."""
-    if holder is None:
-        holder = bpy.data.objects.new(name, None)
-        bpy.context.scene.collection.objects.link(holder)
-    holder.rotation_mode = mode
-    prop = scenes.PROP.get(mode, "rotation_euler")
-    for f, v in keys:
-        setattr(holder, prop, v)
-        holder.keyframe_insert(prop, index=index, frame=f, group=getattr(holder, "name", ""))
-    for fc in holder.id_data.animation_data.action.fcurves:
-        if fc.data_path.endswith(prop):
-            for kp in fc.keyframe_points:
-                kp.interpolation, kp.easing = interpolation, easing
-    return holder
 
 
 def bone(name, mode, keys, **kw):

@@ -120,3 +120,24 @@ def test_compare_default_options_on_the_fox_read_at_a_glance(tmp_path, data):
     status, text = run_cli("compare", os.path.join(data, "Fox.glb"), "--plot", png, "--plot-targets", "2")
     assert png_size(png) == (1200, 520)
     assert "note: 20 of 20 targets have a key on every sampled frame" in text
+
+
+def test_a_default_bake_keeps_what_the_animator_meant(tmp_path):
+    # the intent issue's scene, baked by the command line with its defaults, then played back
+    scene, out, report = str(tmp_path / "intent.blend"), str(tmp_path / "baked.blend"), str(tmp_path / "r.json")
+    run_blender("intent_scene.py", scene)
+    run_cli("bake", scene, "-o", out, "--report", report)
+    f = run_blender("intent_facts.py", blend=out)
+    for name in ("wheel", "prop", "steps", "sine", "back", "handles"):  # Blender already plays them right
+        assert f[name]["max_deg"] < 0.01, (name, f[name])
+    assert f["hold"]["hold_drift_deg"] < 0.01
+    assert f["linear"]["off_slerp_deg"] < 0.01  # LINEAR keys: constant-speed great arcs
+    flip = f["flip"]
+    assert flip["turned_before_deg"] > 250 and flip["turned_after_deg"] < 1.05 * flip["short_deg"]
+    cycle = f["cycle"]
+    assert cycle["second_period_deg"] < 0.01 and cycle["seam_step_ratio"] < 1.5 and cycle["modifiers"] == ["CYCLES"]
+    r = json.load(open(report))
+    t = {x["target"]: x for x in r["targets"]}
+    assert t["hold"]["segments"]["kept"] == 1 and t["wheel"]["segments"]["kept"] == 1
+    assert t["flip"]["compare"]["long_way_segments"] == 2 and t["hold"]["compare"]["hold_drift_rebaked_deg"] < 0.01
+    assert {"max_corner_blender", "max_corner_rebaked", "linear_speed_ratio_rebaked"} <= set(t["linear"]["compare"])
