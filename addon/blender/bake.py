@@ -79,14 +79,14 @@ def blender_timing(native, target, prop, curves, frames, samples, path, values, 
         return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=mode == "QUATERNION")
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
-    slopes = segments.key_rate_warps(frames, at, reading["chord_progress"], timed, reading["key_speed"],
+    slopes = segments.key_rate_warps(frames, at, reading["path_progress"], timed, reading["key_speed"],
                                      scheme_speeds, cyclic)
     if (slopes == 1).all():
-        return reading["chord_progress"][np.searchsorted(at, samples)]
+        return reading["path_progress"][np.searchsorted(at, samples)]
     warped = segments.warped_times(frames, samples, slopes, timed)
     keys = np.searchsorted(path, frames)
     at, reading = read_also(frames, values[keys], warped)
-    return reading["chord_progress"][np.searchsorted(at, warped)]
+    return reading["path_progress"][np.searchsorted(at, warped)]
 
 
 def cycles(target, prop, curves):
@@ -143,11 +143,11 @@ def plan_target(native, target, options):
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
     path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth)
     at = np.searchsorted(path, samples)
-    codes, keep, use_arc, use_chord = segments.plan_segments(kinds, reading, frames, path, options.timing)
+    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, frames, path, options.timing)
     key_quats = channel_quats(native, mode, values)
-    chord = reading["chord_progress"][at]
-    if use_chord.any():
-        chord = blender_timing(native, target, prop, curves, frames, samples, path, path_values, use_chord,
+    timing = reading["path_progress"][at]
+    if timed_by_blender.any():
+        timing = blender_timing(native, target, prop, curves, frames, samples, path, path_values, timed_by_blender,
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
                                                     kinds=codes, cyclic=cyclic), cyclic)
@@ -156,7 +156,7 @@ def plan_target(native, target, options):
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     keep &= shared[:-1] & shared[1:] & (not options.bake_modifiers)
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
-                                        reading["arc_progress"][at], chord, use_arc, use_chord)
+                                        reading["arc_progress"][at], timing, use_arc, timed_by_blender)
     sample_values = path_values[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,

@@ -58,7 +58,8 @@ def moving_channels(frames, path, values):
 def plan_segments(kinds, reading, frames, path, timing):
     """From channel_kinds and rotblend.read_playback (read along `path`): (resample kinds (K-1,)
     codes, keep (K-1,) bool: the original keys stay, use_arc (K-1,) bool: timed along the arc
-    (arc_progress), use_chord (K-1,) bool: timed by the channels (chord_progress)).
+    (arc_progress), timed_by_blender (K-1,) bool: a curve segment on Blender's timing
+    (path_progress)).
     A LINEAR segment is kept only where Blender already plays it at constant speed on the arc (one
     Euler channel); elsewhere it becomes the constant-speed great arc it asks for."""
     n = len(kinds)
@@ -79,20 +80,20 @@ def plan_segments(kinds, reading, frames, path, timing):
     codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)
     keep = still | (linear & on_arc & (worst <= 1e-6)) | mixed
     use_arc = mixed & on_arc
-    use_chord = (codes == CURVE) & (timing == "keys")
-    return codes, keep, use_arc, use_chord
+    timed_by_blender = (codes == CURVE) & (timing == "keys")
+    return codes, keep, use_arc, timed_by_blender
 
 
-def sample_progress(frames, samples, segment_of, arc, chord, use_arc, use_chord):
+def sample_progress(frames, samples, segment_of, arc, timing, use_arc, timed_by_blender):
     """(S,) progress of each sample in its segment for rotblend.resample: NaN (the time fraction)
-    except in segments timed along the arc or by the channels."""
+    except in segments timed along the arc or by Blender's timing."""
     out = np.full(len(samples), np.nan)
     inside = (segment_of >= 0) & (segment_of < len(frames) - 1)
     seg = np.where(inside, segment_of, 0)
     a = inside & use_arc[seg]
-    c = inside & use_chord[seg]
+    c = inside & timed_by_blender[seg]
     out[a] = arc[a]
-    out[c] = chord[c]
+    out[c] = timing[c]
     return out
 
 

@@ -436,6 +436,7 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     d["tracked"] = tracked;
     d["arc_progress"] = to_numpy(r.arc_progress);
     d["chord_progress"] = to_numpy(r.chord_progress);
+    d["path_progress"] = to_numpy(r.path_progress);
     d["key_speed"] = to_numpy(r.key_speed);
     return d;
 }
@@ -667,9 +668,11 @@ however many times it goes round. Returns a dict: turns (K-1, 3) rotation vector
 Blender plays the segment on the great arc of its turn (or holds still); coarse (K-1,) the path
 moves more than 45 degrees between two of its frames there (sample it more finely: a turn may have
 been missed); tracked (K-1,) the turn is a rotation vector that the path follows (not so where it
-turns a full turn or more while its axis drifts); arc_progress (P,) the fraction of the turn done along the arc; chord_progress (P,) the
-channels' motion projected on the segment's chord, the fraction of it done. Both NaN outside the
-keys, at the last key and where undefined; at a key a path frame starts the next segment (0);
+turns a full turn or more while its axis drifts); arc_progress (P,) the fraction of the turn done
+along the arc; chord_progress (P,) the channels' motion projected on the segment's chord, the
+fraction of it done; path_progress (P,) the angle the path has travelled, as a fraction of the
+segment's, counted back where the channels move back along their chord: Blender's timing. All NaN
+outside the keys, at the last key and where undefined; at a key a path frame starts the next segment (0);
 key_speed (K,) Blender's angular speed at each key, radians per frame, from the path frames next to
 it (add frames close to the keys for a close reading).)");
     m.def("scheme_speeds", &scheme_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",

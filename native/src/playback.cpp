@@ -44,8 +44,9 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.tracked.assign(segs, 1);
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
+    r.path_progress.assign(P, nan);
     auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).normalized()); };
-    auto angle = [&](std::size_t p, std::size_t q) {  // accurate for tiny angles too, unlike acos of the dot
+    auto between = [&](std::size_t p, std::size_t q) {  // the angle, accurate for tiny ones too, unlike acos of the dot
         const Quat a = unit(p), b = quat::aligned(unit(q), a);
         return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
     };
@@ -54,8 +55,8 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         double sum = 0.0;
         int sides = 0;
         if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1]))
-            sum += angle(at[k] - 1, at[k]) / (pt[at[k]] - pt[at[k] - 1]), ++sides;
-        if (at[k] + 1 < P) sum += angle(at[k], at[k] + 1) / (pt[at[k] + 1] - pt[at[k]]), ++sides;
+            sum += between(at[k] - 1, at[k]) / (pt[at[k]] - pt[at[k] - 1]), ++sides;
+        if (at[k] + 1 < P) sum += between(at[k], at[k] + 1) / (pt[at[k] + 1] - pt[at[k]]), ++sides;
         r.key_speed[k] = sides ? sum / sides : 0.0;
     }
     for (std::size_t k = 0; k < segs; ++k) {
@@ -97,6 +98,15 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
                 for (std::size_t c = 0; c < C; ++c) dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);
                 r.chord_progress[p] = dot / chord2;
             }
+        // the angle travelled, signed by the chord progress's direction
+        std::vector<double> travelled(b - a + 1, 0.0);
+        for (std::size_t p = a + 1; p <= b; ++p) {
+            const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
+            const double now = p == b ? 1.0 : r.chord_progress[p];
+            travelled[p - a] = travelled[p - a - 1] + (now < before ? -1.0 : 1.0) * between(p - 1, p);
+        }
+        if (travelled.back() > 0.0)
+            for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();
     }
     return r;
 }

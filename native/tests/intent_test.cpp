@@ -3,6 +3,7 @@
 // channels (tracks::to_channels).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -264,6 +265,35 @@ TEST(Playback, ReadsTurnsArcsAndProgressOffAPath) {
         cc.insert(cc.end(), pc.begin() + 3 * p, pc.begin() + 3 * p + 3);
     }
     EXPECT_TRUE(playback::read(kt, 2, ct.data(), cq.data(), cc.data(), 3, ct.size(), false).coarse[0]);
+}
+
+TEST(Playback, PathProgressIsTheAngleTravelledAndComesBackFromAnOvershoot) {
+    // about one axis, out to 1.25 of the turn and back (BACK easing): path progress is the angle's
+    // fraction, overshoot and all; with a bulge sideways (Z out and back while X turns) the chord
+    // progress of the X channel stands still where only Z moves, the path progress does not
+    std::vector<double> pt, pq, pc, bq, bc;
+    for (int p = 0; p <= 200; ++p) {
+        const double t = p * 0.05, u = t / 10.0, f = u < 0.8 ? 1.25 * u / 0.8 : 1.25 - 1.25 * (u - 0.8);
+        pt.push_back(t);
+        const Quat q = quat::from_axis_angle(Vec3(0, 0, 1), 1.2 * f);
+        pq.insert(pq.end(), q.data(), q.data() + 4);
+        pc.push_back(1.2 * f);
+        // X turns in the first half; in the second Z bulges out and back: the chord (X alone) is done
+        const Vec3 e(std::min(u, 0.5) * 2.0, 0.0, 0.4 * std::sin(2.0 * pi * std::max(0.0, u - 0.5)));
+        const Quat b = euler::to_quat(e, euler::Order::XYZ);
+        bq.insert(bq.end(), b.data(), b.data() + 4);
+        bc.insert(bc.end(), e.data(), e.data() + 3);
+    }
+    const double kt[] = {0.0, 10.0};
+    const playback::Reading r = playback::read(kt, 2, pt.data(), pq.data(), pc.data(), 1, pt.size(), false);
+    for (std::size_t p = 0; p + 1 < pt.size(); ++p) EXPECT_NEAR(r.path_progress[p], r.arc_progress[p], 1e-9);
+    EXPECT_NEAR(*std::max_element(r.path_progress.begin(), r.path_progress.end() - 1), 1.25, 1e-9);
+    const playback::Reading b = playback::read(kt, 2, pt.data(), bq.data(), bc.data(), 3, pt.size(), false);
+    for (std::size_t p = 101; p + 1 < pt.size(); ++p) {  // the second half
+        EXPECT_NEAR(b.chord_progress[p], 1.0, 1e-12);     // the chord says done
+        EXPECT_GT(b.path_progress[p], b.path_progress[p - 1]);  // Blender still moves
+    }
+    EXPECT_LT(b.path_progress[150], 0.95);
 }
 
 TEST(Playback, ATwoAxisPathIsOffTheArcAndAFullTurnWithADriftingAxisIsNotTracked) {

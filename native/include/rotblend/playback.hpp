@@ -17,6 +17,7 @@ struct Reading {
     std::vector<char> tracked;           // K-1: the turn is a rotation vector the path follows (see read)
     std::vector<double> arc_progress;    // P: the turned fraction along the arc, NaN outside the keys
     std::vector<double> chord_progress;  // P: channel values projected on their segment's chord
+    std::vector<double> path_progress;   // P: the angle Blender's path has travelled, a fraction of its segment's
     std::vector<double> key_speed;       // K: Blender's angular speed at each key (radians per frame), from
                                          // the path frames next to it (the mean of the sides it has)
 };
@@ -30,6 +31,11 @@ struct Reading {
 // drifts (720 degrees about Y while Z moves too) comes back near the identity off that axis, where no
 // rotation vector near the last one exists: such a segment is not tracked (its turn is not one
 // rotation vector), and a bake leaves it as Blender plays it.
+//
+// Blender's timing of a segment is path_progress: the angle its path has travelled since the key, as
+// a fraction of the whole segment's, each step counted backwards where the channels move back along
+// their chord (so an overshoot, BACK or ELASTIC, comes back). Unlike the chord progress alone it does
+// not stall where a large multi-axis segment's path bulges away from its chord.
 Reading read(const double* key_times, std::size_t K, const double* path_times, const double* path_quats,
              const double* path_channels, std::size_t C, std::size_t P, bool short_turns);
 
