@@ -3,7 +3,7 @@
     rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
-options: --method M --scheme S --knots K --timing T --order O --step N --frame-start A --frame-end B
+options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --frame-start A --frame-end B
          --objects NAME,... --bones NAME,... --output-mode KEEP|QUATERNION --bake-modifiers
          --bvh-rotate-mode MODE --rekey N
 Exits 0 on success; non-zero with a one-line reason on any refusal."""
@@ -20,6 +20,9 @@ def _common(p):
     p.add_argument("--knots", default="time", choices=list(opts.KNOTS))
     p.add_argument("--timing", default="keys", choices=list(opts.TIMINGS),
                    help="keys: each segment keeps Blender's own timing (default); scheme: the scheme's")
+    p.add_argument("--quaternion-turns", default="short", choices=list(opts.QUATERNION_TURNS),
+                   help="short: quaternion targets take the short way between keys (default); keys: the turn "
+                        "Blender plays, the long way where keys flip sign")
     p.add_argument("--order", default="XYZ", choices=list(opts.ORDERS),
                    help="Euler order for method euler on targets not in an Euler mode")
     p.add_argument("--step", type=float, default=1.0, help="frames between baked keys (default 1)")
@@ -68,7 +71,7 @@ def main(argv):
     try:
         mod = native.load()
         options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, timing=args.timing,
-                                   order=args.order,
+                                   quaternion_turns=args.quaternion_turns, order=args.order,
                                    frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
                                    output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
                                    in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False))

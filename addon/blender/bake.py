@@ -45,15 +45,20 @@ def channel_quats(native, mode, values):
     return native.eulers_to_quats(values, mode)
 
 
-def read_path(native, target, prop, curves, frames, path, values, smooth):
+def short_turns(target, options):
+    """Whether the target's turns are the short way between its keys (quaternion targets, unless asked
+    for the turns Blender plays) rather than those of Blender's path."""
+    return target.rotation_mode == "QUATERNION" and options.quaternion_turns == "short"
+
+
+def read_path(native, target, prop, curves, frames, path, values, smooth, short):
     """Blender's playback along the path (its raw channel values there given), finer where it turns
     more than 45 degrees between two path frames (so that no turn is missed; only in `smooth`
     segments: a step's jump stays a jump however finely it is read): (path, raw channel values there,
     rotblend.read_playback)."""
     mode = target.rotation_mode
     for _ in range(8):
-        reading = native.read_playback(frames, path, channel_quats(native, mode, values), values,
-                                       short_turns=mode == "QUATERNION")
+        reading = native.read_playback(frames, path, channel_quats(native, mode, values), values, short_turns=short)
         coarse = reading["coarse"] & smooth
         if not coarse.any():
             break
@@ -62,7 +67,8 @@ def read_path(native, target, prop, curves, frames, path, values, smooth):
     return path, values, reading
 
 
-def blender_timing(native, target, prop, curves, frames, samples, path, values, timed, scheme_speeds, cyclic):
+def blender_timing(native, target, prop, curves, frames, samples, path, values, timed, scheme_speeds, cyclic,
+                   short):
     """Blender's progress through each timed segment at the samples, read at warped times so that the
     rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps). path,
     values: Blender's playback read so far (every key frame among them); its rate at the keys is read
@@ -76,7 +82,7 @@ def blender_timing(native, target, prop, curves, frames, samples, path, values, 
         v = np.empty((len(at), have_values.shape[1]))
         v[np.searchsorted(at, have)] = have_values
         v[np.searchsorted(at, new)] = read.values_at(target, prop, curves, new)
-        return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=mode == "QUATERNION")
+        return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
     slopes = segments.key_rate_warps(frames, at, reading["path_progress"], timed, reading["key_speed"],
@@ -141,7 +147,8 @@ def plan_target(native, target, options):
     first = read.values_at(target, prop, curves, path)
     kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, path, first))
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
-    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth)
+    short = short_turns(target, options)
+    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth, short)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, frames, path, options.timing)
     key_quats = channel_quats(native, mode, values)
@@ -150,7 +157,7 @@ def plan_target(native, target, options):
         timing = blender_timing(native, target, prop, curves, frames, samples, path, path_values, timed_by_blender,
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
-                                                    kinds=codes, cyclic=cyclic), cyclic)
+                                                    kinds=codes, cyclic=cyclic), cyclic, short)
     # a segment keeps its keys only where every keyed channel has a key at both its ends, and the keys
     # alone make Blender's playback (no modifier baked through)
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)

@@ -118,6 +118,7 @@ def draw_settings(layout, s):
     col.prop(s, "scheme")
     col.prop(s, "knots")
     col.prop(s, "timing")
+    col.prop(s, "quaternion_turns")
     if s.method == "euler":
         col.prop(s, "order")
         col.prop(s, "target_order")

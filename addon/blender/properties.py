@@ -20,6 +20,8 @@ def bake_properties():
                               description="On which scale the cubic schemes place the keys"),
         "timing": EnumProperty(name="Timing", items=_items(opts.TIMINGS), default="keys",
                                description="Whose timing each key segment keeps"),
+        "quaternion_turns": EnumProperty(name="Quaternion Turns", items=_items(opts.QUATERNION_TURNS), default="short",
+                                         description="Which way quaternion targets turn between keys"),
         "order": EnumProperty(name="Order", items=[(o, o, f"Euler order {o}") for o in opts.ORDERS], default="XYZ",
                               description="Euler order for method 'euler' on targets not in an Euler mode"),
         "target_order": BoolProperty(name="Target's Own Order", default=True,
@@ -48,7 +50,8 @@ def bake_properties():
 def to_options(p):
     """A core BakeOptions from an operator or the scene settings."""
     return opts.BakeOptions(
-        method=p.method, scheme=p.scheme, knots=p.knots, timing=p.timing, order=p.order, target_order=p.target_order,
+        method=p.method, scheme=p.scheme, knots=p.knots, timing=p.timing, quaternion_turns=p.quaternion_turns,
+        order=p.order, target_order=p.target_order,
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
         step=p.step, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers,

@@ -24,6 +24,10 @@ TIMINGS = {
     "keys": "Each segment keeps Blender's own timing (handles, easing); the scheme gives the path",
     "scheme": "The scheme's own timing through every key (turns, steps and holds are still kept)",
 }
+QUATERNION_TURNS = {
+    "short": "Quaternion targets take the short way between keys (their long way is a sign flip)",
+    "keys": "Quaternion targets keep the turn Blender plays, the long way where their keys flip sign",
+}
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 OUTPUT_MODES = {  # identifier: (label, description)
     "KEEP": ("Keep Mode", "Keep each target's rotation mode (Euler written continuous, quaternions "
@@ -42,6 +46,7 @@ class BakeOptions:
     scheme: str = "catmull_rom"
     knots: str = "time"
     timing: str = "keys"
+    quaternion_turns: str = "short"
     order: str = "XYZ"  # for method euler, on targets not in an Euler mode (or all, see target_order)
     target_order: bool = True  # Euler-mode targets blend in their own order
     frame_start: Optional[float] = None  # None: each target's first key
@@ -53,7 +58,8 @@ class BakeOptions:
     ghost: bool = False  # add a copy of each rig playing the original action, beside the baked one
 
     def check(self):
-        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS), ("order", ORDERS),
+        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS),
+                              ("quaternion_turns", QUATERNION_TURNS), ("order", ORDERS),
                               ("output_mode", OUTPUT_MODES)):
             value = getattr(self, name)
             if value not in allowed:

@@ -154,6 +154,33 @@ def test_a_quaternion_sign_flip_is_mended_the_short_way():
         assert angle(after[np.searchsorted(t, f)], tuple(q)) < 1e-6
 
 
+def test_asked_for_the_keys_turn_a_quaternion_sign_flip_stays_as_blender_plays_it():
+    frames = [1.0, 11.0, 21.0]
+    quats = [Quaternion((0, 0, 1), 0.2), -Quaternion((0, 0, 1), 1.0), Quaternion((0, 0, 1), 1.9)]
+    ob = scenes.keyed_object("flip", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
+    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]), quaternion_turns="keys")
+    assert worst[0] < TOLERANCE
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_holds_at_both_ends_and_inside_hold_exactly(scheme):
+    eulers = [(0, 0, 0), (0, 0, 0), (1.6, 0.9, -0.4), (1.6, 0.9, -0.4), (-0.3, 2.2, 1.1), (-0.3, 2.2, 1.1)]
+    frames = [1.0, 6.0, 14.0, 20.0, 29.0, 35.0]
+    quats = [Quaternion(Rotation.from_euler("xyz", e).as_quat()[[3, 0, 1, 2]]) for e in eulers]
+    obs = [scenes.keyed_object(f"holds_{m}", m, frames, quats, interpolation="BEZIER", location=False)
+           for m in ("XYZ", "QUATERNION", "AXIS_ANGLE")]
+    scenes.select_only(*obs)
+    assert bpy.ops.rotblend.bake(scheme=scheme, step=0.25) == {"FINISHED"}
+    t = quarters(frames[0], frames[-1], margin=0)
+    for ob, q in zip(obs, scenes.playback(obs, t)):
+        for a, b in ((1, 6), (14, 20), (29, 35)):
+            held = (t >= a) & (t <= b)
+            first = q[np.searchsorted(t, a)]
+            assert max(angle(x, first) for x in q[held]) < TOLERANCE, (ob.name, a)
+        for f, key in zip(frames, quats):  # and every key is where it was keyed
+            assert angle(q[np.searchsorted(t, f)], tuple(key)) < 1e-5, (ob.name, f)
+
+
 def chord_progress(ob, prop, frames, t):
     """Blender's own timing of each segment, by an independent formula: the channels' motion
     (fcurve.evaluate) projected on the segment's chord."""

@@ -27,6 +27,7 @@ def test_option_names_are_rotblends():
     (dict(ghost=True, in_place=True), "ghost: plays the original action"),
     (dict(output_mode="EULER"), "output_mode: unknown output_mode 'EULER'"),
     (dict(timing="blender"), "timing: unknown timing 'blender'"),
+    (dict(quaternion_turns="long"), "quaternion_turns: unknown quaternion_turns 'long'"),
 ])
 def test_bad_options(change, message):
     with pytest.raises(options.OptionError, match=message):
