@@ -143,14 +143,16 @@ def plan_target(native, target, options):
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
-    path = segments.inside_every_segment(samples, frames)
+    path = segments.inside_every_segment(samples, frames, segments.curve_governed(frames, channels))
     first = read.values_at(target, prop, curves, path)
-    kinds = segments.channel_kinds(frames, channels, segments.moving_channels(frames, path, first))
+    moving = segments.moving_channels(frames, path, first)
+    kinds = segments.channel_kinds(frames, channels, moving)
+    about_one_axis = segments.one_axis(moving, mode)
     smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
     short = short_turns(target, options)
     path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth, short)
     at = np.searchsorted(path, samples)
-    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, frames, path, options.timing)
+    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
     key_quats = channel_quats(native, mode, values)
     timing = reading["path_progress"][at]
     if timed_by_blender.any():

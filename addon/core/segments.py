@@ -20,6 +20,30 @@ CONSTANT, LINEAR = 0, 1
 CURVE, LINE, STILL = 0, 1, 2
 
 
+def governing(frames, channels):
+    """Per channel with an F-curve, the interpolation code that governs each segment of `frames`: that
+    of the channel's last key at or before the segment's start (None for a channel with none)."""
+    out = []
+    for ch in channels:
+        if ch is None:
+            out.append(None)
+            continue
+        kf, codes = ch
+        i = np.clip(np.searchsorted(kf, frames[:-1] + 1e-9, side="right") - 1, 0, len(kf) - 1)
+        out.append(np.asarray(codes)[i])
+    return out
+
+
+def curve_governed(frames, channels):
+    """(K-1,) bool: some channel's segment is BEZIER or an easing mode, whose path between the keys can
+    only be known by reading it (CONSTANT and LINEAR are known from the keys)."""
+    out = np.zeros(len(frames) - 1, bool)
+    for code in governing(frames, channels):
+        if code is not None:
+            out |= (code != CONSTANT) & (code != LINEAR)
+    return out
+
+
 def channel_kinds(frames, channels, moving):
     """Per segment of `frames` (K,), what its moving channels say: 'hold' (none moves), 'constant',
     'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree.
@@ -27,13 +51,9 @@ def channel_kinds(frames, channels, moving):
     moving: (K-1, channels) bool."""
     n = len(frames) - 1
     seen = np.zeros((n, 3), bool)  # constant, linear, curve
-    for c, ch in enumerate(channels):
-        if ch is None:
+    for c, code in enumerate(governing(frames, channels)):
+        if code is None:
             continue
-        kf, codes = ch
-        # the key that governs each segment: the channel's last key at or before its start
-        i = np.clip(np.searchsorted(kf, frames[:-1] + 1e-9, side="right") - 1, 0, len(kf) - 1)
-        code = np.asarray(codes)[i]
         kind = np.where(code == CONSTANT, 0, np.where(code == LINEAR, 1, 2))
         seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
     names = np.array(["constant", "linear", "curve"])
@@ -55,30 +75,31 @@ def moving_channels(frames, path, values):
     return out
 
 
-def plan_segments(kinds, reading, frames, path, timing):
-    """From channel_kinds and rotblend.read_playback (read along `path`): (resample kinds (K-1,)
-    codes, keep (K-1,) bool: the original keys stay, use_arc (K-1,) bool: timed along the arc
-    (arc_progress), timed_by_blender (K-1,) bool: a curve segment on Blender's timing
-    (path_progress)).
-    A LINEAR segment is kept only where Blender already plays it at constant speed on the arc (one
-    Euler channel); elsewhere it becomes the constant-speed great arc it asks for."""
-    n = len(kinds)
+def one_axis(moving, mode):
+    """(K-1,) bool: the segment turns about one fixed axis, whatever its channels' timing: one Euler
+    channel moves, or an axis-angle's angle alone (moving (K-1, C) as moving_channels; mode the target's
+    rotation mode)."""
+    if mode == "QUATERNION":
+        return np.zeros(len(moving), bool)
+    if mode == "AXIS_ANGLE":
+        return moving[:, 0] & ~moving[:, 1:].any(axis=1)
+    return moving.sum(axis=1) == 1
+
+
+def plan_segments(kinds, reading, timing, about_one_axis):
+    """From channel_kinds and rotblend.read_playback: (resample kinds (K-1,) codes, keep (K-1,) bool:
+    the original keys stay, use_arc (K-1,) bool: timed along the arc (arc_progress),
+    timed_by_blender (K-1,) bool: a curve segment on Blender's timing (path_progress)).
+    about_one_axis (K-1,): see one_axis; LINEAR there is already the constant-speed great arc, and is
+    kept; other LINEAR segments become the arc they ask for."""
     kinds = np.asarray(kinds, dtype=object)
     on_arc = reading["on_arc"] & reading["tracked"]
     kinds = np.where(reading["tracked"], kinds, "mixed")  # a turn no rotation vector holds: as Blender plays it
-    # LINEAR segments that Blender already plays at constant speed on the arc, to within what float32
-    # curves can say (a millionth of the segment): their largest gap between progress and time
-    seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, n - 1)
-    fraction = (path - frames[seg]) / (frames[seg + 1] - frames[seg])
-    gap = np.abs(np.nan_to_num(reading["arc_progress"], nan=np.inf) - fraction)
-    inside = (path >= frames[0]) & (path < frames[-1])
-    worst = np.zeros(n)
-    np.maximum.at(worst, seg[inside], gap[inside])
     still = np.isin(kinds, ("constant", "hold"))
     linear = kinds == "linear"
     mixed = ~still & ~linear & ((kinds == "mixed") | (on_arc & (timing == "keys")))
     codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)
-    keep = still | (linear & on_arc & (worst <= 1e-6)) | mixed
+    keep = still | (linear & about_one_axis) | mixed
     use_arc = mixed & on_arc
     timed_by_blender = (codes == CURVE) & (timing == "keys")
     return codes, keep, use_arc, timed_by_blender
@@ -114,11 +135,12 @@ def with_keys(samples, frames):
     return out[np.isin(out, inside) | ~near]
 
 
-def inside_every_segment(samples, frames):
-    """The samples, and frames a third and two thirds into each segment that has fewer than two samples
-    inside (keys on every frame): so that what Blender plays between its keys is read everywhere."""
+def inside_every_segment(samples, frames, where):
+    """The samples, and frames a third and two thirds into each segment `where` says that has fewer
+    than two samples inside (keys on every frame): so that what Blender plays between those keys is
+    read."""
     k = np.searchsorted(samples, frames)
-    sparse = np.flatnonzero(np.diff(k) < 3)  # the keys are samples: fewer than two between them
+    sparse = np.flatnonzero((np.diff(k) < 3) & where)  # the keys are samples: fewer than two between them
     h = frames[sparse + 1] - frames[sparse]
     return np.union1d(samples, np.concatenate([frames[sparse] + h / 3, frames[sparse] + 2 * h / 3]))
 

@@ -108,8 +108,11 @@ def test_moving_channels_and_keys_among_the_samples():
     assert samples.tolist() == [0.0, 1.3, 1.3000000001, 8.0]  # keys stay keys, however close
     assert segments.with_keys(np.array([0.0, 1.0000001, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == [0, 1, 2]
     # keys on every frame: a third and two thirds into each segment are read too
-    inside = segments.inside_every_segment(np.array([0.0, 1.0, 2.0, 2.5, 3.0, 3.5]), np.array([0.0, 1.0, 2.0, 3.5]))
-    assert inside.tolist() == pytest.approx([0, 1 / 3, 2 / 3, 1, 4 / 3, 5 / 3, 2, 2.5, 3, 3.5])
+    inside = segments.inside_every_segment(np.array([0.0, 1.0, 2.0, 2.5, 3.0, 3.5]), np.array([0.0, 1.0, 2.0, 3.5]),
+                                           np.array([True, False, True]))  # the middle one LINEAR: known
+    assert inside.tolist() == pytest.approx([0, 1 / 3, 2 / 3, 1, 2, 2.5, 3, 3.5])
+    frames_ = np.array([0.0, 1.0, 2.0])
+    assert segments.curve_governed(frames_, [(frames_, [2, 1, 1]), None, (frames_[:1], [0])]).tolist() == [True, False]
     near = segments.near_keys(np.array([0.0, 1.0, 2.0, 2.005]), np.array([True, False, True]))
     assert near.tolist() == pytest.approx([0.001, 0.999, 2.0005, 2.0045])  # timed segments only; a short one
 
