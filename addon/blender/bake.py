@@ -194,8 +194,8 @@ def output_actions(plans, in_place):
 def segment_modes(plan, same_channels):
     """Per segment how it is written: its original keys (kept, where the channels stay the same), one
     CONSTANT key (a step), or the samples."""
-    return [write.KEEP if keep and same_channels else write.STEP if kind == segments.STILL else write.SAMPLES
-            for keep, kind in zip(plan.keep, plan.kinds)]
+    return np.where(plan.keep & same_channels, write.KEEP,
+                    np.where(plan.kinds == segments.STILL, write.STEP, write.SAMPLES)).astype(object)
 
 
 def write_plan(native, plan, action, quats, options):
@@ -215,7 +215,7 @@ def write_plan(native, plan, action, quats, options):
                 fcurves.remove(action, anim_data, fc)
         target.holder.rotation_mode = "QUATERNION"
     modes = segment_modes(plan, same)
-    if all(m == write.KEEP for m in modes) and (signs > 0).all() and not options.bake_modifiers:
+    if (modes == write.KEEP).all() and (signs > 0).all() and not options.bake_modifiers:
         return prop, 0  # Blender already plays every segment right: the curves stay as they are, bit for bit
     path = target.data_path(prop)
     written = 0

@@ -56,9 +56,9 @@ def channel_kinds(frames, channels, moving):
             continue
         kind = np.where(code == CONSTANT, 0, np.where(code == LINEAR, 1, 2))
         seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
-    names = np.array(["constant", "linear", "curve"])
     count = seen.sum(axis=1)
-    return [("hold" if m == 0 else names[s.argmax()] if m == 1 else "mixed") for m, s in zip(count, seen)]
+    one = np.array(["constant", "linear", "curve"], dtype=object)[seen.argmax(axis=1)]
+    return list(np.where(count == 0, "hold", np.where(count == 1, one, "mixed")))
 
 
 def moving_channels(frames, path, values):
