@@ -167,7 +167,7 @@ def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, c
     two timed segments (and across a cycle's seam). The slopes stay within [0, 3], where a cubic warp
     is monotone (Fritsch and Carlson): timing never runs backwards; where they would go beyond, the
     speed at that key is Blender's only in part. Where the scheme stands still at a key (a hold's end)
-    or Blender's timing does, the slope stays 1."""
+    or Blender's timing (nearly) does (its rate below 2% of the segment's mean), the slope stays 1."""
     K = len(frames)
     h = np.diff(frames)
     at = np.searchsorted(path, frames)
@@ -181,7 +181,8 @@ def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, c
                      h[k] * (1.0 - progress[j]) / (frames[k + 1] - path[j])], axis=1)
     speed = np.stack([scheme_speed[k, 1], scheme_speed[k + 1, 0]], axis=1)  # out of key k, into key k+1
     want = np.stack([target[k], target[k + 1]], axis=1)
-    ok = (speed > still) & (rate > 1e-9)
+    # where Blender (nearly) stops at a key, its timing already eases into it: nothing to warp there
+    ok = (speed > still) & (rate > 0.02)
     slopes = np.ones((K - 1, 2))
     with np.errstate(divide="ignore", invalid="ignore"):
         slopes[k] = np.where(ok, np.clip(want / (speed * rate), 0.0, 3.0), 1.0)

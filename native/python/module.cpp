@@ -671,7 +671,8 @@ been missed); tracked (K-1,) the turn is a rotation vector that the path follows
 turns a full turn or more while its axis drifts); arc_progress (P,) the fraction of the turn done
 along the arc; chord_progress (P,) the channels' motion projected on the segment's chord, the
 fraction of it done; path_progress (P,) the angle the path has travelled, as a fraction of the
-segment's, counted back where the channels move back along their chord: Blender's timing. All NaN
+segment's, counted back where the channels move back along their chord beyond a key (an overshoot
+returning): Blender's timing. All NaN
 outside the keys, at the last key and where undefined; at a key a path frame starts the next segment (0);
 key_speed (K,) Blender's angular speed at each key, radians per frame, from the path frames next to
 it (add frames close to the keys for a close reading).)");

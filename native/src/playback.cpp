@@ -98,12 +98,15 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
                 for (std::size_t c = 0; c < C; ++c) dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);
                 r.chord_progress[p] = dot / chord2;
             }
-        // the angle travelled, signed by the chord progress's direction
+        // the angle travelled, counted back where the channels go back along their chord beyond a key
+        // (an overshoot returning, an anticipation): between the keys a path that turns aside while
+        // some channels already settle still moves on
         std::vector<double> travelled(b - a + 1, 0.0);
         for (std::size_t p = a + 1; p <= b; ++p) {
             const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
             const double now = p == b ? 1.0 : r.chord_progress[p];
-            travelled[p - a] = travelled[p - a - 1] + (now < before ? -1.0 : 1.0) * between(p - 1, p);
+            const bool back = now < before && (before > 1.0 || now < 0.0);
+            travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * between(p - 1, p);
         }
         if (travelled.back() > 0.0)
             for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();

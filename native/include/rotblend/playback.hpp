@@ -34,8 +34,8 @@ struct Reading {
 //
 // Blender's timing of a segment is path_progress: the angle its path has travelled since the key, as
 // a fraction of the whole segment's, each step counted backwards where the channels move back along
-// their chord (so an overshoot, BACK or ELASTIC, comes back). Unlike the chord progress alone it does
-// not stall where a large multi-axis segment's path bulges away from its chord.
+// their chord beyond a key (so an overshoot, BACK or ELASTIC, comes back). Unlike the chord progress
+// alone it does not stall where a large multi-axis segment's path bulges away from its chord.
 Reading read(const double* key_times, std::size_t K, const double* path_times, const double* path_quats,
              const double* path_channels, std::size_t C, std::size_t P, bool short_turns);
 
