@@ -83,6 +83,33 @@ def test_every_easing_and_hand_set_handles_on_one_axis_play_as_before():
     assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders, worst) if w >= TOLERANCE]
 
 
+def test_easing_about_one_axis_plays_as_before_on_pose_bones_and_other_modes():
+    # the same one-axis easing on pose bones (Euler Z alone), on quaternion objects (w and z alone keyed,
+    # with the same easing: Blender's path stays on the great circle) and on axis-angle (the angle alone)
+    arm = bpy.data.objects.new("rig", bpy.data.armatures.new("rig"))
+    bpy.context.scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    for e in EASINGS:
+        b = arm.data.edit_bones.new(e)
+        b.head, b.tail = (0, 0, 0), (0, 0, 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    holders = [keyed(e, "ZXY", [(1, (0.3, 0, 0)), (15, (0.3, 0, 2.1)), (30, (0.3, 0, 0.7))], interpolation=e,
+                     easing="EASE_IN_OUT", holder=arm.pose.bones[e], index=2) for e in EASINGS]
+    for e in ("SINE", "BACK", "ELASTIC", "BOUNCE"):
+        z = [Quaternion((0, 0, 1), a) for a in (0.0, 2.1, 0.7)]
+        q = keyed(f"q_{e}", "QUATERNION", [(1, z[0]), (15, z[1]), (30, z[2])], interpolation=e, easing="EASE_OUT",
+                  index=0)
+        holders.append(keyed(f"q_{e}", "QUATERNION", [(1, z[0]), (15, z[1]), (30, z[2])], interpolation=e,
+                             easing="EASE_OUT", holder=q, index=3))
+        holders.append(keyed(f"aa_{e}", "AXIS_ANGLE", [(1, (0.0, 0.6, 0.8, 0)), (15, (2.1, 0.6, 0.8, 0)),
+                                                        (30, (0.7, 0.6, 0.8, 0))], interpolation=e, easing="EASE_IN",
+                             index=0))
+    owners = [arm] + [h for h in holders if isinstance(h, bpy.types.Object)]
+    worst = bake_keeps_playback(holders, owners, quarters(1, 30))
+    assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders, worst) if w >= TOLERANCE]
+
+
 @pytest.mark.parametrize("mode", ("XYZ", "QUATERNION", "AXIS_ANGLE"))
 def test_stepped_keys_stay_steps_bit_for_bit(mode):
     frames, quats = scenes.key_rotations()
