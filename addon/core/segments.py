@@ -5,7 +5,7 @@ The rule: the path between keys is rotblend's; the timing, the turns and the kin
 the F-curves'. A segment is
 - kept (its original keys and handles stay, so it plays exactly as before) where it is a step
   (CONSTANT), a hold (no channel moves), a segment Blender already plays on the great arc of its turn
-  (one axis, any easing or handles), one whose channels disagree about its kind (`mixed`: rotblend
+  (one axis, any easing or handles; with timing 'keys'), one whose channels disagree about its kind (`mixed`: rotblend
   cannot tell what was meant, so it changes nothing there), or one that turns a full turn or more
   while its axis drifts (no single turn vector holds it: see rotblend.read_playback);
 - rebaked as a great arc at constant speed where its moving channels are LINEAR;
