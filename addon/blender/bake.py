@@ -32,6 +32,7 @@ class Plan:
     turns: np.ndarray  # (K-1, 3) each segment's turn, from Blender's own path
     progress: np.ndarray  # (S,) Blender's timing where it is kept, else NaN
     keep: np.ndarray  # (K-1,) the segment keeps its original keys: Blender already plays it right
+    as_blender: np.ndarray  # (K-1,) the rebake there is Blender's own playback (kept, or baked through)
     tracked: np.ndarray  # (K-1,) its turn is one rotation vector (rotblend.read_playback)
     cyclic: bool  # the keys loop (a Cycles modifier on every rotation channel): the bake loops seamlessly
 
@@ -148,7 +149,7 @@ def plan_target(native, target, options):
     moving = segments.moving_channels(frames, path, first)
     kinds = segments.channel_kinds(frames, channels, moving)
     about_one_axis = segments.one_axis(moving, mode)
-    smooth = np.array([k not in ("constant", "mixed") for k in kinds], bool)
+    smooth = ~np.isin(kinds, ("constant", "mixed"))
     short = short_turns(target, options)
     path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth, short)
     at = np.searchsorted(path, samples)
@@ -160,8 +161,10 @@ def plan_target(native, target, options):
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
                                                     kinds=codes, cyclic=cyclic), cyclic, short)
-    # a segment keeps its keys only where every keyed channel has a key at both its ends, and the keys
-    # alone make Blender's playback (no modifier baked through)
+    # where Blender already plays a segment right, the rebake is its playback; its keys stay only where
+    # every keyed channel has a key at both its ends, and the keys alone make that playback (no modifier
+    # baked through): elsewhere it is baked, sample by sample
+    as_blender = keep.copy()
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     keep &= shared[:-1] & shared[1:] & (not options.bake_modifiers)
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
@@ -169,7 +172,7 @@ def plan_target(native, target, options):
     sample_values = path_values[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
-                reading["tracked"], cyclic)
+                as_blender, reading["tracked"], cyclic)
 
 
 def output_actions(plans, in_place):
@@ -264,7 +267,7 @@ def _offsets(arrays):
 
 def resample(native, plans, options):
     """One native call for all plans: the rebaked rotations at each plan's samples, a list of (S, 4)
-    arrays. Where a segment keeps its keys, what it holds is Blender's own playback."""
+    arrays. Where Blender already plays a segment right, what it holds is Blender's own playback."""
     offsets = _offsets([p.samples for p in plans])
     q = native.resample_many(
         _offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
@@ -276,9 +279,9 @@ def resample(native, plans, options):
     for n, p in enumerate(plans):
         r = q[offsets[n]: offsets[n + 1]]
         seg = segments.segment_of(p.key_frames, p.samples)
-        kept = (seg >= 0) & (seg < len(p.key_frames) - 1)
-        kept[kept] = p.keep[seg[kept]]
-        r[kept] = p.blender_quats[kept] / np.linalg.norm(p.blender_quats[kept], axis=1, keepdims=True)
+        blender = (seg >= 0) & (seg < len(p.key_frames) - 1)
+        blender[blender] = p.as_blender[seg[blender]]
+        r[blender] = p.blender_quats[blender] / np.linalg.norm(p.blender_quats[blender], axis=1, keepdims=True)
         out.append(r)
     return out
 
