@@ -93,7 +93,7 @@ class ROTBLEND_OT_compare(bpy.types.Operator):
 
 
 def draw_compare_table(layout, s, count=8):
-    """The last comparison, worst first: a name line and a numbers line per target (the sidebar is narrow)."""
+    """The last comparison, worst first: a name line and a line per number (the sidebar is narrow)."""
     if not s.compare_rows:
         return
     box = layout.box()
@@ -101,9 +101,8 @@ def draw_compare_table(layout, s, count=8):
     for row in list(s.compare_rows)[:count]:
         col = box.column(align=True)
         col.label(text=row.target, icon="BONE_DATA" if "bone" in row.target else "OBJECT_DATA")
-        line = col.row()
-        line.label(text=f"{row.max_deviation:.1f}\u00b0 at {row.frame:g}")
-        line.label(text=f"corner {row.corner_blender:.2f}\u2192{row.corner_rebaked:.2f}")
+        col.label(text=f"{row.max_deviation:.1f}\u00b0 off at frame {row.frame:g}")
+        col.label(text=f"corner {row.corner_blender:.1f} \u2192 {row.corner_rebaked:.1f}\u00b0/frame")
         if row.long_way:
             col.label(text=f"{row.long_way} long-way segment{'s' if row.long_way > 1 else ''}", icon="ERROR")
     if len(s.compare_rows) > count:

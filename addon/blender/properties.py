@@ -20,7 +20,7 @@ def bake_properties():
                               description="On which scale the cubic schemes place the keys"),
         "timing": EnumProperty(name="Timing", items=_items(opts.TIMINGS), default="keys",
                                description="Whose timing each key segment keeps"),
-        "quaternion_turns": EnumProperty(name="Quaternion Turns", items=_items(opts.QUATERNION_TURNS), default="short",
+        "quaternion_turns": EnumProperty(name="Quat Turns", items=_items(opts.QUATERNION_TURNS), default="short",
                                          description="Which way quaternion targets turn between keys"),
         "order": EnumProperty(name="Order", items=[(o, o, f"Euler order {o}") for o in opts.ORDERS], default="XYZ",
                               description="Euler order for method 'euler' on targets not in an Euler mode"),
