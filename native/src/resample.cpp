@@ -695,7 +695,7 @@ void resample(const double* kt, const double* kq, std::size_t K, const double* s
 void scheme_speeds(const double* kt, const double* kq, std::size_t K, const Options& o, const Intent& intent,
                    double* out) {
     check_options(o);
-    validate_track(kt, kq, K, kt, K);
+    validate_track(kt, kq, K, nullptr, 0);  // the keys; the samples are made here, next to them
     validate_intent(intent, kq, K, 0);
     const Intent shape{intent.turns, intent.kinds, nullptr, intent.cyclic};
     const Track tr(kt, kq, K, shape);
