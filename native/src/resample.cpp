@@ -654,6 +654,10 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
         if (!(q.squaredNorm() > 0.0) || !std::isfinite(q.squaredNorm()))
             throw InputError(at + "key_quats[" + idx + "] is a zero quaternion (or too small or large to normalize)");
     }
+    // the phantom keys lie two end intervals past each end: their knots must stay finite
+    if (K >= 2 && !std::isfinite(4.0 * (kt[K - 1] - kt[0])))
+        throw InputError(at + "key_times: the keys span " + number(kt[K - 1] - kt[0]) +
+                         " frames, too wide to place the phantom keys past both ends (at most 4e307)");
     for (std::size_t s = 0; s < S; ++s)
         if (!std::isfinite(st[s]))
             throw InputError(at + "sample_times[" + std::to_string(sample_base + s) + "] is not finite (" +

@@ -99,3 +99,12 @@ def test_bad_playback_and_channels_input_is_a_value_error():
         rotblend.to_channels(q, "XYZ", key_at=[2, 1], key_values=np.zeros((2, 3)))
     with pytest.raises(ValueError, match="mode: unknown"):
         rotblend.to_channels(q, "QXZ")
+
+
+@pytest.mark.parametrize("key_times,method,scheme", [([-142.9, -99.98, -79.54, -64.27, 1e308], "expmap", "bspline"),
+                                                    ([-0.012, -0.007, 1e308], "geodesic", "squad")])
+def test_keys_spanning_past_what_the_arithmetic_holds_are_a_clear_error(key_times, method, scheme):
+    # two of the inputs that gave NaN (issue 14): the phantom keys' knots overflowed
+    kq = wxyz(Rotation.from_rotvec(np.outer(np.arange(len(key_times)), [0.1, 0.2, 0.3])))
+    with pytest.raises(ValueError, match="key_times: the keys span .* too wide to place the phantom keys"):
+        rotblend.resample(key_times, kq, [0.0], method=method, scheme=scheme)
