@@ -56,16 +56,17 @@ def read_path(native, target, prop, curves, frames, path, values, smooth, short)
     """Blender's playback along the path (its raw channel values there given), finer where it turns
     more than 45 degrees between two path frames (so that no turn is missed; only in `smooth`
     segments: a step's jump stays a jump however finely it is read): (path, raw channel values there,
-    rotblend.read_playback)."""
+    the same as quaternions, rotblend.read_playback)."""
     mode = target.rotation_mode
     for _ in range(8):
-        reading = native.read_playback(frames, path, channel_quats(native, mode, values), values, short_turns=short)
+        quats = channel_quats(native, mode, values)
+        reading = native.read_playback(frames, path, quats, values, short_turns=short)
         coarse = reading["coarse"] & smooth
         if not coarse.any():
             break
         path = segments.refine(path, frames, coarse)
         values = read.values_at(target, prop, curves, path)
-    return path, values, reading
+    return path, values, quats, reading
 
 
 def blender_timing(native, target, prop, curves, frames, samples, path, values, timed, scheme_speeds, cyclic,
@@ -135,8 +136,6 @@ def plan_target(native, target, options):
     frames = frames_mod.union_of_key_frames(keyed, options.frame_start, options.frame_end)
     if len(frames) == 0:
         return None
-    values = read.values_at(target, prop, curves, frames)
-    check_key_values(target.name, target.data_path(prop), frames, values, target.rotation_mode == "QUATERNION")
     start = frames[0] if options.frame_start is None else options.frame_start
     end = frames[-1] if options.frame_end is None else options.frame_end
     samples = segments.with_keys(frames_mod.sample_frames(start, end, options.step), frames)
@@ -145,16 +144,19 @@ def plan_target(native, target, options):
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
     path = segments.inside_every_segment(samples, frames, segments.curve_governed(frames, channels))
-    first = read.values_at(target, prop, curves, path)
+    first = read.values_at(target, prop, curves, path)  # every key frame among them
+    values = first[np.searchsorted(path, frames)]
+    check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
     kinds = segments.channel_kinds(frames, channels, moving)
     about_one_axis = segments.one_axis(moving, mode)
     smooth = ~np.isin(kinds, ("constant", "mixed"))
     short = short_turns(target, options)
-    path, path_values, reading = read_path(native, target, prop, curves, frames, path, first, smooth, short)
+    path, path_values, path_quats, reading = read_path(native, target, prop, curves, frames, path, first, smooth,
+                                                        short)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
-    key_quats = channel_quats(native, mode, values)
+    key_quats = path_quats[np.searchsorted(path, frames)]
     timing = reading["path_progress"][at]
     if timed_by_blender.any():
         timing = blender_timing(native, target, prop, curves, frames, samples, path, path_values, timed_by_blender,
@@ -171,7 +173,7 @@ def plan_target(native, target, options):
                                         reading["arc_progress"][at], timing, use_arc, timed_by_blender)
     sample_values = path_values[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
-                channel_quats(native, mode, sample_values), order, kinds, codes, reading["turns"], progress, keep,
+                path_quats[at], order, kinds, codes, reading["turns"], progress, keep,
                 as_blender, reading["tracked"], cyclic)
 
 

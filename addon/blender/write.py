@@ -3,7 +3,7 @@ rebaked frames stay as they were, kept segments keep their keys and handles, and
 get LINEAR keys at the samples (a step gets one CONSTANT key)."""
 import numpy as np
 
-from ..core.segments import CONSTANT, LINEAR
+from ..core.segments import CONSTANT, LINEAR, segment_of
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes,
 # except the handle types, which foreach_get does not read (it returns garbage for them in 3.4)
@@ -87,7 +87,7 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
     fresh = ~reuse
     at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(after[fresh] == STEP, CONSTANT, LINEAR), old)
     # the samples strictly inside each SAMPLES segment
-    seg = np.clip(np.searchsorted(key_frames, samples, side="right") - 1, 0, max(K - 2, 0))
+    seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
     inner = np.ones(len(samples), bool)
     inner[at] = False
     inner &= (samples > key_frames[0]) & (samples < key_frames[-1])

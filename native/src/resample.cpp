@@ -94,7 +94,8 @@ struct Track {
 // continues into the first).
 enum class End { natural, still, neighbour, wrap };
 
-// The keys of one run (track keys a .. b), with their knots and the phantom keys past both ends.
+// The keys of one run (track keys a .. b, b > a: a one-key track never gets here), with their knots
+// and the phantom keys past both ends.
 // Index k runs from -1 to K for keys, -1 to K-1 for turns (w(k): key k to key k+1), and -2 to K+1
 // for knots.
 class Keys {
@@ -106,11 +107,6 @@ public:
             knot_[k + 2] = kn[a + k];
             q_[k + 1] = tr.q[a + k];
             if (k + 1 < K) w_[k + 1] = tr.w[a + k];
-        }
-        if (K < 2) {  // a constant rotation; phantoms only keep the per-method set-up defined
-            q_[0] = q_[2] = q_[1];
-            knot_[0] = knot_[1] = knot_[3] = knot_[4] = knot_[2];
-            return;
         }
         const bool bspline = o.scheme == Scheme::bspline;
         if (bspline) {  // approximating: it starts on its key only as below, so a neighbour is no help
