@@ -4,13 +4,25 @@
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
 options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --frame-start A --frame-end B
-         --objects NAME,... --bones NAME,... --output-mode KEEP|QUATERNION --bake-modifiers
-         --bvh-rotate-mode MODE --rekey N
-Exits 0 on success; non-zero with a one-line reason on any refusal."""
+         --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions --output-mode KEEP|QUATERNION
+         --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
+Exits 0 on success; 2 with one line `rotblend: error: ...` on any refusal, having written nothing.
+Every option and path is checked before Blender reads the input."""
 import argparse
+import contextlib
 import sys
 
+from .core import files
 from .core import options as opts
+
+BVH_ROTATE_MODES = ("NATIVE", "QUATERNION") + opts.ORDERS  # the BVH importer's rotate_mode
+ANIMATION_FILES = (".bvh", ".glb", ".gltf")  # importers: every animation they bring in is baked by default
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not argparse's usage block
+        print(f"rotblend: error: {message}", file=sys.stderr)
+        sys.exit(2)
 
 
 def _common(p):
@@ -26,26 +38,34 @@ def _common(p):
     p.add_argument("--order", default="XYZ", choices=list(opts.ORDERS),
                    help="Euler order for method euler on targets not in an Euler mode")
     p.add_argument("--step", type=float, default=1.0, help="frames between baked keys (default 1)")
+    p.add_argument("--max-samples", type=int, default=opts.MAX_SAMPLES,
+                   help=f"refuse a bake of more samples than this, all targets together (default {opts.MAX_SAMPLES:,})")
     p.add_argument("--frame-start", type=float)
     p.add_argument("--frame-end", type=float)
     p.add_argument("--objects", help="comma-separated object names (default: every object in the scene)")
     p.add_argument("--bones", help="comma-separated bone names (default: every bone)")
+    p.add_argument("--action", action="append", dest="actions", metavar="NAME",
+                   help="bake this action of the targets (repeatable), also one in an NLA track "
+                        "(default: the active action; for .bvh/.glb/.gltf input, every action the importer made)")
+    p.add_argument("--all-actions", action="store_true",
+                   help="bake every action of the targets: the active one and those of their NLA strips")
     p.add_argument("--output-mode", default="KEEP", choices=list(opts.OUTPUT_MODES))
     p.add_argument("--bake-modifiers", action="store_true", help="bake through F-curve modifiers")
-    p.add_argument("--bvh-rotate-mode", help="rotation mode for .bvh import, e.g. QUATERNION (default: the "
-                                             "importer's NATIVE Euler)")
+    p.add_argument("--bvh-rotate-mode", choices=BVH_ROTATE_MODES,
+                   help="rotation mode for .bvh import, e.g. QUATERNION (default: the importer's NATIVE Euler)")
     p.add_argument("--rekey", type=int, metavar="N",
                    help="first keep only every Nth key of each rotation F-curve (the first and last stay)")
     p.add_argument("--report", help="write the JSON report here")
 
 
 def parser():
-    ap = argparse.ArgumentParser(prog="rotblend", description="Bake smooth rotations with headless Blender.")
+    ap = _Parser(prog="rotblend", description="Bake smooth rotations with headless Blender.")
     sub = ap.add_subparsers(dest="command", required=True)
     b = sub.add_parser("bake", help="rebake the rotations of an animation file into a .blend")
     _common(b)
     b.add_argument("-o", "--output", required=True, help="the .blend to write")
-    b.add_argument("--in-place", action="store_true", help="overwrite the original actions")
+    b.add_argument("--in-place", action="store_true",
+                   help="replace the original actions in the output (the input file is never written)")
     b.add_argument("--ghost", action="store_true", help="add a copy of each rig playing the original action")
     c = sub.add_parser("compare", help="compare Blender's interpolation with rotblend's; changes nothing")
     _common(c)
@@ -58,8 +78,45 @@ def _names(s):
     return [n for n in s.split(",") if n] if s else None
 
 
+def _options(args):
+    """The bake's options from the arguments, checked: raises OptionError."""
+    options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, timing=args.timing,
+                               quaternion_turns=args.quaternion_turns, order=args.order,
+                               frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
+                               output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
+                               in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False),
+                               actions=tuple(args.actions or ()), max_samples=args.max_samples,
+                               all_actions=args.all_actions or (not args.actions and args.input.lower().endswith(
+                                   ANIMATION_FILES)))
+    options.check()
+    if args.rekey is not None and args.rekey < 1:
+        raise opts.OptionError(f"rekey: must be 1 or more (got {args.rekey})")
+    if getattr(args, "plot_targets", 1) < 1:
+        raise opts.OptionError(f"plot-targets: must be 1 or more (got {args.plot_targets})")
+    if args.bvh_rotate_mode and not args.input.lower().endswith(".bvh"):
+        raise opts.OptionError(f"bvh-rotate-mode: {args.input} is not a .bvh file")
+    return options
+
+
+def _check_paths(args):
+    """Every path, before anything is read: raises files.PathError."""
+    files.check_input(args.input)
+    outputs = [("-o", getattr(args, "output", None), ".blend"), ("--report", args.report, ".json"),
+               ("--plot", getattr(args, "plot", None), ".png")]
+    for n, (option, path, suffix) in enumerate(outputs):
+        if path is not None:
+            others = {"the input": args.input, **{o: p for o, p, _ in outputs[:n]}}
+            files.check_output(option, path, suffix, others)
+
+
 def main(argv):
     args = parser().parse_args(argv)
+    try:
+        options = _options(args)
+        _check_paths(args)
+    except (opts.OptionError, files.PathError) as e:
+        print(f"rotblend: error: {e}", file=sys.stderr)
+        return 2
     import bpy
 
     from . import native
@@ -70,40 +127,36 @@ def main(argv):
 
     try:
         mod = native.load()
-        options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, timing=args.timing,
-                                   quaternion_turns=args.quaternion_turns, order=args.order,
-                                   frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
-                                   output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
-                                   in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False))
-        options.check()
-        if args.rekey is not None and args.rekey < 1:
-            raise opts.OptionError(f"rekey: must be 1 or more (got {args.rekey})")
         importers.open_input(args.input, args.bvh_rotate_mode)
         chosen = targets.from_names(_names(args.objects), _names(args.bones))
         truth = None
         if args.rekey:
             truth = compare.key_rotations(mod, chosen)  # every original key: the ground truth
             importers.rekey_rotations(args.rekey)
-        if args.command == "bake":
-            report = bake.bake(mod, chosen, options, truth=truth)
-            report["output"] = args.output
-            bpy.ops.wm.save_as_mainfile(filepath=args.output, check_existing=False)
-        else:
-            report = compare.compare(mod, chosen, options, truth)
-        report["input"] = args.input
-    except (Refusal, opts.OptionError, KeyError, ValueError, OSError, ImportError, RuntimeError) as e:
+        with contextlib.ExitStack() as outputs:  # each written beside its path, renamed once all are
+            if args.command == "bake":
+                report = bake.bake(mod, chosen, options, truth=truth)
+                report["output"] = args.output
+                tmp = outputs.enter_context(files.written_atomically(args.output))
+                bpy.ops.wm.save_as_mainfile(filepath=tmp, check_existing=False, copy=True)
+            else:
+                report = compare.compare(mod, chosen, options, truth)
+            report["input"] = args.input
+            if args.command == "compare" and args.plot:
+                try:
+                    with files.written_atomically(args.plot) as tmp:
+                        w, h, drawn = plot.write_plot(report, tmp, args.plot_targets)
+                    report["plot"] = {"path": args.plot, "width": w, "height": h, "targets": drawn}
+                except plot.NoMatplotlib as e:
+                    print(f"rotblend: {e}", file=sys.stderr)
+            if args.report:
+                report_mod.write_json(report, outputs.enter_context(files.written_atomically(args.report)))
+    except (Refusal, opts.OptionError, importers.ImportFailed, KeyError, ValueError, OSError, ImportError,
+            RuntimeError) as e:
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 2
     if args.command == "compare":
-        if args.plot:
-            try:
-                w, h, drawn = plot.write_plot(report, args.plot, args.plot_targets)
-                report["plot"] = {"path": args.plot, "width": w, "height": h, "targets": drawn}
-            except plot.NoMatplotlib as e:
-                print(f"rotblend: {e}", file=sys.stderr)
         print("\n".join(report_mod.compare_lines(report) + [f"note: {n}" for n in report.get("notes", [])]))
-    if args.report:
-        report_mod.write_json(report, args.report)
     print(report_mod.summary_line(report) if args.command == "bake" else
           f"rotblend: compared {len(report['targets'])} targets in {report['totals']['seconds']:.2f} s")
     return 0

@@ -12,6 +12,8 @@ from ..core.checks import Refusal, check_key_values
 from . import fcurves, read, write
 from .targets import CHANNELS, EULER_MODES
 
+ORIGINAL_MODE = "rotblend_original_rotation_mode"  # a custom property: the mode a quaternion bake switched from
+
 
 @dataclass
 class Plan:
@@ -35,6 +37,11 @@ class Plan:
     as_blender: np.ndarray  # (K-1,) the rebake there is Blender's own playback (kept, or baked through)
     tracked: np.ndarray  # (K-1,) its turn is one rotation vector (rotblend.read_playback)
     cyclic: bool  # the keys loop (a Cycles modifier on every rotation channel): the bake loops seamlessly
+    span: tuple  # (first, last) index of the keys inside the frame range: the bake writes between them
+    muted: list  # per channel: its F-curve is muted (left out of the blend, left as it is)
+    beneath: dict  # {channel: [NLA tracks]} whose strips beneath the action animate the channel
+    partial: list  # [(from, to)] frames in the range, in segments reaching out of it: left as Blender plays them
+    rotation_mode: str  # the target's, as the action was keyed for
 
 
 def channel_quats(native, mode, values):
@@ -115,13 +122,17 @@ def cycles(target, prop, curves):
     return True
 
 
-def plan_target(native, target, options):
-    """A Plan, or None where the target has no rotation keys; raises Refusal for what must not bake."""
+def plan_target(native, target, options, action=None, budget=None):
+    """A Plan for the target's rotation keys in `action` (default: its active action), or None where it
+    has none in the frame range; raises Refusal for what must not bake, or where it would take more
+    than `budget` samples."""
     anim_data = target.owner.animation_data
-    action = anim_data.action if anim_data else None
+    action = action or (anim_data.action if anim_data else None)
     if action is None:
         return None
     prop, curves = read.rotation_curves(target, action, anim_data)
+    muted = [fc is not None and read.muted(fc) for fc in curves]
+    curves = [None if m else fc for fc, m in zip(curves, muted)]  # a muted channel plays its property's value
     for c, fc in enumerate(curves):
         path = f"{target.data_path(prop)}[{c}]"
         if anim_data.drivers.find(target.data_path(prop), index=c):
@@ -133,12 +144,18 @@ def plan_target(native, target, options):
                           "turn on 'Bake Modifiers' to bake through them")
     cyclic = cycles(target, prop, curves)
     keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
-    frames = frames_mod.union_of_key_frames(keyed, options.frame_start, options.frame_end)
-    if len(frames) == 0:
+    frames, inside, span = segments.in_range(frames_mod.union_of_key_frames(keyed), options.frame_start,
+                                             options.frame_end)
+    if span is None:
         return None
-    start = frames[0] if options.frame_start is None else options.frame_start
-    end = frames[-1] if options.frame_end is None else options.frame_end
-    samples = segments.with_keys(frames_mod.sample_frames(start, end, options.step), frames)
+    cyclic &= bool(inside.all())  # a range that cuts the loop leaves its seam as Blender plays it
+    origin = frames[span[0]] if options.frame_start is None else options.frame_start
+    count = segments.sample_count(origin, frames[0], frames[-1], options.step)
+    if budget is not None and count > budget:
+        raise Refusal(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every {options.step:g}) "
+                      f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
+                      "targets or a larger max_samples")
+    samples = segments.with_keys(segments.grid(origin, frames[0], frames[-1], options.step), frames)
     mode = target.rotation_mode
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
@@ -156,6 +173,12 @@ def plan_target(native, target, options):
                                                         short)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
+    # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
+    # there is a neighbour (its key beyond shapes the curve's tangent), a step stays a step
+    codes = np.where(~inside & (codes != segments.STILL), segments.LINE, codes).astype(np.int32)
+    keep |= ~inside
+    use_arc &= inside
+    timed_by_blender &= inside
     key_quats = path_quats[np.searchsorted(path, frames)]
     timing = reading["path_progress"][at]
     if timed_by_blender.any():
@@ -168,63 +191,168 @@ def plan_target(native, target, options):
     # baked through): elsewhere it is baked, sample by sample
     as_blender = keep.copy()
     shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
-    keep &= shared[:-1] & shared[1:] & (not options.bake_modifiers)
+    keep &= (shared[:-1] & shared[1:] & (not options.bake_modifiers)) | ~inside
+    beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
+    alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
+    if alone and not keep.all():
+        c = alone[0]
+        raise Refusal(f"{target.name}: {target.data_path(prop)}[{c}] is {'muted' if muted[c] else 'not keyed'} in "
+                      f"action '{action.name}', and NLA track '{beneath[c][0]}' beneath animates it: Blender plays "
+                      "their channels together, which is no rotation of the action's own to mend; key every rotation "
+                      "channel in the action, or mute the track")
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
                                         reading["arc_progress"][at], timing, use_arc, timed_by_blender)
     sample_values = path_values[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 path_quats[at], order, kinds, codes, reading["turns"], progress, keep,
-                as_blender, reading["tracked"], cyclic)
+                as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
+                segments.partial_segments(frames, span, options.frame_start, options.frame_end), mode)
 
 
-def output_actions(plans, in_place):
-    """The action each plan writes into: the original (in place) or one copy per original action,
-    named after it and assigned to its owners; the original keeps a fake user."""
-    out = {}
-    for p in plans:
-        key = p.action.name_full
-        if key not in out:
-            if in_place:
-                out[key] = p.action
-            else:
-                copy = p.action.copy()
-                copy.name = p.action.name + ".rotblend"
-                p.action.use_fake_user = True
-                out[key] = copy
-        if p.anim_data.action != out[key]:
-            fcurves.assign(p.anim_data, out[key])
-    return out
+@dataclass
+class Output:
+    """What a plan writes: the channels of `prop` in rotation mode `mode`, at the plan's samples."""
+    prop: str
+    mode: str
+    values: np.ndarray  # (S, channels)
+    signs: np.ndarray  # (K,) -1 where a quaternion key's sign is flipped to continue the samples before it
+    modes: np.ndarray  # (K-1,) per segment: write.KEEP, STEP, STEPS or SAMPLES
+    channels: list  # the channels written (none where Blender already plays every segment right)
+    new: list  # of them, those the action did not animate before (the rebake turns them)
 
 
-def segment_modes(plan, same_channels):
-    """Per segment how it is written: its original keys (kept, where the channels stay the same), one
-    CONSTANT key (a step), or the samples."""
-    return np.where(plan.keep & same_channels, write.KEEP,
-                    np.where(plan.kinds == segments.STILL, write.STEP, write.SAMPLES)).astype(object)
+MOVES = 1e-7  # radians (or quaternion units): an unkeyed channel the rebake moves more than this is written
 
 
-def write_plan(native, plan, action, quats, options):
+def output_of(native, plan, quats, options):
+    """The Output of a plan rebaked to quats; raises Refusal (nothing written yet) where writing it
+    would change what the bake was not asked to: a muted channel, or one an NLA strip beneath plays."""
     mode = "QUATERNION" if options.output_mode == "QUATERNION" else plan.target.rotation_mode
     prop = CHANNELS[mode][0]
     same = prop == plan.prop
-    target, anim_data = plan.target, plan.anim_data
+    where = f"{plan.target.name}: {plan.target.data_path(plan.prop)}"
+    if not same and plan.beneath:
+        c, tracks = next(iter(plan.beneath.items()))
+        raise Refusal(f"{where}[{c}] is also played by NLA track '{tracks[0]}' beneath the action, which a switch "
+                      "to quaternion rotation would silence; keep the rotation mode (output mode KEEP)")
     key_at = np.searchsorted(plan.samples, plan.key_frames)
     if same:  # the keys as keyed (720 degrees stays 720), the rebake between them continuing from each
         values, signs = native.to_channels(quats, mode, compatible=plan.sample_values[0], key_at=key_at,
-                                           key_values=plan.key_values)
+                                           key_values=plan.key_values,
+                                           reference=plan.sample_values if mode in EULER_MODES else None)
     else:
         values, _ = native.to_channels(quats, mode)
         signs = np.ones(len(plan.key_frames))
-        for fc in read.rotation_curves(target, action, anim_data, plan.prop)[1]:  # the old channels go,
-            if fc is not None:                                                       # in the output action only
-                fcurves.remove(action, anim_data, fc)
-        target.holder.rotation_mode = "QUATERNION"
-    modes = segment_modes(plan, same)
-    if (modes == write.KEEP).all() and (signs > 0).all() and not options.bake_modifiers:
-        return prop, 0  # Blender already plays every segment right: the curves stay as they are, bit for bit
-    path = target.data_path(prop)
-    written = 0
-    for c in range(values.shape[1]):
+    modes = segment_modes(plan, same, options.bake_modifiers)
+    a, b = plan.span
+    if same and (modes[a:b] == write.KEEP).all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
+        return Output(prop, mode, values, signs, modes, [], [])  # Blender already plays it right: nothing changes
+    if not same:
+        return Output(prop, mode, values, signs, modes, list(range(values.shape[1])), [])
+    span = (plan.samples >= plan.key_frames[a]) & (plan.samples <= plan.key_frames[b])
+    if options.bake_modifiers and (a, b) != (0, len(plan.key_frames) - 1):
+        for c, fc in enumerate(plan.curves):
+            others = [m.type for m in fc.modifiers if m.type != "CYCLES"] if fc is not None else []
+            if others:
+                raise Refusal(f"{where}[{c}]'s {', '.join(others)} modifier plays outside the frame range too, where "
+                              "baking it away would change the curve; bake the whole range, or turn off Bake Modifiers")
+    channels, new = [], []
+    for c, fc in enumerate(plan.curves):
+        if fc is not None:
+            channels.append(c)
+            continue
+        if not (np.abs(values[span, c] - plan.sample_values[span, c]) > MOVES).any():
+            continue  # unkeyed (or muted) and the rebake leaves it where it is: not written
+        if plan.muted[c]:
+            raise Refusal(f"{where}[{c}] is muted, and the rebake of the other channels turns it: unmute it to "
+                          "bake it with them, or delete it to bake without it")
+        if c in plan.beneath:
+            raise Refusal(f"{where}[{c}] is not keyed in action '{plan.action.name}' but played by NLA track "
+                          f"'{plan.beneath[c][0]}' beneath; the rebake turns it, and a key there would mask the track")
+        channels.append(c)
+        new.append(c)
+    return Output(prop, mode, values, signs, modes, channels, new)
+
+
+def _signature(outputs):
+    """What an owner's bake of one action writes, to tell which owners can share one copy."""
+    return tuple(sorted((p.target.bone.name if p.target.bone else "", o.prop, o.mode, tuple(o.channels),
+                         p.key_frames.tobytes(), p.samples.tobytes(), o.values.tobytes(), o.signs.tobytes())
+                        for p, o in outputs))
+
+
+def output_actions(plans, outputs, in_place, report):
+    """Per plan, the action it is written into, and whether this plan writes it (one plan per target of
+    each action and group of owners writes; the others share the result). Owners of one action whose
+    bakes come out the same share one copy, `<action>.rotblend`; where they differ (other rotation
+    modes, other rest values) each group gets its own, `<action>.rotblend.<owner>`. The original keeps
+    a fake user. In place, an action can only hold one bake: owners that need different ones are
+    refused. Lists the copies in report['actions']['copies']."""
+    by_action = {}
+    for n, p in enumerate(plans):
+        owner = p.anim_data.id_data.name
+        by_action.setdefault(p.action.name_full, {}).setdefault(owner, []).append(n)
+    into, writes = [None] * len(plans), [False] * len(plans)
+    copies = report["actions"].setdefault("copies", [])
+    for name, owners in by_action.items():
+        groups = {}
+        for owner, idx in owners.items():
+            groups.setdefault(_signature([(plans[n], outputs[n]) for n in idx]), []).append(owner)
+        action = plans[owners[next(iter(owners))][0]].action
+        if in_place and len(groups) > 1:
+            raise Refusal(f"action '{action.name}' is shared by {', '.join(sorted(owners))}, whose bakes differ "
+                          "(their rotation modes or rest values do): one action cannot hold them all in place; "
+                          "bake into new actions instead")
+        for members in groups.values():
+            if in_place:
+                out = action
+            else:
+                out = action.copy()
+                out.name = action.name + ".rotblend" + (f".{members[0]}" if len(groups) > 1 else "")
+                action.use_fake_user = True
+                copies.append({"action": out.name, "original": action.name, "owners": members})
+            for m, owner in enumerate(members):
+                for n in owners[owner]:
+                    into[n], writes[n] = out, m == 0
+                _use(plans[owners[owner][0]].anim_data, action, out)
+    return into, writes
+
+
+def _use(anim_data, action, out):
+    """Make anim_data play `out` wherever it played `action`: as its active action, in its NLA strips."""
+    if out == action:
+        return
+    if anim_data.action == action:
+        fcurves.assign(anim_data, out)
+    for _, strip in read.strips(anim_data, every=True):
+        if strip.action == action:
+            frames = (strip.frame_start, strip.frame_end, strip.action_frame_start, strip.action_frame_end)
+            strip.action = out
+            strip.frame_start, strip.frame_end, strip.action_frame_start, strip.action_frame_end = frames
+
+
+def segment_modes(plan, same_channels, through_modifiers=False):
+    """Per segment how it is written: its original keys (kept, where the channels stay the same), one
+    CONSTANT key (a step), or the samples (CONSTANT ones for a step baked through modifiers, whose
+    playback may not hold still)."""
+    step = write.STEPS if through_modifiers else write.STEP
+    return np.where(plan.keep & same_channels, write.KEEP,
+                    np.where(plan.kinds == segments.STILL, step, write.SAMPLES)).astype(object)
+
+
+def write_plan(plan, action, output, options):
+    """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away)."""
+    target, anim_data = plan.target, plan.anim_data
+    if output.prop != plan.prop:
+        for c, fc in enumerate(read.rotation_curves(target, action, anim_data, plan.prop)[1]):
+            if fc is not None and not plan.muted[c]:  # the old channels go (in the output action only);
+                fcurves.remove(action, anim_data, fc)  # muted ones stay as they were
+    a, b = plan.span
+    frames = plan.key_frames[a:b + 1]
+    inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
+    path = target.data_path(output.prop)
+    written, baked_away = 0, []
+    for c in output.channels:
         fc = fcurves.find(action, anim_data, path, c)
         if fc is None:
             fc = fcurves.new(action, anim_data, path, c, target.group)
@@ -232,29 +360,84 @@ def write_plan(native, plan, action, quats, options):
                 fc.modifiers.new("CYCLES")
         if options.bake_modifiers:  # baked through; a Cycles modifier stays: the baked keys loop with it
             for m in [m for m in fc.modifiers if m.type != "CYCLES"]:
+                baked_away.append({"channel": f"{path}[{c}]", "modifier": m.type,
+                                   "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
-        old = write.read_keys(fc if same else None)
-        written += write.write_keys(fc, write.rebuilt_keys(old, plan.key_frames, signs, modes, plan.samples,
-                                                           values[:, c]))
-    return prop, written
+        old = write.read_keys(fc if output.prop == plan.prop else None)
+        written += write.write_keys(fc, write.rebuilt_keys(
+            old, frames, output.signs[a:b + 1], output.modes[a:b], plan.samples[inside], output.values[inside, c],
+            pin_ends=plan.span != (0, len(plan.key_frames) - 1)))
+    return written, baked_away
+
+
+def actions_of(owner):
+    """The owner's actions: (its active action or None, [those of its NLA strips, muted or not])."""
+    ad = owner.animation_data
+    if ad is None:
+        return None, []
+    in_strips = []
+    for _, strip in read.strips(ad, every=True):
+        if strip.action not in in_strips and strip.action != ad.action:
+            in_strips.append(strip.action)
+    return ad.action, in_strips
+
+
+def chosen_actions(targets, options, report):
+    """{owner name: [actions to bake]}: the active action; every one with all_actions; the named ones
+    with actions. Lists in report['actions'] what is baked and what is left out, and why. Raises
+    Refusal for a named action none of the targets has."""
+    out, left_out, found = {}, [], set()
+    for owner in {t.owner.name: t.owner for t in targets}.values():
+        active, in_strips = actions_of(owner)
+        mine = ([active] if active else []) + in_strips
+        if options.actions:
+            pick = [a for a in mine if a.name in options.actions]
+        else:
+            pick = mine if options.all_actions else mine[:1] if active else []
+        found |= {a.name for a in pick}
+        out[owner.name] = pick
+        for a in mine:
+            if a not in pick:
+                left_out.append({"action": a.name, "owner": owner.name,
+                                 "why": "not named in --action" if options.actions else
+                                 "in an NLA strip, not the active action: --all-actions or --action bakes it"})
+    missing = [n for n in options.actions if n not in found]
+    if missing:
+        raise Refusal(f"no action named {', '.join(map(repr, missing))} on the chosen targets (active or in their NLA "
+                      f"strips; theirs: {', '.join(sorted({a.name for p in out.values() for a in p} | {x['action'] for x in left_out})) or 'none'})")
+    report["actions"]["left_out"] = left_out
+    return out
 
 
 def prepare(native, targets, options, report):
-    """Plans for every target with rotation keys (the others are listed in report['skipped']).
-    Raises Refusal, having changed nothing, where a target must not be baked."""
+    """Plans for every target with rotation keys, in each action chosen (the others are listed in
+    report['skipped']). Raises Refusal, having changed nothing, where a target must not be baked."""
     options.check()
     if not targets:
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
-    plans = []
+    actions = chosen_actions(targets, options, report)
+    plans, budget = [], options.max_samples
     for t in targets:
-        p = plan_target(native, t, options)
-        if p is None:
-            report["skipped"].append(t.name)
-        else:
-            plans.append(p)
+        for action in actions[t.owner.name]:
+            p = plan_target(native, t, options, action, budget)
+            if p is None:
+                report["skipped"].append({"target": t.name, "action": action.name,
+                                          "why": "no rotation keys" + (" in the frame range" if options.frame_start
+                                                                       is not None or options.frame_end is not None
+                                                                       else "")})
+            else:
+                plans.append(p)
+                budget -= len(p.samples)
+        if not actions[t.owner.name]:
+            report["skipped"].append({"target": t.name, "action": None, "why": "no action"})
     if not plans:
         raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys"
-                      + (" in the frame range" if options.frame_start is not None else ""))
+                      + (" in the frame range" if options.frame_start is not None or options.frame_end is not None
+                         else ""))
+    report["actions"]["baked"] = sorted({p.action.name for p in plans})
+    report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
+                                      for owner, acts in actions.items() for a in acts
+                                      if a.name not in report["actions"]["baked"]]
     if options.in_place:
         for p in plans:
             if p.action.library is not None:
@@ -298,25 +481,59 @@ def bake(native, targets, options, progress=None, truth=None):
     report = report_mod.new_report(options, native.__version__)
     plans = prepare(native, targets, options, report)
     baked, metrics = compare.analyse(native, plans, options)  # before any write
+    outputs = [output_of(native, p, q, options) for p, q in zip(plans, baked)]  # every refusal before any write
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
-        modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.target.rotation_mode
-    actions = output_actions(plans, options.in_place)
-    for n, p in enumerate(plans):
-        action = actions[p.action.name_full]
-        prop, written = write_plan(native, p, action, baked[n], options)
+        modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
+    into, writes = output_actions(plans, outputs, options.in_place, report)
+    for n, (p, o) in enumerate(zip(plans, outputs)):
+        written, baked_away = write_plan(p, into[n], o, options) if writes[n] else (0, [])
+        if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
+            p.target.holder.rotation_mode = o.mode
+            p.target.holder[ORIGINAL_MODE] = p.rotation_mode
         extra = {"ground_truth": compare.against_truth(native, p, baked[n], truth[p.target.name])} \
             if truth and p.target.name in truth else {}
+        if o.new:
+            extra["new_channels"] = [f"{p.target.data_path(o.prop)}[{c}]" for c in o.new]
+        if baked_away:
+            extra["modifiers_baked"] = baked_away
+        if o.prop != p.prop:
+            extra["original_rotation_mode"] = p.rotation_mode
+        if p.partial:
+            extra["left_as_blender_plays"] = [list(f) for f in p.partial]
         report["targets"].append(compare.entry(
-            p, metrics[n], written_as=prop, keys_written=int(written), segments=compare.segment_counts(p),
-            frames=[float(p.samples[0]), float(p.samples[-1])], original_action=p.action.name, action=action.name,
-            **extra))
+            p, metrics[n], written_as=o.prop, keys_written=int(written), keys_after=keys_in(p, into[n], o),
+            written_channels=len(o.channels) if writes[n] else 0, segments=compare.segment_counts(p),
+            frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], original_action=p.action.name,
+            action=into[n].name, **extra))
         if progress:
             progress(n + 1)
+    notes = report.setdefault("notes", [])
+    for t in report["targets"]:
+        for c in t.get("new_channels", []):
+            notes.append(f"{t['target']}: {c} was not keyed; the rebake turns it, so it is keyed now")
+        if "original_rotation_mode" in t:
+            notes.append(f"{t['target']}: now in quaternion rotation; its original action '{t['original_action']}' "
+                         f"plays again in rotation mode {t['original_rotation_mode']} (kept in the custom property "
+                         f"'{ORIGINAL_MODE}')")
+        for a, b in t.get("left_as_blender_plays", []):
+            notes.append(f"{t['target']}: frames {a:g}-{b:g} of the range lie in a key segment that reaches out of it, "
+                         "and stay as Blender plays them")
+    if not notes:
+        del report["notes"]
     if options.ghost:
         from . import ghost
-        owners = {p.anim_data.id_data.name: p for p in plans}.values()
+        owners = {}
+        for p in plans:  # each owner's active action
+            if p.action == p.anim_data.id_data.animation_data.action or p.anim_data.id_data.name not in owners:
+                owners[p.anim_data.id_data.name] = p
         report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action, modes[p.anim_data.id_data.name]).name
-                            for p in owners]
+                            for p in owners.values()]
     return report_mod.finish(report, time.perf_counter() - t0)
+
+
+def keys_in(plan, action, output):
+    """F-curve points of the target's rotation channels in the action after the bake."""
+    curves = read.rotation_curves(plan.target, action, plan.anim_data, output.prop)[1]
+    return sum(len(fc.keyframe_points) for fc in curves if fc is not None)

@@ -30,7 +30,8 @@ def segment_counts(plan):
 
 def entry(plan, m, **extra):
     """A target's line in a report."""
-    return dict(plan.target.as_dict(), rotation_mode=plan.target.rotation_mode, keys_read=int(len(plan.key_frames)),
+    return dict(plan.target.as_dict(), rotation_mode=plan.rotation_mode, key_frames=int(len(plan.key_frames)),
+                keys_read=sum(len(fc.keyframe_points) for fc in plan.curves if fc is not None),
                 samples=int(len(plan.samples)), **extra, compare=summary(plan, m))
 
 

@@ -3,8 +3,44 @@ importers, with the two narrow fixes Debian's Blender 3.4.1 needs on Python 3.11
 import builtins
 import contextlib
 import os
+import re
+import sys
+import tempfile
 
 import bpy
+
+ROTATION_PATH = re.compile(r"(^|\.)rotation_(euler|quaternion|axis_angle)$")  # not delta_rotation_*
+IMPORTERS = {".blend": "Blender's file reader", ".bvh": "the BVH importer", ".glb": "the glTF importer",
+             ".gltf": "the glTF importer"}
+
+
+class ImportFailed(RuntimeError):
+    """The input could not be read: one line naming the file and what the importer said."""
+
+
+@contextlib.contextmanager
+def _output_held():
+    """Holds what the process writes to stdout and stderr (Blender prints a failing importer's
+    traceback there itself); yields a callable returning it. The caller decides whether it is shown."""
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    saved = [os.dup(1), os.dup(2)]
+    with tempfile.TemporaryFile(mode="w+b") as held:
+        os.dup2(held.fileno(), 1)
+        os.dup2(held.fileno(), 2)
+        try:
+            yield lambda: (sys.stdout.flush(), sys.stderr.flush(), held.seek(0),
+                           held.read().decode("utf-8", "replace"))[-1]
+        finally:
+            for fd, copy in zip((1, 2), saved):
+                os.dup2(copy, fd)
+                os.close(copy)
+
+
+def _last_words(text):
+    """The line of an importer's error that says what went wrong: the exception, not the traceback."""
+    lines = [l.strip() for l in text.splitlines() if l.strip() and not l.strip().startswith(("Location:", "File \""))]
+    return (lines[-1] if lines else "no message").removeprefix("Error: ").removeprefix("Python: ")
 
 
 @contextlib.contextmanager
@@ -40,26 +76,38 @@ def _enable(module):
     addon_utils.enable(module, default_set=True)
 
 
-def open_input(path, rotate_mode=None):
-    """Loads path into Blender."""
-    if not os.path.isfile(path):
-        raise FileNotFoundError(f"{path}: no such file")
+def _import(path, rotate_mode):
     ext = os.path.splitext(path)[1].lower()
     if ext == ".blend":
-        bpy.ops.wm.open_mainfile(filepath=path)
-        return
+        return bpy.ops.wm.open_mainfile(filepath=path)
     if ext == ".bvh":
         _enable("io_anim_bvh")
         with _bvh_open_without_U():
             kw = {"rotate_mode": rotate_mode} if rotate_mode else {}
-            bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True, **kw)
-        return
+            return bpy.ops.import_anim.bvh(filepath=path, update_scene_fps=True, update_scene_duration=True, **kw)
     if ext in (".glb", ".gltf"):
         _enable("io_scene_gltf2")
         with _numpy_bool():
-            bpy.ops.import_scene.gltf(filepath=path)
-        return
+            return bpy.ops.import_scene.gltf(filepath=path)
     raise ValueError(f"{path}: unknown input type {ext!r} (expected .blend, .bvh, .glb or .gltf)")
+
+
+def open_input(path, rotate_mode=None):
+    """Loads path into Blender. Raises ImportFailed, with one line and no traceback, where the file
+    cannot be read."""
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"{path}: no such file")
+    who = IMPORTERS.get(os.path.splitext(path)[1].lower(), "the importer")
+    with _output_held() as held:
+        try:
+            result = _import(path, rotate_mode)
+            error = None if "FINISHED" in result else f"{who} gave up ({', '.join(sorted(result))})"
+        except RuntimeError as e:
+            error = _last_words(str(e))
+        said = held()
+    if error is not None:
+        raise ImportFailed(f"{path}: cannot be read: {who} says: {_last_words(said) if 'gave up' in error and said.strip() else error}")
+    sys.stdout.write(said)  # an import that worked: what it printed is the user's
 
 
 def rekey_rotations(every):
@@ -68,7 +116,7 @@ def rekey_rotations(every):
     from . import fcurves
     for action in bpy.data.actions:
         for fc in fcurves.every_curve(action):
-            if "rotation" not in fc.data_path:
+            if not ROTATION_PATH.search(fc.data_path):
                 continue
             kps = fc.keyframe_points
             n = len(kps)

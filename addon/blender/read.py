@@ -33,3 +33,41 @@ def interpolations(fcurve):
     codes = np.empty(len(fcurve.keyframe_points), dtype=np.int32)
     fcurve.keyframe_points.foreach_get("interpolation", codes)
     return codes
+
+
+def muted(fcurve):
+    """Blender does not play a muted F-curve, nor one in a muted group: the property keeps its value."""
+    return fcurve.mute or (fcurve.group is not None and fcurve.group.mute)
+
+
+def strips(anim_data, every=False):
+    """[(track, strip)] of the action strips Blender plays beneath the active action: in tracks that are
+    not muted (the solo tracks alone where one is), not muted themselves, meta strips opened. every:
+    all of them, played or not."""
+    if anim_data is None or not (anim_data.use_nla or every):
+        return []
+    tracks = [t for t in anim_data.nla_tracks if every or not t.mute]
+    if not every and any(t.is_solo for t in tracks):
+        tracks = [t for t in tracks if t.is_solo]
+
+    def open_(track, strip_list):
+        for s in strip_list:
+            if s.mute and not every:
+                continue
+            if s.type == "META":
+                yield from open_(track, s.strips)
+            elif s.action is not None:
+                yield track, s
+    return [ts for t in tracks for ts in open_(t, t.strips)]
+
+
+def strip_channels(anim_data, data_path, channels):
+    """{channel index: [names of the NLA tracks whose strips beneath animate it]} for the property at
+    data_path."""
+    out = {}
+    for track, strip in strips(anim_data):
+        for c in range(channels):
+            fc = fcurves.find(strip.action, anim_data, data_path, c)
+            if fc is not None and not muted(fc) and len(fc.keyframe_points):
+                out.setdefault(c, []).append(track.name)
+    return out

@@ -15,7 +15,8 @@ EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys
 HANDLE_TYPES = ("handle_left_type", "handle_right_type")
 FREE = "FREE"  # a handle Blender leaves where it is when it recomputes automatic handles
 DEFAULT_HANDLE = "AUTO_CLAMPED"  # what keyframe_points.add gives
-KEEP, STEP, SAMPLES = "keep", "step", "samples"
+KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: samples held CONSTANT
+REBAKED = (STEP, STEPS, SAMPLES)
 
 
 def read_keys(fcurve):
@@ -51,11 +52,13 @@ def _new_keys(frames, values, interpolation, template):
     return keys
 
 
-def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
+def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False):
     """The channel's new keys: old keys outside [key_frames[0], key_frames[-1]] as they were; at each key
     frame its old key where a neighbouring segment is kept (its value and handles times key_signs), or
     where the curve beyond the rebaked frames still uses it (moved to the new value, handles with it),
-    else a new one; inside each SAMPLES segment the samples. modes: (K-1,) KEEP, STEP or SAMPLES;
+    else a new one; inside each SAMPLES (STEPS) segment the samples, LINEAR (CONSTANT). pin_ends: the
+    end keys keep their old values (a frame range's: the rebake meets Blender there, and the curve
+    beyond must not move by a rounding). modes: (K-1,) KEEP, STEP, STEPS or SAMPLES;
     values: the channel at `samples`, which hold every key frame. An old key next to a changed
     segment gets FREE handles, so that Blender, recomputing automatic handles from its new
     neighbours, does not move them. All in arrays: no Python step per key."""
@@ -73,27 +76,32 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values):
     beyond[0] = (f_old < key_frames[0] - eps).any()
     beyond[-1] |= (f_old > key_frames[-1] + eps).any()
     reuse = match & (next_to_kept | beyond)
-    changed = np.isin(before, (STEP, SAMPLES)) | np.isin(after, (STEP, SAMPLES))
+    changed = np.isin(before, REBAKED) | np.isin(after, REBAKED)
 
     kept = {n: v[j[reuse]].copy() for n, v in old.items()}
-    shift = np.where(next_to_kept[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
+    pinned = np.zeros(K, bool)
+    pinned[[0, -1]] = pin_ends
+    shift = np.where((next_to_kept | pinned)[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
     for n in ("co", "handle_left", "handle_right"):
         kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
     for n in HANDLE_TYPES:
         kept[n][changed[reuse]] = FREE
-    rebaked_after = np.isin(after[reuse], (STEP, SAMPLES))
-    kept["interpolation"][rebaked_after, 0] = np.where(after[reuse][rebaked_after] == STEP, CONSTANT, LINEAR)
+    rebaked_after = np.isin(after[reuse], REBAKED)
+    kept["interpolation"][rebaked_after, 0] = np.where(np.isin(after[reuse][rebaked_after], (STEP, STEPS)),
+                                                       CONSTANT, LINEAR)
 
     fresh = ~reuse
-    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(after[fresh] == STEP, CONSTANT, LINEAR), old)
+    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(np.isin(after[fresh], (STEP, STEPS)),
+                                                                       CONSTANT, LINEAR), old)
     # the samples strictly inside each SAMPLES segment
     seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
     inner = np.ones(len(samples), bool)
     inner[at] = False
     inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
     if K > 1:
-        inner &= modes[seg] == SAMPLES
-    inside = _new_keys(samples[inner], values[inner], LINEAR, old)
+        inner &= np.isin(modes[seg], (SAMPLES, STEPS))
+    inside = _new_keys(samples[inner], values[inner], np.where(modes[seg[inner]] == STEPS, CONSTANT, LINEAR)
+                       if K > 1 else LINEAR, old)
 
     middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old}
     order = np.argsort(middle["co"][:, 0], kind="stable")

@@ -1,7 +1,8 @@
 """The bake's options: the names are rotblend.resample's, shared by the operator, the command line,
 the panel and the reports."""
+import math
 from dataclasses import asdict, dataclass
-from typing import Optional
+from typing import Optional, Tuple
 
 METHODS = {
     "geodesic": "Along great arcs on the rotation sphere (slerp family): even speed, shortest paths",
@@ -35,6 +36,8 @@ OUTPUT_MODES = {  # identifier: (label, description)
     "QUATERNION": ("Quaternion", "Switch every target to quaternion rotation"),
 }
 
+MAX_SAMPLES = 10_000_000  # per bake, all targets together: about 1 GB of working arrays
+
 
 class OptionError(ValueError):
     """An option with a value rotblend does not know."""
@@ -56,6 +59,9 @@ class BakeOptions:
     output_mode: str = "KEEP"
     bake_modifiers: bool = False  # evaluate through F-curve modifiers (then drop them from the output)
     ghost: bool = False  # add a copy of each rig playing the original action, beside the baked one
+    actions: Tuple[str, ...] = ()  # bake these actions of the targets (active or in NLA strips); () the active one
+    all_actions: bool = False  # bake every action of the targets: the active one and their NLA strips'
+    max_samples: int = MAX_SAMPLES  # refuse a bake of more samples than this, all targets together
 
     def check(self):
         for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS),
@@ -69,11 +75,21 @@ class BakeOptions:
         if self.ghost and self.in_place:
             raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
                               "new action to have a ghost")
+        for name in ("step", "frame_start", "frame_end"):
+            value = getattr(self, name)
+            if value is not None and not math.isfinite(value):
+                raise OptionError(f"{name}: must be a finite number of frames (got {value})")
         if not self.step > 0:
             raise OptionError(f"step: must be positive (got {self.step})")
+        if not self.max_samples >= 1:
+            raise OptionError(f"max_samples: must be 1 or more (got {self.max_samples})")
+        if self.actions and self.all_actions:
+            raise OptionError("actions: name the actions to bake, or ask for all of them, not both")
+        if any(not a for a in self.actions):
+            raise OptionError("actions: an action's name is empty")
         if self.frame_start is not None and self.frame_end is not None and self.frame_end < self.frame_start:
             raise OptionError(f"frame_end ({self.frame_end}) is before frame_start ({self.frame_start})")
         return self
 
     def as_dict(self):
-        return asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}

@@ -4,6 +4,7 @@ import json
 
 def new_report(options, version):
     return {"tool": "rotblend", "version": version, "options": options.as_dict(), "targets": [], "skipped": [],
+            "actions": {"baked": [], "left_out": []},
             "totals": {}}
 
 
@@ -13,6 +14,7 @@ def finish(report, seconds):
         "targets": len(t),
         "keys_read": sum(x["keys_read"] for x in t),
         "keys_written": sum(x["keys_written"] for x in t),
+        "keys_after": sum(x.get("keys_after", x["keys_read"]) for x in t),
         "seconds": round(seconds, 4),
     }
     return report
@@ -23,7 +25,10 @@ def summary_line(report):
     line = (f"rotblend: baked {s['targets']} target{'s' if s['targets'] != 1 else ''}, "
             f"{s['keys_read']:,} keys read, {s['keys_written']:,} keys written in {s['seconds']:.2f} s")
     if report["skipped"]:
-        line += f" ({len(report['skipped'])} skipped: no rotation keys)"
+        whys = sorted({x["why"] if isinstance(x, dict) else "no rotation keys" for x in report["skipped"]})
+        line += f" ({len(report['skipped'])} skipped: {'; '.join(whys)})"
+    if report.get("notes"):
+        line += f"; {len(report['notes'])} note{'s' if len(report['notes']) != 1 else ''} in the report"
     return line
 
 

@@ -205,3 +205,43 @@ def refine(path, frames, coarse, factor=4):
     extra = [np.linspace(frames[k], frames[k + 1], factor * (np.count_nonzero(
         (path >= frames[k]) & (path <= frames[k + 1])) - 1) + 1) for k in np.flatnonzero(coarse)]
     return np.union1d(path, np.concatenate(extra)) if extra else path
+
+
+def in_range(frames, start=None, end=None):
+    """The keys a bake over [start, end] plans with, and which of their segments it may change: the
+    keys inside the range and one more on each side, whose segments stay as Blender plays them (the
+    keys beyond give the curve its shape at the range's first and last key, and the rebake meets
+    Blender's playback there). Returns (frames, inside (K-1,) bool, (first, last) index of the keys
+    inside, or None where none is)."""
+    lo = np.searchsorted(frames, -np.inf if start is None else start - 1e-6)
+    hi = np.searchsorted(frames, np.inf if end is None else end + 1e-6) - 1
+    if hi < lo:
+        return frames[:0], np.zeros(0, bool), None
+    a, b = max(lo - 1, 0), min(hi + 1, len(frames) - 1)
+    reach = frames[a:b + 1]
+    k = np.arange(a, b)
+    return reach, (k >= lo) & (k + 1 <= hi), (lo - a, hi - a)
+
+
+def sample_count(origin, start, end, step):
+    """How many samples origin + n * step fall in [start, end]: checked before they are made."""
+    return max(int(np.floor((end - origin) / step + 1e-9)) - int(np.ceil((start - origin) / step - 1e-9)) + 1, 0)
+
+
+def grid(origin, start, end, step):
+    """origin + n * step for every n that falls in [start, end], and start and end themselves."""
+    n0 = int(np.ceil((start - origin) / step - 1e-9))
+    return np.union1d(origin + step * np.arange(n0, n0 + sample_count(origin, start, end, step), dtype=float),
+                      [start, end])
+
+
+def partial_segments(frames, span, start, end):
+    """[(from, to)] the frames of the range [start, end] that lie in a segment reaching out of it (a
+    bake leaves them as Blender plays them); see in_range."""
+    out = []
+    a, b = span
+    if start is not None and a > 0 and start < frames[a] - 1e-6:
+        out.append((float(start), float(frames[a])))
+    if end is not None and b < len(frames) - 1 and end > frames[b] + 1e-6:
+        out.append((float(frames[b]), float(end)))
+    return out

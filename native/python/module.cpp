@@ -582,7 +582,7 @@ PYBIND11_MODULE(rotblend, m) {
 
     m.def("to_channels",
           [](py::handle qs, const std::string& mode, const py::object& compatible, const py::object& key_at,
-             const py::object& key_values) {
+             const py::object& key_values, const py::object& reference) {
               rotblend::tracks::Channels ch;
               if (mode == "QUATERNION") ch.kind = rotblend::tracks::Channels::quaternion;
               else if (mode == "AXIS_ANGLE") ch.kind = rotblend::tracks::Channels::axis_angle;
@@ -607,20 +607,29 @@ PYBIND11_MODULE(rotblend, m) {
                   kv = as_array(key_values, "key_values", {static_cast<py::ssize_t>(at.size()), C});
                   check_finite(kv, "key_values");
               }
+              Array ref;
+              if (!reference.is_none()) {
+                  if (ch.kind != rotblend::tracks::Channels::euler)
+                      throw InputError("reference: only Euler channels take a reference (got mode '" + mode + "')");
+                  ref = as_array(reference, "reference", {static_cast<py::ssize_t>(S), C});
+                  check_finite(ref, "reference");
+              }
               py::array_t<double> out({static_cast<py::ssize_t>(S), C});
               py::array_t<double> signs(static_cast<py::ssize_t>(at.size()));
               rotblend::tracks::to_channels(a.data(), S, ch, c, at.data(), at.empty() ? nullptr : kv.data(), at.size(),
-                                            out.mutable_data(), signs.mutable_data());
+                                            out.mutable_data(), signs.mutable_data(),
+                                            reference.is_none() ? nullptr : ref.data());
               return py::make_tuple(out, signs);
           },
           py::arg("quats"), py::arg("mode"), py::arg("compatible") = py::none(), py::arg("key_at") = py::none(),
-          py::arg("key_values") = py::none(),
+          py::arg("key_values") = py::none(), py::arg("reference") = py::none(),
           R"((S, 4) quaternions as the values of a rotation mode's channels ('QUATERNION', 'AXIS_ANGLE' or an
 Euler order), each sample continuous with the one before, the first with `compatible`. At the sample
 indices key_at (J,) the values are instead the equivalent closest to key_values (J, channels): the
 branch each key was keyed on (720 degrees stays 720), and what follows continues from there. Returns
 (values (S, channels), key_signs (J,): -1 where a quaternion key's sign is flipped to continue the
-samples before it, else +1).)");
+samples before it, else +1). reference (S, 3), Euler modes only: each sample is instead the equivalent
+closest to its row (the curves being replaced), so that the bake stays on their Euler solution.)");
     m.def("compare", &compare, py::arg("frames"), py::arg("blender_quats"), py::arg("rebaked_quats"),
           py::arg("key_frames"), py::arg("key_quats") = py::none(), py::arg("blender_at_keys") = py::none(),
           py::arg("rebaked_at_keys") = py::none(), py::arg("raw_quats") = py::none(),

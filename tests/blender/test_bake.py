@@ -111,7 +111,8 @@ def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
         assert len(keys) == int(FRAMES[-1] - FRAMES[0]) + 1
         assert all(k[-1] == "LINEAR" for k in keys)
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
-    assert report["totals"]["targets"] == 1 and report["targets"][0]["keys_read"] == len(FRAMES)
+    assert report["totals"]["targets"] == 1 and report["targets"][0]["key_frames"] == len(FRAMES)
+    assert report["targets"][0]["keys_read"] == 3 * len(FRAMES)  # F-curve points, as those written
     assert report["targets"][0]["keys_written"] == 3 * (int(FRAMES[-1] - FRAMES[0]) + 1)
 
 

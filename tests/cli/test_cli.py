@@ -14,7 +14,12 @@ def test_cmu_bvh_bakes_and_interpolating_scheme_keeps_every_key(tmp_path, data):
     assert "baked 31 targets" in text
     r = json.load(open(report))
     assert r["totals"]["targets"] == 31
-    assert all(t["keys_read"] == 994 and t["samples"] == 994 for t in r["targets"])
+    # keys counted in one unit, F-curve points: 994 frames of three Euler channels, read and written
+    assert all(t["key_frames"] == 994 and t["keys_read"] == 3 * 994 and t["samples"] == 994 for t in r["targets"])
+    assert r["totals"]["keys_read"] == r["totals"]["keys_after"] == 31 * 3 * 994
+    assert f"{31 * 3 * 994:,} keys read, {r['totals']['keys_written']:,} keys written" in text
+    # channels the bake had nothing to change in (end bones that never move) are not rewritten
+    assert 0 < r["totals"]["keys_written"] == sum(t["written_channels"] * 994 for t in r["targets"])
     assert {t["rotation_mode"] for t in r["targets"]} <= {"ZYX", "ZXY"}
     assert r["options"]["method"] == "geodesic" and r["options"]["scheme"] == "catmull_rom"
     facts = run_blender("blend_facts.py", "200", blend=out)
@@ -46,7 +51,7 @@ def test_fox_glb_bakes_its_quaternion_keys(tmp_path, data):
     bones = [t for t in r["targets"] if t["bone"]]
     assert len(bones) >= 20 and all(t["rotation_mode"] == "QUATERNION" for t in bones)
     # every segment is either kept as keyed or rebaked, and a rebaked one has a key on every sample
-    assert all(sum(t["segments"][k] for k in ("kept", "rebaked_linear", "rebaked_curve")) == t["keys_read"] - 1
+    assert all(sum(t["segments"][k] for k in ("kept", "rebaked_linear", "rebaked_curve")) == t["key_frames"] - 1
                for t in bones)
     assert all(t["keys_written"] <= 4 * t["samples"] for t in bones)
     assert sum(t["segments"]["rebaked_linear"] for t in bones) > 0
@@ -119,7 +124,8 @@ def test_compare_default_options_on_the_fox_read_at_a_glance(tmp_path, data):
     png = str(tmp_path / "fox.png")
     status, text = run_cli("compare", os.path.join(data, "Fox.glb"), "--plot", png, "--plot-targets", "2")
     assert png_size(png) == (1200, 520)
-    assert "note: 20 of 20 targets have a key on every sampled frame" in text
+    # a .glb's every animation: the Fox's Survey, Walk and Run, 20 bones each (Run's keys fall between frames)
+    assert "note: 40 of 60 targets have a key on every sampled frame" in text
 
 
 def test_a_default_bake_keeps_what_the_animator_meant(tmp_path):

@@ -68,7 +68,8 @@ def fake_report():
 
 def test_report_lines_and_json(tmp_path):
     r = fake_report()
-    assert r["totals"] == {"targets": 2, "keys_read": 4, "keys_written": 24, "seconds": 0.25}
+    assert r["totals"] == {"targets": 2, "keys_read": 4, "keys_written": 24, "keys_after": 4,
+                            "seconds": 0.25}
     assert report.summary_line(r) == "rotblend: baked 2 targets, 4 keys read, 24 keys written in 0.25 s"
     lines = report.compare_lines(r)
     assert lines[2].startswith("t1") and lines[3].startswith("t0")  # worst first

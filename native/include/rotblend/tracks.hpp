@@ -75,18 +75,25 @@ struct Channels {
 // `compatible` (count() values) where given. At sample keys[j] (increasing, J of them) the value is
 // instead the equivalent closest to key_values[j], and the samples after it continue from there: so a
 // bake writes each key on the branch it was keyed on (720 degrees stays 720) and whatever is baked
-// between keys continues from them. key_signs[j] (if given): for quaternions, whether the key's sign
+// between keys continues from them. With `reference` (n x count() values, Euler channels only) every
+// sample is instead the equivalent closest to its reference row: the curves the bake replaces, so
+// that a bake through Y = 90 degrees stays on their solution (the other one, x + 180, 180 - y,
+// z + 180, is the same rotation, and "closest to the previous sample" drifts onto it there).
+// key_signs[j] (if given): for quaternions, whether the key's sign
 // had to change to continue the samples before it (-1) or not (+1); 1 for the other channels.
 inline void to_channels(const double* q, std::size_t n, const Channels& ch, const double* compatible,
                         const std::size_t* keys, const double* key_values, std::size_t J, double* out,
-                        double* key_signs = nullptr) {
+                        double* key_signs = nullptr, const double* reference = nullptr) {
     const int C = ch.count();
     std::size_t j = 0;
     for (std::size_t s = 0; s < n; ++s) {
         double* o = out + C * s;
         while (j < J && keys[j] < s) ++j;
         const bool at_key = j < J && keys[j] == s;
-        const double* near = at_key ? key_values + C * j : s ? out + C * (s - 1) : compatible;
+        const double* near = at_key                                         ? key_values + C * j
+                             : reference && ch.kind == Channels::euler ? reference + C * s
+                             : s                                      ? out + C * (s - 1)
+                                                                      : compatible;
         if (ch.kind == Channels::quaternion) {
             const Quat x = Eigen::Map<const Quat>(q + 4 * s);
             const Quat y = s || compatible ? quat::aligned(x, Eigen::Map<const Quat>(s ? out + 4 * (s - 1) : compatible)) : x;
