@@ -156,6 +156,11 @@ def plan_target(native, target, options, action=None, budget=None):
                       f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
                       "targets or a larger max_samples")
     samples = segments.with_keys(segments.grid(origin, frames[0], frames[-1], options.step), frames)
+    if options.bake_modifiers and inside.all() and any(m.type != "CYCLES" for fc in curves if fc is not None
+                                                       for m in fc.modifiers):
+        # what the modifiers play between the keys is read at every sample, and each sample is a key;
+        # each of their segments keeps the kind of the key segment it lies in
+        frames, inside, span = samples, np.ones(len(samples) - 1, bool), (0, len(samples) - 1)
     mode = target.rotation_mode
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)

@@ -146,11 +146,15 @@ def inside_every_segment(samples, frames, where):
 
 
 def near_keys(frames, timed, delta=1e-3):
-    """Frames just after and just before the keys of each timed segment (delta, or a tenth of a short
-    segment): where Blender's timing is read for its rate at the keys (key_rate_warps)."""
+    """Frames just before and just after each key of each timed segment (delta, or a tenth of a short
+    segment), on both sides, whatever the segment on the other side: where Blender's speed at the key is
+    read (rotblend.read_playback's key_speed; key_rate_warps)."""
     k = np.flatnonzero(timed)
-    d = np.minimum(delta, 0.1 * (frames[k + 1] - frames[k]))
-    return np.union1d(frames[k] + d, frames[k + 1] - d)
+    ends = np.union1d(k, k + 1)
+    h = np.diff(frames)
+    before, after = ends[ends > 0], ends[ends < len(frames) - 1]
+    return np.union1d(frames[before] - np.minimum(delta, 0.1 * h[before - 1]),
+                      frames[after] + np.minimum(delta, 0.1 * h[after]))
 
 
 def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, cyclic=False):

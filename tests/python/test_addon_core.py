@@ -115,7 +115,9 @@ def test_moving_channels_and_keys_among_the_samples():
     frames_ = np.array([0.0, 1.0, 2.0])
     assert segments.curve_governed(frames_, [(frames_, [2, 1, 1]), None, (frames_[:1], [0])]).tolist() == [True, False]
     near = segments.near_keys(np.array([0.0, 1.0, 2.0, 2.005]), np.array([True, False, True]))
-    assert near.tolist() == pytest.approx([0.001, 0.999, 2.0005, 2.0045])  # timed segments only; a short one
+    # both sides of every key of a timed segment (the segment on the other side untimed or not), a tenth of a
+    # short one; nothing before the first key or after the last
+    assert near.tolist() == pytest.approx([0.001, 0.999, 1.001, 1.999, 2.0005, 2.0045])
 
 
 def test_time_warps_are_monotone_and_meet_their_slopes():
