@@ -127,7 +127,7 @@ def main(argv):
 
     try:
         mod = native.load()
-        importers.open_input(args.input, args.bvh_rotate_mode)
+        log = importers.open_input(args.input, args.bvh_rotate_mode)
         chosen = targets.from_names(_names(args.objects), _names(args.bones))
         truth = None
         if args.rekey:
@@ -142,6 +142,7 @@ def main(argv):
             else:
                 report = compare.compare(mod, chosen, options, truth)
             report["input"] = args.input
+            report["import_log"] = [line for line in log.splitlines() if line.strip()]
             if args.command == "compare" and args.plot:
                 try:
                     with files.written_atomically(args.plot) as tmp:

@@ -93,8 +93,9 @@ def _import(path, rotate_mode):
 
 
 def open_input(path, rotate_mode=None):
-    """Loads path into Blender. Raises ImportFailed, with one line and no traceback, where the file
-    cannot be read."""
+    """Loads path into Blender; returns what the importer printed (its log: the command line puts it in
+    the report, not on the terminal, where a refusal is one line). Raises ImportFailed, with one line
+    and no traceback, where the file cannot be read."""
     if not os.path.isfile(path):
         raise FileNotFoundError(f"{path}: no such file")
     who = IMPORTERS.get(os.path.splitext(path)[1].lower(), "the importer")
@@ -107,7 +108,7 @@ def open_input(path, rotate_mode=None):
         said = held()
     if error is not None:
         raise ImportFailed(f"{path}: cannot be read: {who} says: {_last_words(said) if 'gave up' in error and said.strip() else error}")
-    sys.stdout.write(said)  # an import that worked: what it printed is the user's
+    return said
 
 
 def rekey_rotations(every):

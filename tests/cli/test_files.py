@@ -1,0 +1,154 @@
+"""The command line as a pipeline TD drives it: every bad option, path or input ends in exit 2 with
+one line, before anything is written, and the input is never touched; every animation of an import
+is baked, and the report says which were and which were not."""
+import hashlib
+import json
+import os
+
+import numpy as np
+import pytest
+from conftest import run_blender, run_cli
+
+BVH = "cmu_131_01.bvh"
+
+
+def degrees_between(a, b):
+    """Per row, the angle between quaternions (q ~ -q), accurate near 0 (not arccos of the dot)."""
+    a, b = np.array(a, float), np.array(b, float)
+    b *= np.where(np.sum(a * b, axis=1) < 0, -1.0, 1.0)[:, None]
+    return np.degrees(4 * np.arctan2(np.linalg.norm(a - b, axis=1), np.linalg.norm(a + b, axis=1)))
+
+
+def digest(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def listing(folder):
+    return sorted(os.listdir(folder))
+
+
+def refused(tmp_path, *args, match):
+    """rotblend with args: exit 2, one line saying `match`, nothing new in tmp_path."""
+    before = listing(tmp_path)
+    status, text = run_cli(*args, check=False)
+    lines = text.strip().splitlines()
+    assert status == 2 and len(lines) == 1, text
+    assert lines[0].startswith("rotblend: error: ") and match in lines[0], lines[0]
+    assert listing(tmp_path) == before  # no output, no half file, no .blend1
+
+
+@pytest.fixture
+def blend(tmp_path):
+    """A small .blend input: the intent issue's scene."""
+    path = str(tmp_path / "in.blend")
+    run_blender("intent_scene.py", path)
+    return path
+
+
+def test_outputs_that_would_overwrite_the_input_or_a_folder_are_refused(tmp_path, blend, data):
+    sha = digest(blend)
+    refused(tmp_path, "bake", blend, "-o", blend, "--in-place", match="is the same file as the input")
+    refused(tmp_path, "bake", blend, "-o", os.path.join(str(tmp_path), ".", "in.blend"), match="same file as the input")
+    os.mkdir(tmp_path / "out.blend")
+    refused(tmp_path, "bake", blend, "-o", str(tmp_path / "out.blend"), match="is a directory")
+    refused(tmp_path, "bake", blend, "-o", str(tmp_path / "x.blend"), "--report", blend + ".json",
+            "--bones", "nope", match="no bone named 'nope'")
+    refused(tmp_path, "bake", blend, "-o", str(tmp_path / "x.blend"), "--report", str(tmp_path / "no" / "r.json"),
+            match="no folder")
+    refused(tmp_path, "compare", os.path.join(data, BVH), "--plot", str(tmp_path / "no" / "p.png"), match="no folder")
+    os.symlink("x.blend", tmp_path / "r.json")  # a report that would land on the output
+    refused(tmp_path, "bake", blend, "-o", str(tmp_path / "x.blend"), "--report", str(tmp_path / "r.json"),
+            match="is the same file as -o")
+    refused(tmp_path, "bake", blend, "-o", str(tmp_path / "x.json"), match="must end in .blend")
+    assert digest(blend) == sha
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--frame-end", "inf"], "frame_end: must be a finite number"),
+    (["--frame-start", "nan"], "frame_start: must be a finite number"),
+    (["--step", "inf"], "step: must be a finite number"),
+    (["--step", "-1"], "step: must be positive"),
+    (["--bvh-rotate-mode", "FOO"], "argument --bvh-rotate-mode: invalid choice: 'FOO'"),
+    (["--rekey", "0"], "rekey: must be 1 or more"),
+    (["--max-samples", "0"], "max_samples: must be 1 or more"),
+    (["--method", "slerp"], "argument --method: invalid choice"),
+    (["--frame-start", "30", "--frame-end", "10"], "frame_end (10.0) is before frame_start (30.0)"),
+    (["--action", "Walk", "--all-actions"], "not both"),
+])
+def test_every_bad_option_is_one_line_before_anything_is_read(tmp_path, data, args, match):
+    refused(tmp_path, "bake", os.path.join(data, BVH), "-o", str(tmp_path / "x.blend"), *args, match=match)
+
+
+def test_broken_inputs_say_what_the_importer_said(tmp_path, data):
+    (tmp_path / "empty.bvh").write_bytes(b"")
+    (tmp_path / "cut.bvh").write_bytes(open(os.path.join(data, BVH), "rb").read()[:3000])
+    (tmp_path / "cut.glb").write_bytes(open(os.path.join(data, "Fox.glb"), "rb").read()[:1000])
+    (tmp_path / "junk.blend").write_bytes(b"not a blend file")
+    for name, match in (("empty.bvh", "the BVH importer says: IndexError"),
+                        ("cut.bvh", "the BVH importer says: ValueError: could not convert string to float"),
+                        ("cut.glb", "the glTF importer says: Bad GLB"),
+                        ("junk.blend", "Blender's file reader says: File format is not supported")):
+        path = str(tmp_path / name)
+        sha = digest(path)
+        refused(tmp_path, "bake", path, "-o", str(tmp_path / "x.blend"), match=f"{path}: cannot be read: {match}")
+        assert digest(path) == sha
+    refused(tmp_path, "bake", str(tmp_path / "none.bvh"), "-o", str(tmp_path / "x.blend"), match="no such file")
+    refused(tmp_path, "bake", str(tmp_path / "x.fbx"), "-o", str(tmp_path / "x.blend"), match="no such file")
+
+
+def test_a_sample_budget_instead_of_running_out_of_memory(tmp_path, data):
+    bvh = os.path.join(data, BVH)
+    # 31 bones x 993 frames / 1e-6: 3e10 samples; refused at the first target, before any is made
+    refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "1e-6",
+            match="samples (frames 1-994 every 1e-06) would pass the budget of 10,000,000")
+    refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
+            "--max-samples", "1000", match="budget of 1,000")
+    status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
+                           "--max-samples", "2000")
+    assert "baked 1 target" in text and listing(tmp_path) == ["x.blend"]
+
+
+def test_in_place_writes_a_new_file_and_never_the_input(tmp_path, blend):
+    sha = digest(blend)
+    out = str(tmp_path / "out.blend")
+    for _ in range(2):  # twice: the second run reads the untouched input again, and replaces the output
+        status, text = run_cli("bake", blend, "-o", out, "--in-place", "--report", str(tmp_path / "r.json"))
+        r = json.load(open(tmp_path / "r.json"))
+        assert r["actions"].get("copies") == [] and all(t["action"] == t["original_action"] for t in r["targets"])
+    assert digest(blend) == sha and listing(tmp_path) == ["in.blend", "out.blend", "r.json"]
+
+
+def test_every_animation_of_a_gltf_file_is_baked(tmp_path, data):
+    # Khronos' InterpolationTest: nine animations, each on its own cube, all but one in NLA tracks;
+    # three of them rotate (STEP, LINEAR, CUBICSPLINE samplers)
+    src = os.path.join(data, "InterpolationTest.glb")
+    out, report = str(tmp_path / "it.blend"), str(tmp_path / "it.json")
+    status, text = run_cli("bake", src, "-o", out, "--report", report)
+    assert "baked 3 targets" in text
+    r = json.load(open(report))
+    assert r["actions"]["baked"] == ["CubicSpline Rotation_Cube.005", "Linear Rotation_Cube.006",
+                                     "Step Rotation_Cube.004"]
+    left = {x["action"]: x["why"] for x in r["actions"]["left_out"]}
+    assert len(left) == 6 and all(w == "no rotation keys of the chosen targets" for w in left.values())
+    before, after = run_blender("actions_facts.py", src), run_blender("actions_facts.py", blend=out)
+    for name in ("Cube.004", "Cube.005", "Cube.006"):
+        strips = [a for acts in after[name]["strips"].values() for a in acts] + [after[name]["action"]]
+        assert any(a.endswith(".rotblend") for a in strips if a), (name, after[name])
+    # STEP and one-axis CUBICSPLINE play as they did; LINEAR becomes the constant-speed arc (Blender's
+    # per-channel quaternion lerp is off it by about a tenth of a degree here)
+    for name, low, high in (("Cube.004", 0, 1e-6), ("Cube.005", 0, 1e-6), ("Cube.006", 0.05, 0.5)):
+        for t in before[name]["plays"]:
+            deg = degrees_between(before[name]["plays"][t], after[name]["plays"][t]).max()
+            assert low <= deg < high, (name, t, deg)
+
+
+def test_actions_named_on_the_command_line(tmp_path, data):
+    fox = os.path.join(data, "Fox.glb")
+    report = str(tmp_path / "r.json")
+    run_cli("bake", fox, "-o", str(tmp_path / "w.blend"), "--action", "Walk_root", "--report", report)
+    r = json.load(open(report))
+    assert r["actions"]["baked"] == ["Walk_root"] and {t["original_action"] for t in r["targets"]} == {"Walk_root"}
+    assert {(x["action"], x["why"]) for x in r["actions"]["left_out"]} == {
+        ("Survey_root", "not named in --action"), ("Run_root", "not named in --action")}
+    refused(tmp_path, "bake", fox, "-o", str(tmp_path / "x.blend"), "--action", "Jump",
+            match="no action named 'Jump' on the chosen targets")
