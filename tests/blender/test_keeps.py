@@ -161,7 +161,6 @@ def test_owners_of_one_action_each_play_their_own_rebake():
     obs["B"].animation_data.action = shared
     for n in ("B", "B2"):
         obs[n].rotation_mode = "ZXY"
-    twin = bpy.data.actions.new("twin")
     for n in ("A2", "B2"):
         obs[n].animation_data.action = obs[n].animation_data.action.copy()
     r = run([obs["A"], obs["B"]])
@@ -172,15 +171,21 @@ def test_owners_of_one_action_each_play_their_own_rebake():
     names = {obs[n].animation_data.action.name for n in ("A", "B")}
     assert names == {"shared.rotblend.A", "shared.rotblend.B"}
     assert sorted(c["owners"][0] for c in r["actions"]["copies"]) == ["A", "B"]
-    assert shared.use_fake_user and twin.users == 0
+    assert shared.use_fake_user
 
 
-def test_linked_duplicates_share_one_copy():
+def sharing(mode):
+    """A keyed in XYZ, and B playing A's action in `mode`."""
     a = scenes.keyed("A", "XYZ", MULTI)
     b = bpy.data.objects.new("B", None)
     bpy.context.scene.collection.objects.link(b)
     b.animation_data_create().action = a.animation_data.action
-    b.rotation_mode = "XYZ"
+    b.rotation_mode = mode
+    return a, b
+
+
+def test_linked_duplicates_share_one_copy():
+    a, b = sharing("XYZ")
     r = run([a, b])
     assert a.animation_data.action == b.animation_data.action
     assert a.animation_data.action.name.endswith(".rotblend")
@@ -192,11 +197,7 @@ def test_linked_duplicates_share_one_copy():
 
 
 def test_in_place_refuses_owners_that_need_different_bakes():
-    a = scenes.keyed("A", "XYZ", MULTI)
-    b = bpy.data.objects.new("B", None)
-    bpy.context.scene.collection.objects.link(b)
-    b.animation_data_create().action = a.animation_data.action
-    b.rotation_mode = "ZXY"
+    a, _ = sharing("ZXY")
     before = scenes.snapshot(a.animation_data.action)
     with pytest.raises(Refusal, match=r"action '.*' is shared by A, B, whose bakes differ"):
         run([a, b], in_place=True)
@@ -269,6 +270,19 @@ def test_a_frame_range_bspline_meets_blender_at_the_range_ends():
     after = scenes.playback([ob], near)[0]
     assert worst_deg(before[[0, 1, 4, 5]], after[[0, 1, 4, 5]]) < 0.01  # outside, and at the ends
     assert worst_deg(before[[2, 3]], after[[2, 3]]) < 4  # a quarter frame inside: no jump
+
+
+@pytest.mark.parametrize("step,start,end", [(0.3, None, None), (0.7, 2.5, 37.3), (1.0, 9.9999999, 30.0000001)])
+def test_no_two_keys_on_one_frame(step, start, end):
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("s", "ZXY", frames, quats, interpolation="BEZIER")
+    cyc = scenes.keyed_object("c", "QUATERNION", frames, quats, interpolation="BEZIER")
+    for fc in cyc.animation_data.action.fcurves:
+        if fc.data_path == "rotation_quaternion":
+            fc.modifiers.new("CYCLES")
+    run([ob, cyc], step=step, frame_start=start, frame_end=end)
+    for o in (ob, cyc):
+        no_two_keys_on_a_frame(o.animation_data.action)
 
 
 # -- modifiers

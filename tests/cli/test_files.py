@@ -30,7 +30,10 @@ def listing(folder):
 def refused(tmp_path, *args, match):
     """rotblend with args: exit 2, one line saying `match`, nothing new in tmp_path."""
     before = listing(tmp_path)
+    source = args[1] if os.path.isfile(args[1]) else None
+    sha = digest(source) if source else None
     status, text = run_cli(*args, check=False)
+    assert sha is None or digest(source) == sha  # the input, untouched
     lines = text.strip().splitlines()
     assert status == 2 and len(lines) == 1, text
     assert lines[0].startswith("rotblend: error: ") and match in lines[0], lines[0]
