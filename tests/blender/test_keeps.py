@@ -197,7 +197,7 @@ def test_linked_duplicates_share_one_copy():
 
 
 def test_in_place_refuses_owners_that_need_different_bakes():
-    a, _ = sharing("ZXY")
+    a, b = sharing("ZXY")
     before = scenes.snapshot(a.animation_data.action)
     with pytest.raises(Refusal, match=r"action '.*' is shared by A, B, whose bakes differ"):
         run([a, b], in_place=True)
