@@ -3,6 +3,7 @@ Nothing is changed until every target has passed its checks."""
 import time
 from dataclasses import dataclass
 
+import bpy
 import numpy as np
 
 from ..core import frames as frames_mod
@@ -410,6 +411,9 @@ def chosen_actions(targets, options, report):
     if missing:
         raise Refusal(f"no action named {', '.join(map(repr, missing))} on the chosen targets (active or in their NLA "
                       f"strips; theirs: {', '.join(sorted({a.name for p in out.values() for a in p} | {x['action'] for x in left_out})) or 'none'})")
+    mine_all = {a.name_full for acts in out.values() for a in acts} | {x["action"] for x in left_out}
+    left_out += [{"action": a.name, "owner": None, "why": "not an action of the chosen targets"}
+                 for a in bpy.data.actions if a.name_full not in mine_all and a.name not in mine_all]
     report["actions"]["left_out"] = left_out
     return out
 

@@ -59,6 +59,21 @@ def with_strip(ob, strip_curves, name="spin track", blend="REPLACE"):
     return track
 
 
+def test_a_channel_the_action_did_not_key_is_written_only_where_the_rebake_turns_it():
+    turned = scenes.keyed("turned", "XYZ", [(f, v[:2] + (0.0,)) for f, v in MULTI])
+    turned.animation_data.action.fcurves.remove(turned.animation_data.action.fcurves.find("rotation_euler", index=2))
+    still = scenes.keyed("still", "XYZ", [(f, (v[0], 0.0, 0.0)) for f, v in MULTI], index=0)
+    orphan = bpy.data.actions.new("orphan")
+    orphan.use_fake_user = True
+    r = run([turned, still])
+    t = {x["target"]: x for x in r["targets"]}
+    assert t["turned"]["new_channels"] == ["rotation_euler[2]"] and "new_channels" not in t["still"]
+    assert any("turned: rotation_euler[2] was not keyed" in n for n in r["notes"])
+    assert turned.animation_data.action.fcurves.find("rotation_euler", index=2) is not None
+    assert [fc.array_index for fc in still.animation_data.action.fcurves] == [0]
+    assert {"action": "orphan", "owner": None, "why": "not an action of the chosen targets"} in r["actions"]["left_out"]
+
+
 # -- NLA strips beneath the action
 
 def test_an_nla_strip_beneath_still_plays_with_the_action():
