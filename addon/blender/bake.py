@@ -145,18 +145,18 @@ def plan_target(native, target, options, action=None, budget=None):
                           "turn on 'Bake Modifiers' to bake through them")
     cyclic = cycles(target, prop, curves)
     keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
-    frames, inside, span = segments.in_range(frames_mod.union_of_key_frames(keyed), options.frame_start,
+    frames, inside, span = frames_mod.in_range(frames_mod.union_of_key_frames(keyed), options.frame_start,
                                              options.frame_end)
     if span is None:
         return None
     cyclic &= bool(inside.all())  # a range that cuts the loop leaves its seam as Blender plays it
     origin = frames[span[0]] if options.frame_start is None else options.frame_start
-    count = segments.sample_count(origin, frames[0], frames[-1], options.step)
+    count = frames_mod.sample_count(origin, frames[0], frames[-1], options.step)
     if budget is not None and count > budget:
         raise Refusal(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every {options.step:g}) "
                       f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
                       "targets or a larger max_samples")
-    samples = segments.with_keys(segments.grid(origin, frames[0], frames[-1], options.step), frames)
+    samples = segments.with_keys(frames_mod.grid(origin, frames[0], frames[-1], options.step), frames)
     if options.bake_modifiers and inside.all() and any(m.type != "CYCLES" for fc in curves if fc is not None
                                                        for m in fc.modifiers):
         # what the modifiers play between the keys is read at every sample, and each sample is a key;
@@ -212,7 +212,7 @@ def plan_target(native, target, options, action=None, budget=None):
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 path_quats[at], order, kinds, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
-                segments.partial_segments(frames, span, options.frame_start, options.frame_end), mode)
+                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode)
 
 
 @dataclass

@@ -1,23 +1,47 @@
-"""Key times and sample frames, as arrays."""
+"""Key times and sample frames, as arrays: which keys a frame range bakes, and where the samples fall."""
 import numpy as np
 
 
-def union_of_key_frames(per_channel, start=None, end=None):
-    """Sorted union of the key frames of several channels, within [start, end] where given."""
-    frames = np.unique(np.concatenate([np.asarray(f, float) for f in per_channel])) if per_channel else np.empty(0)
-    if start is not None:
-        frames = frames[frames >= start - 1e-6]
-    if end is not None:
-        frames = frames[frames <= end + 1e-6]
-    return frames
+def union_of_key_frames(per_channel):
+    """Sorted union of the key frames of several channels."""
+    return np.unique(np.concatenate([np.asarray(f, float) for f in per_channel])) if per_channel else np.empty(0)
 
 
-def sample_frames(start, end, step):
-    """start, start + step, ... up to end, and end itself (so the last key is always sampled)."""
-    if end <= start:
-        return np.array([float(start)])
-    n = int(np.floor((end - start) / step + 1e-9)) + 1
-    frames = start + step * np.arange(n, dtype=float)
-    if frames[-1] < end - 1e-9:
-        frames = np.append(frames, float(end))
-    return frames
+def in_range(frames, start=None, end=None):
+    """The keys a bake over [start, end] plans with, and which of their segments it may change: the
+    keys inside the range and one more on each side, whose segments stay as Blender plays them (the
+    keys beyond give the curve its shape at the range's first and last key, and the rebake meets
+    Blender's playback there). Returns (frames, inside (K-1,) bool, (first, last) index of the keys
+    inside, or None where none is)."""
+    lo = np.searchsorted(frames, -np.inf if start is None else start - 1e-6)
+    hi = np.searchsorted(frames, np.inf if end is None else end + 1e-6) - 1
+    if hi < lo:
+        return frames[:0], np.zeros(0, bool), None
+    a, b = max(lo - 1, 0), min(hi + 1, len(frames) - 1)
+    reach = frames[a:b + 1]
+    k = np.arange(a, b)
+    return reach, (k >= lo) & (k + 1 <= hi), (lo - a, hi - a)
+
+
+def sample_count(origin, start, end, step):
+    """How many samples origin + n * step fall in [start, end]: checked before they are made."""
+    return max(int(np.floor((end - origin) / step + 1e-9)) - int(np.ceil((start - origin) / step - 1e-9)) + 1, 0)
+
+
+def grid(origin, start, end, step):
+    """origin + n * step for every n that falls in [start, end], and start and end themselves."""
+    n0 = int(np.ceil((start - origin) / step - 1e-9))
+    return np.union1d(origin + step * np.arange(n0, n0 + sample_count(origin, start, end, step), dtype=float),
+                      [start, end])
+
+
+def partial_segments(frames, span, start, end):
+    """[(from, to)] the frames of the range [start, end] that lie in a segment reaching out of it (a
+    bake leaves them as Blender plays them); see in_range."""
+    out = []
+    a, b = span
+    if start is not None and a > 0 and start < frames[a] - 1e-6:
+        out.append((float(start), float(frames[a])))
+    if end is not None and b < len(frames) - 1 and end > frames[b] + 1e-6:
+        out.append((float(frames[b]), float(end)))
+    return out

@@ -35,11 +35,21 @@ def test_bad_options(change, message):
 
 
 def test_frames():
-    assert list(frames.sample_frames(1, 3, 0.5)) == [1, 1.5, 2, 2.5, 3]
-    assert list(frames.sample_frames(0, 1, 0.3)) == pytest.approx([0, 0.3, 0.6, 0.9, 1.0])  # the end key too
-    assert list(frames.sample_frames(4, 4, 1)) == [4]
-    assert list(frames.union_of_key_frames([[1, 5, 9], [1, 3]], 2, 8)) == [3, 5]
+    assert list(frames.grid(1, 1, 3, 0.5)) == [1, 1.5, 2, 2.5, 3]
+    assert list(frames.grid(0, 0, 1, 0.3)) == pytest.approx([0, 0.3, 0.6, 0.9, 1.0])  # the end key too
+    assert list(frames.grid(4, 4, 4, 1)) == [4]
+    assert list(frames.grid(15, 10, 20, 2)) == [10, 11, 13, 15, 17, 19, 20]  # on the range's grid, and the ends
+    assert frames.sample_count(0, 0, 1e3, 1e-6) == 10 ** 9 + 1  # counted, not made
+    assert list(frames.union_of_key_frames([[1, 5, 9], [1, 3]])) == [1, 3, 5, 9]
     assert list(frames.union_of_key_frames([])) == []
+    keys = np.array([1.0, 10, 20, 30, 40])
+    reach, inside, span = frames.in_range(keys, 15, 35)  # the keys inside, and one beyond on each side
+    assert reach.tolist() == [10, 20, 30, 40] and inside.tolist() == [False, True, False] and span == (1, 2)
+    assert frames.partial_segments(reach, span, 15, 35) == [(15.0, 20.0), (30.0, 35.0)]
+    reach, inside, span = frames.in_range(keys)
+    assert reach.tolist() == keys.tolist() and inside.all() and span == (0, 4)
+    assert frames.partial_segments(reach, span, None, None) == []
+    assert frames.in_range(keys, 12, 18)[2] is None  # no key inside: nothing to bake
 
 
 def test_checks_name_target_channel_and_frame():
