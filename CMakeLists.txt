@@ -15,6 +15,10 @@ find_program(ROTBLEND_BLENDER_DEFAULT blender)
 set(ROTBLEND_BLENDER "${ROTBLEND_BLENDER_DEFAULT}" CACHE FILEPATH
     "The Blender the add-on is built for: its Python decides the native module's ABI")
 
+# At the top: tests/ runs the Python tests with the interpreter found here (newer CMake keeps
+# Python3_EXECUTABLE in the directory that found it, not in the cache).
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RotblendBlender)
 

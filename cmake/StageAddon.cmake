@@ -1,6 +1,7 @@
-# cmake -DSRC=<addon dir> -DMODULE=<native module file> -DMANIFEST=<blender_manifest.toml> -DOUT=<dir>
-#       -DVERSION=<x.y.z> -P StageAddon.cmake
-# Lays out OUT/rotblend_addon (the package, with the native module inside) and makes
+# cmake -DSRC=<addon dir> -DMODULES=<native module files, |-separated> -DMANIFEST=<blender_manifest.toml>
+#       -DOUT=<dir> -DVERSION=<x.y.z> -P StageAddon.cmake
+# Lays out OUT/rotblend_addon (the package, with the native modules inside: one per Python, each
+# named by its EXT_SUFFIX, so that Python imports the one it can load) and makes
 # OUT/rotblend-<version>-legacy.zip (Blender 3.x: Preferences > Add-ons > Install) and
 # OUT/rotblend-<version>-extension.zip (Blender 4.2+: manifest at the root).
 set(pkg ${OUT}/rotblend_addon)
@@ -12,7 +13,10 @@ foreach(f ${sources})
     file(COPY ${SRC}/${f} DESTINATION ${pkg}/${dir})
   endif()
 endforeach()
-file(COPY ${MODULE} DESTINATION ${pkg})
+string(REPLACE "|" ";" modules "${MODULES}")
+foreach(m ${modules})
+  file(COPY ${m} DESTINATION ${pkg})
+endforeach()
 file(COPY ${pkg}/ DESTINATION ${OUT}/extension)
 file(COPY ${MANIFEST} DESTINATION ${OUT}/extension)
 execute_process(COMMAND ${CMAKE_COMMAND} -E tar cf ${OUT}/rotblend-${VERSION}-legacy.zip --format=zip rotblend_addon

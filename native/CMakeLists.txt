@@ -1,6 +1,13 @@
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 2.6 CONFIG REQUIRED)
+# No version in find_package: Eigen's config accepts only its own major version (5.x would refuse
+# "3.4"), and pybind11's likewise; the lowest each needs is checked instead.
+find_package(Eigen3 REQUIRED NO_MODULE)
+if(Eigen3_VERSION VERSION_LESS 3.4)
+  message(FATAL_ERROR "rotblend: Eigen ${Eigen3_VERSION} found; it needs Eigen 3.4 or later (libeigen3-dev)")
+endif()
+find_package(pybind11 CONFIG REQUIRED)
+if(pybind11_VERSION VERSION_LESS 2.10)
+  message(FATAL_ERROR "rotblend: pybind11 ${pybind11_VERSION} found; it needs 2.10 or later (pybind11-dev)")
+endif()
 
 set(ROTBLEND_WARNINGS -Wall -Wextra)
 
@@ -48,6 +55,44 @@ if(BLENDER_PYTHON_VERSION)
     set(ROTBLEND_BLENDER_MODULE rotblend_blender CACHE INTERNAL "")
   endif()
 endif()
+
+# The same module for more Pythons, bundled beside it, so that one zip serves official Blender 4.2 to
+# 5.0 (CPython 3.11) and 5.1+ (3.13); Python picks the file of its own EXT_SUFFIX. Each entry is the
+# include directory of a Python in another Debian root (ROOT/usr/include/python3.N, as scripts/matrix.sh
+# makes them): its multiarch pyconfig.h and, where the root has one, its pybind11 (one that knows
+# that Python) come from the same root; the compiler and the C library headers are this system's.
+set(ROTBLEND_EXTRA_PYTHONS "" CACHE STRING "More Python include directories (ROOT/usr/include/python3.N) to bundle the module for")
+set(ROTBLEND_EXTRA_MODULES "" CACHE INTERNAL "")
+set(extra_modules)
+foreach(inc ${ROTBLEND_EXTRA_PYTHONS})
+  if(NOT inc MATCHES "^(.*)/usr/include/python3\\.([0-9]+)/?$" OR NOT EXISTS "${inc}/Python.h")
+    message(FATAL_ERROR "rotblend: ROTBLEND_EXTRA_PYTHONS entry ${inc} is no ROOT/usr/include/python3.N with a Python.h")
+  endif()
+  set(root "${CMAKE_MATCH_1}")
+  set(minor "${CMAKE_MATCH_2}")
+  set(suffix ".cpython-3${minor}-x86_64-linux-gnu.so")
+  if(suffix STREQUAL BLENDER_PYTHON_EXT_SUFFIX)
+    continue()  # the Blender's own Python: that module is there already
+  endif()
+  set(shim ${PROJECT_BINARY_DIR}/pythons/3.${minor})  # only that root's Python and pybind11 headers
+  file(MAKE_DIRECTORY ${shim}/x86_64-linux-gnu)
+  file(CREATE_LINK ${root}/usr/include/x86_64-linux-gnu/python3.${minor} ${shim}/x86_64-linux-gnu/python3.${minor} SYMBOLIC)
+  set(pybind11_include ${pybind11_INCLUDE_DIRS})
+  if(EXISTS ${root}/usr/include/pybind11/pybind11.h)
+    file(CREATE_LINK ${root}/usr/include/pybind11 ${shim}/pybind11 SYMBOLIC)
+    set(pybind11_include ${shim})
+  endif()
+  add_library(rotblend_py3${minor} MODULE python/module.cpp)
+  target_include_directories(rotblend_py3${minor} PRIVATE ${pybind11_include} ${inc} ${shim})
+  target_link_libraries(rotblend_py3${minor} PRIVATE rotblend_core)
+  target_compile_definitions(rotblend_py3${minor} PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
+  set_target_properties(rotblend_py3${minor} PROPERTIES OUTPUT_NAME rotblend PREFIX "" SUFFIX "${suffix}"
+                        CXX_VISIBILITY_PRESET hidden
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/extra-python/3.${minor})
+  list(APPEND extra_modules rotblend_py3${minor})
+  message(STATUS "rotblend: also bundling the module for Python 3.${minor} (${inc})")
+endforeach()
+set(ROTBLEND_EXTRA_MODULES "${extra_modules}" CACHE INTERNAL "")
 
 if(ROTBLEND_TESTS)
   find_package(GTest REQUIRED)

@@ -43,6 +43,7 @@ class Plan:
     beneath: dict  # {channel: [NLA tracks]} whose strips beneath the action animate the channel
     partial: list  # [(from, to)] frames in the range, in segments reaching out of it: left as Blender plays them
     rotation_mode: str  # the target's, as the action was keyed for
+    user: object  # what plays the action: the AnimData (the active action) or an NLA strip (fcurves.py)
 
 
 def channel_quats(native, mode, values):
@@ -123,15 +124,16 @@ def cycles(target, prop, curves):
     return True
 
 
-def plan_target(native, target, options, action=None, budget=None):
-    """A Plan for the target's rotation keys in `action` (default: its active action), or None where it
-    has none in the frame range; raises Refusal for what must not bake, or where it would take more
-    than `budget` samples."""
+def plan_target(native, target, options, action=None, budget=None, user=None):
+    """A Plan for the target's rotation keys in `action` (default: its active action) as `user` plays
+    it (default: its AnimData), or None where it has none in the frame range; raises Refusal for what
+    must not bake, or where it would take more than `budget` samples."""
     anim_data = target.owner.animation_data
     action = action or (anim_data.action if anim_data else None)
     if action is None:
         return None
-    prop, curves = read.rotation_curves(target, action, anim_data)
+    user = user or anim_data
+    prop, curves = read.rotation_curves(target, action, user)
     muted = [fc is not None and read.muted(fc) for fc in curves]
     curves = [None if m else fc for fc, m in zip(curves, muted)]  # a muted channel plays its property's value
     for c, fc in enumerate(curves):
@@ -212,7 +214,7 @@ def plan_target(native, target, options, action=None, budget=None):
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 path_quats[at], order, kinds, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
-                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode)
+                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user)
 
 
 @dataclass
@@ -333,7 +335,7 @@ def _use(anim_data, action, out):
     for _, strip in read.strips(anim_data, every=True):
         if strip.action == action:
             frames = (strip.frame_start, strip.frame_end, strip.action_frame_start, strip.action_frame_end)
-            strip.action = out
+            fcurves.assign(strip, out)
             strip.frame_start, strip.frame_end, strip.action_frame_start, strip.action_frame_end = frames
 
 
@@ -348,20 +350,20 @@ def segment_modes(plan, same_channels, through_modifiers=False):
 
 def write_plan(plan, action, output, options):
     """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away)."""
-    target, anim_data = plan.target, plan.anim_data
+    target = plan.target
     if output.prop != plan.prop:
-        for c, fc in enumerate(read.rotation_curves(target, action, anim_data, plan.prop)[1]):
+        for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):
             if fc is not None and not plan.muted[c]:  # the old channels go (in the output action only);
-                fcurves.remove(action, anim_data, fc)  # muted ones stay as they were
+                fcurves.remove(action, plan.user, fc)  # muted ones stay as they were
     a, b = plan.span
     frames = plan.key_frames[a:b + 1]
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
     written, baked_away = 0, []
     for c in output.channels:
-        fc = fcurves.find(action, anim_data, path, c)
+        fc = fcurves.find(action, plan.user, path, c)
         if fc is None:
-            fc = fcurves.new(action, anim_data, path, c, target.group)
+            fc = fcurves.new(action, plan.user, path, c, target.group)
             if plan.cyclic:  # the new channels loop as the old ones did
                 fc.modifiers.new("CYCLES")
         if options.bake_modifiers:  # baked through; a Cycles modifier stays: the baked keys loop with it
@@ -377,43 +379,44 @@ def write_plan(plan, action, output, options):
 
 
 def actions_of(owner):
-    """The owner's actions: (its active action or None, [those of its NLA strips, muted or not])."""
+    """The owner's actions, each with what plays it (fcurves.py): [(its active action, its AnimData)]
+    and [(the action of each of its NLA strips, muted or not, the first strip playing it)]."""
     ad = owner.animation_data
     if ad is None:
-        return None, []
-    in_strips = []
+        return [], []
+    active = [(ad.action, ad)] if ad.action else []
+    in_strips = {}
     for _, strip in read.strips(ad, every=True):
-        if strip.action not in in_strips and strip.action != ad.action:
-            in_strips.append(strip.action)
-    return ad.action, in_strips
+        if strip.action != ad.action:
+            in_strips.setdefault(strip.action.name_full, (strip.action, strip))
+    return active, list(in_strips.values())
 
 
 def chosen_actions(targets, options, report):
-    """{owner name: [actions to bake]}: the active action; every one with all_actions; the named ones
-    with actions. Lists in report['actions'] what is baked and what is left out, and why. Raises
-    Refusal for a named action none of the targets has."""
-    out, left_out, found = {}, [], set()
+    """{owner name: [(action, what plays it)] to bake}: the active action; every one with all_actions;
+    the named ones with actions. Lists in report['actions'] what is baked and what is left out, and
+    why. Raises Refusal for a named action none of the targets has."""
+    out, left_out = {}, []
     for owner in {t.owner.name: t.owner for t in targets}.values():
         active, in_strips = actions_of(owner)
-        mine = ([active] if active else []) + in_strips
         if options.actions:
-            pick = [a for a in mine if a.name in options.actions]
+            pick = [(a, u) for a, u in active + in_strips if a.name in options.actions]
         else:
-            pick = mine if options.all_actions else mine[:1] if active else []
-        found |= {a.name for a in pick}
+            pick = active + in_strips if options.all_actions else active
         out[owner.name] = pick
-        for a in mine:
-            if a not in pick:
-                left_out.append({"action": a.name, "owner": owner.name,
-                                 "why": "not named in --action" if options.actions else
-                                 "in an NLA strip, not the active action: --all-actions or --action bakes it"})
-    missing = [n for n in options.actions if n not in found]
+        left_out += [{"action": a.name, "owner": owner.name,
+                      "why": "not named in --action" if options.actions else
+                      "in an NLA strip, not the active action: --all-actions or --action bakes it"}
+                     for a, u in active + in_strips if (a, u) not in pick]
+    chosen = {a.name_full for pick in out.values() for a, _ in pick}
+    missing = [n for n in options.actions if n not in {a.name for pick in out.values() for a, _ in pick}]
     if missing:
+        theirs = sorted({a.name for pick in out.values() for a, _ in pick} | {x["action"] for x in left_out})
         raise Refusal(f"no action named {', '.join(map(repr, missing))} on the chosen targets (active or in their NLA "
-                      f"strips; theirs: {', '.join(sorted({a.name for p in out.values() for a in p} | {x['action'] for x in left_out})) or 'none'})")
-    mine_all = {a.name_full for acts in out.values() for a in acts} | {x["action"] for x in left_out}
+                      f"strips; theirs: {', '.join(theirs) or 'none'})")
+    theirs = chosen | {x["action"] for x in left_out}
     left_out += [{"action": a.name, "owner": None, "why": "not an action of the chosen targets"}
-                 for a in bpy.data.actions if a.name_full not in mine_all and a.name not in mine_all]
+                 for a in bpy.data.actions if a.name_full not in theirs and a.name not in theirs]
     report["actions"]["left_out"] = left_out
     return out
 
@@ -427,8 +430,8 @@ def prepare(native, targets, options, report):
     actions = chosen_actions(targets, options, report)
     plans, budget = [], options.max_samples
     for t in targets:
-        for action in actions[t.owner.name]:
-            p = plan_target(native, t, options, action, budget)
+        for action, user in actions[t.owner.name]:
+            p = plan_target(native, t, options, action, budget, user)
             if p is None:
                 report["skipped"].append({"target": t.name, "action": action.name,
                                           "why": "no rotation keys" + (" in the frame range" if options.frame_start
@@ -445,7 +448,7 @@ def prepare(native, targets, options, report):
                          else ""))
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
     report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
-                                      for owner, acts in actions.items() for a in acts
+                                      for owner, acts in actions.items() for a, _ in acts
                                       if a.name not in report["actions"]["baked"]]
     if options.in_place:
         for p in plans:
@@ -544,5 +547,5 @@ def bake(native, targets, options, progress=None, truth=None):
 
 def keys_in(plan, action, output):
     """F-curve points of the target's rotation channels in the action after the bake."""
-    curves = read.rotation_curves(plan.target, action, plan.anim_data, output.prop)[1]
+    curves = read.rotation_curves(plan.target, action, plan.user, output.prop)[1]
     return sum(len(fc.keyframe_points) for fc in curves if fc is not None)

@@ -1,9 +1,12 @@
 """The one place that knows where an action keeps its F-curves: action.fcurves up to Blender 4.4,
-and the slotted actions' channelbags from 4.4 on (5.0 removed action.fcurves)."""
+and the slotted actions' channelbags from 4.4 on (5.0 removed action.fcurves).
+
+`user` is what plays the action, and so names its slot in 4.4+: the AnimData whose active action it
+is, or the NLA strip that plays it (both have action_slot)."""
 
 
-def _channelbag(action, anim_data, ensure=False):
-    slot = anim_data.action_slot if anim_data is not None else None
+def _channelbag(action, user, ensure=False):
+    slot = getattr(user, "action_slot", None) if user is not None else None
     if slot is None:
         if not ensure or not action.slots:
             return None
@@ -33,32 +36,33 @@ def every_curve(action):
     return list(action.fcurves)
 
 
-def find(action, anim_data, data_path, index):
+def find(action, user, data_path, index):
     if is_layered(action):
-        bag = _channelbag(action, anim_data)
+        bag = _channelbag(action, user)
         return bag.fcurves.find(data_path, index=index) if bag else None
     return action.fcurves.find(data_path, index=index)
 
 
-def new(action, anim_data, data_path, index, group):
+def new(action, user, data_path, index, group):
     if is_layered(action):
-        return _channelbag(action, anim_data, ensure=True).fcurves.new(data_path, index=index, group_name=group)
+        return _channelbag(action, user, ensure=True).fcurves.new(data_path, index=index, group_name=group)
     return action.fcurves.new(data_path, index=index, action_group=group)
 
 
-def remove(action, anim_data, fcurve):
+def remove(action, user, fcurve):
     if is_layered(action):
-        _channelbag(action, anim_data).fcurves.remove(fcurve)
+        _channelbag(action, user).fcurves.remove(fcurve)
     else:
         action.fcurves.remove(fcurve)
 
 
-def assign(anim_data, action):
-    """Make action the active one, keeping the slot in 4.4+."""
-    slot = getattr(anim_data, "action_slot", None)
-    anim_data.action = action
+def assign(user, action):
+    """Make `user` (an AnimData: its active action; an NLA strip: the action it plays) play action,
+    keeping the slot in 4.4+ (the one of the same identifier)."""
+    slot = getattr(user, "action_slot", None)
+    user.action = action
     if slot is not None and hasattr(action, "slots"):
         for s in action.slots:
             if s.identifier == slot.identifier:
-                anim_data.action_slot = s
+                user.action_slot = s
                 break

@@ -6,11 +6,12 @@ from . import fcurves
 from .targets import CHANNELS
 
 
-def rotation_curves(target, action, anim_data, prop=None):
-    """(property, [F-curve or None per channel]) of the channels the target's rotation mode uses."""
+def rotation_curves(target, action, user, prop=None):
+    """(property, [F-curve or None per channel]) of the channels the target's rotation mode uses, in
+    action as `user` plays it (fcurves.py)."""
     prop, n = (prop, 4 if prop != "rotation_euler" else 3) if prop else CHANNELS[target.rotation_mode]
     path = target.data_path(prop)
-    return prop, [fcurves.find(action, anim_data, path, i) for i in range(n)]
+    return prop, [fcurves.find(action, user, path, i) for i in range(n)]
 
 
 def key_frames(fcurve):
@@ -67,7 +68,7 @@ def strip_channels(anim_data, data_path, channels):
     out = {}
     for track, strip in strips(anim_data):
         for c in range(channels):
-            fc = fcurves.find(strip.action, anim_data, data_path, c)
+            fc = fcurves.find(strip.action, strip, data_path, c)
             if fc is not None and not muted(fc) and len(fc.keyframe_points):
                 out.setdefault(c, []).append(track.name)
     return out

@@ -20,6 +20,9 @@ from rotblend_addon import native  # noqa: E402
 from rotblend_addon.blender import bake, importers, targets  # noqa: E402
 from rotblend_addon.core.options import BakeOptions  # noqa: E402
 
+sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
+import channels  # noqa: E402  F-curves in every Blender's API
+
 rb = native.load()
 
 
@@ -54,7 +57,7 @@ def nla_bake():
     bpy.ops.pose.select_all(action="SELECT")
     start, end = bpy.context.scene.frame_start, bpy.context.scene.frame_end
     bpy.ops.nla.bake(frame_start=start, frame_end=end, only_selected=True, bake_types={"POSE"})
-    return sum(len(fc.keyframe_points) for fc in ob.animation_data.action.fcurves)
+    return sum(len(fc.keyframe_points) for fc in channels.of(ob))
 
 
 def synthetic(frames, bones=100, key_every=10):
@@ -69,7 +72,7 @@ def synthetic(frames, bones=100, key_every=10):
         b = arm.edit_bones.new(f"b{n}")
         b.head, b.tail = (n, 0, 0), (n, 0, 1)
     bpy.ops.object.mode_set(mode="OBJECT")
-    action = bpy.data.actions.new("synthetic")
+    action = channels.new_action("synthetic")
     ob.animation_data_create().action = action
     rng = np.random.default_rng(0)
     key_frames = np.arange(1, frames + 1, key_every, dtype=float)
@@ -79,7 +82,7 @@ def synthetic(frames, bones=100, key_every=10):
         rv = np.cumsum(rng.normal(0, 0.4, (len(key_frames), 3)), axis=0)
         q = rb.eulers_to_quats(rv, "XYZ")  # any smooth-ish path of rotations
         for c in range(4):
-            fc = action.fcurves.new(pb.path_from_id("rotation_quaternion"), index=c, action_group=pb.name)
+            fc = channels.of(action).new(pb.path_from_id("rotation_quaternion"), index=c, action_group=pb.name)
             fc.keyframe_points.add(len(key_frames))
             co = np.empty(2 * len(key_frames))
             co[0::2], co[1::2] = key_frames, q[:, c]

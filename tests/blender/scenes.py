@@ -4,6 +4,8 @@ import math
 import bpy
 from mathutils import Euler, Quaternion
 
+import channels
+
 EULER_MODES = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 MODES = EULER_MODES + ("QUATERNION", "AXIS_ANGLE")
 PROP = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle"}
@@ -40,7 +42,7 @@ def key(holder, mode, frames, quats, interpolation="LINEAR", group=None):
             prev = holder.rotation_euler.copy()
         holder.keyframe_insert(PROP.get(mode, "rotation_euler"), frame=f, group=group or "")
     ad = holder.id_data.animation_data
-    for fc in ad.action.fcurves:
+    for fc in channels.of(ad.action):
         for kp in fc.keyframe_points:
             kp.interpolation = interpolation
 
@@ -56,7 +58,7 @@ def keyed(name, mode, keys, interpolation="BEZIER", easing="AUTO", holder=None, 
     for f, v in keys:
         setattr(holder, prop, v)
         holder.keyframe_insert(prop, index=index, frame=f, group=getattr(holder, "name", ""))
-    for fc in holder.id_data.animation_data.action.fcurves:
+    for fc in channels.of(holder.id_data):
         if fc.data_path.endswith(prop):
             for kp in fc.keyframe_points:
                 kp.interpolation, kp.easing = interpolation, easing
@@ -163,7 +165,7 @@ def along_turns(key_quats, turns, frames, key_frames):
 def snapshot(action):
     """Every key of every F-curve, for bit-for-bit comparisons."""
     out = {}
-    for fc in action.fcurves:
+    for fc in channels.of(action):
         out[(fc.data_path, fc.array_index)] = [
             tuple(float.hex(v) for v in (*kp.co, *kp.handle_left, *kp.handle_right)) + (kp.interpolation,)
             for kp in fc.keyframe_points]

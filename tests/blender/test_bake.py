@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from mathutils import Quaternion
 
+import channels
 import scenes
 from scenes import MODES, angle, holder_quaternion
 
@@ -69,7 +70,7 @@ def test_bake_matches_rotblend_resample(native, method, scheme, knots):
     # BEZIER keys with the scheme's own timing: the bake is rotblend.resample along Blender's turns
     holders = all_targets()
     for ob in {o for o, _ in holders}:
-        for fc in ob.animation_data.action.fcurves:
+        for fc in channels.of(ob):
             for kp in fc.keyframe_points:
                 kp.interpolation = "BEZIER"
     keys = shown(holders, FRAMES)
@@ -151,7 +152,7 @@ def test_a_one_axis_spin_bakes_to_itself_turns_and_all():
     frames = [1.0, 11.0, 21.0, 31.0, 41.0, 51.0, 61.0]
     quats = [Quaternion((0, 0, 1), a) for a in np.radians([0, 170, 340, 510, 680, 850, 1020])]
     ob = scenes.keyed_object("spin", "XYZ", frames, quats, location=False)
-    z = ob.animation_data.action.fcurves.find("rotation_euler", index=2)
+    z = channels.of(ob).find("rotation_euler", index=2)
     z.keyframe_points[0].co.y += 4 * math.pi
     z.update()
     before = scenes.snapshot(ob.animation_data.action)
@@ -186,8 +187,8 @@ def test_output_mode_quaternion_switches_the_target_and_leaves_the_original():
     assert bpy.ops.rotblend.bake(output_mode="QUATERNION") == {"FINISHED"}
     assert ob.rotation_mode == "QUATERNION"
     baked = ob.animation_data.action
-    assert {fc.data_path for fc in baked.fcurves} == {"rotation_quaternion", "location", "scale"}
-    assert {fc.data_path for fc in original.fcurves} == {"rotation_euler", "location", "scale"}
+    assert {fc.data_path for fc in channels.of(baked)} == {"rotation_quaternion", "location", "scale"}
+    assert {fc.data_path for fc in channels.of(original)} == {"rotation_euler", "location", "scale"}
     again = shown([(ob, ob)], FRAMES)[id(ob)]
     assert max(angle(a, b) for a, b in zip(keys, again)) < 1e-6
 
@@ -199,21 +200,21 @@ def test_in_place_writes_into_the_original_action():
     scenes.select_only(ob)
     assert bpy.ops.rotblend.bake(in_place=True) == {"FINISHED"}
     assert ob.animation_data.action is original and len(bpy.data.actions) == n_actions
-    assert len(original.fcurves.find("rotation_axis_angle", index=0).keyframe_points) == 36
+    assert len(channels.of(original).find("rotation_axis_angle", index=0).keyframe_points) == 36
 
 
 def test_bake_modifiers_bakes_through_them():
     ob = scenes.keyed_object("ob", "XYZ", FRAMES, QUATS, location=False)
-    fc = ob.animation_data.action.fcurves.find("rotation_euler", index=1)
+    fc = channels.of(ob).find("rotation_euler", index=1)
     fc.modifiers.new("NOISE").strength = 0.5
     frames = np.arange(FRAMES[0], FRAMES[-1] + 1)
     want = shown([(ob, ob)], frames)[id(ob)]  # Blender's own, noise and all
     scenes.select_only(ob)
     assert bpy.ops.rotblend.bake(bake_modifiers=True, scheme="linear") == {"FINISHED"}
     baked = ob.animation_data.action
-    assert not any(len(c.modifiers) for c in baked.fcurves)
-    assert len(ob.animation_data.action.fcurves.find("rotation_euler", index=1).keyframe_points) == len(frames)
-    assert len(bpy.data.actions["obAction"].fcurves.find("rotation_euler", index=1).modifiers) == 1
+    assert not any(len(c.modifiers) for c in channels.of(baked))
+    assert len(channels.of(ob).find("rotation_euler", index=1).keyframe_points) == len(frames)
+    assert len(channels.of(bpy.data.actions["obAction"]).find("rotation_euler", index=1).modifiers) == 1
     # keys were read at the union of key frames, through the noise: those frames come back exactly
     got = shown([(ob, ob)], FRAMES)[id(ob)]
     for f, q in zip(FRAMES, got):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from mathutils import Euler, Quaternion
 
+import channels
 import scenes
 
 
@@ -116,7 +117,7 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     # the ghost shows the original motion: at every frame its bones turn as the original action does
     bpy.context.scene.frame_set(20)
     pb = ghost.pose.bones["bone_QUATERNION"]
-    fcs = [original.fcurves.find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
+    fcs = [channels.of(original).find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
     want = Quaternion([fc.evaluate(20) for fc in fcs]).normalized()
     assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
     with pytest.raises(RuntimeError, match="ghost: plays the original action"):
@@ -133,7 +134,7 @@ def test_the_ghost_keeps_the_modes_of_the_original_when_the_bake_switches_to_qua
     pb = bpy.data.objects["rig.original"].pose.bones["bone_ZXY"]
     assert pb.rotation_mode == "ZXY"
     bpy.context.scene.frame_set(20)
-    fcs = [original.fcurves.find(pb.path_from_id("rotation_euler"), index=i) for i in range(3)]
+    fcs = [channels.of(original).find(pb.path_from_id("rotation_euler"), index=i) for i in range(3)]
     want = Euler([fc.evaluate(20) for fc in fcs], "ZXY").to_quaternion()
     assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
 

@@ -11,6 +11,7 @@ import pytest
 from mathutils import Quaternion
 from scipy.spatial.transform import Rotation
 
+import channels
 import scenes
 from scenes import angle, keyed
 
@@ -72,7 +73,7 @@ def test_every_easing_and_hand_set_handles_on_one_axis_play_as_before():
             holders.append(keyed(f"{e}_{ease}", "XYZ", keys, interpolation=e, easing=ease, index=1))
     for handle in ("FREE", "ALIGNED"):
         ob = keyed(f"hand_{handle}", "XYZ", keys, index=1)
-        y = ob.animation_data.action.fcurves.find("rotation_euler", index=1)
+        y = channels.of(ob).find("rotation_euler", index=1)
         for kp, dy in zip(y.keyframe_points, (1.5, -0.8, 0.4)):  # overshooting, lopsided handles
             kp.handle_left_type = kp.handle_right_type = handle
             kp.handle_right = (kp.co.x + 4, kp.co.y + dy)
@@ -211,7 +212,7 @@ def test_holds_at_both_ends_and_inside_hold_exactly(scheme):
 def chord_progress(ob, prop, frames, t):
     """Blender's own timing of each segment, by an independent formula: the channels' motion
     (fcurve.evaluate) projected on the segment's chord."""
-    curves = [fc for fc in ob.animation_data.action.fcurves if fc.data_path == prop]
+    curves = [fc for fc in channels.of(ob) if fc.data_path == prop]
     v = np.array([[fc.evaluate(x) for fc in curves] for x in t])
     k = np.clip(np.searchsorted(frames, t, side="right") - 1, 0, len(frames) - 2)
     a = np.array([[fc.evaluate(frames[i]) for fc in curves] for i in k])
@@ -283,11 +284,11 @@ def test_a_cycle_loops_seamlessly_and_keeps_looping(mode, output_mode, timing):
     frames = [1.0, 9.0, 17.0, 25.0, 33.0]
     quats = [Quaternion(Rotation.from_euler("xyz", e).as_quat()[[3, 0, 1, 2]]) for e in eulers]
     ob = scenes.keyed_object("walk", mode, frames, quats, interpolation="BEZIER", location=False)
-    for fc in ob.animation_data.action.fcurves:
+    for fc in channels.of(ob):
         fc.modifiers.new("CYCLES")
     scenes.select_only(ob)
     assert bpy.ops.rotblend.bake(output_mode=output_mode, step=0.25, timing=timing) == {"FINISHED"}
-    baked = [fc for fc in ob.animation_data.action.fcurves if "rotation" in fc.data_path]
+    baked = [fc for fc in channels.of(ob) if "rotation" in fc.data_path]
     assert baked and all([m.type for m in fc.modifiers] == ["CYCLES"] for fc in baked)
     period = frames[-1] - frames[0]
     t = np.arange(frames[0], frames[-1] + 1e-9, 0.25)

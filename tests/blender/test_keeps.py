@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from mathutils import Quaternion
 
+import channels
 import scenes
 from rotblend_addon.blender import bake, importers, targets
 from rotblend_addon.core.checks import Refusal
@@ -31,13 +32,13 @@ def run(obs, **options):
 
 
 def no_two_keys_on_a_frame(action):
-    for fc in action.fcurves:
+    for fc in channels.of(action):
         co = np.array([kp.co.x for kp in fc.keyframe_points])
         assert (np.diff(co) > 1e-3).all(), (fc.data_path, fc.array_index)
 
 
 def curve(action, path, index, keys, interpolation="BEZIER"):
-    fc = action.fcurves.new(path, index=index)
+    fc = channels.of(action).new(path, index=index)
     fc.keyframe_points.add(len(keys))
     for kp, (f, v) in zip(fc.keyframe_points, keys):
         kp.co = (f, v)
@@ -48,7 +49,7 @@ def curve(action, path, index, keys, interpolation="BEZIER"):
 
 def with_strip(ob, strip_curves, name="spin track", blend="REPLACE"):
     """A track beneath ob's action whose one strip plays strip_curves {(path, index): keys} over 1-40."""
-    action = bpy.data.actions.new("strip action")
+    action = channels.new_action("strip action")
     for (path, index), keys in strip_curves.items():
         curve(action, path, index, keys)
     ad = ob.animation_data or ob.animation_data_create()
@@ -61,7 +62,7 @@ def with_strip(ob, strip_curves, name="spin track", blend="REPLACE"):
 
 def test_a_channel_the_action_did_not_key_is_written_only_where_the_rebake_turns_it():
     turned = scenes.keyed("turned", "XYZ", [(f, v[:2] + (0.0,)) for f, v in MULTI])
-    turned.animation_data.action.fcurves.remove(turned.animation_data.action.fcurves.find("rotation_euler", index=2))
+    channels.of(turned).remove(channels.of(turned).find("rotation_euler", index=2))
     still = scenes.keyed("still", "XYZ", [(f, (v[0], 0.0, 0.0)) for f, v in MULTI], index=0)
     orphan = bpy.data.actions.new("orphan")
     orphan.use_fake_user = True
@@ -69,8 +70,8 @@ def test_a_channel_the_action_did_not_key_is_written_only_where_the_rebake_turns
     t = {x["target"]: x for x in r["targets"]}
     assert t["turned"]["new_channels"] == ["rotation_euler[2]"] and "new_channels" not in t["still"]
     assert any("turned: rotation_euler[2] was not keyed" in n for n in r["notes"])
-    assert turned.animation_data.action.fcurves.find("rotation_euler", index=2) is not None
-    assert [fc.array_index for fc in still.animation_data.action.fcurves] == [0]
+    assert channels.of(turned).find("rotation_euler", index=2) is not None
+    assert [fc.array_index for fc in channels.of(still)] == [0]
     assert {"action": "orphan", "owner": None, "why": "not an action of the chosen targets"} in r["actions"]["left_out"]
 
 
@@ -85,13 +86,13 @@ def test_an_nla_strip_beneath_still_plays_with_the_action():
     r = run([ob])
     after = scenes.playback([ob], QUARTERS)[0]
     assert worst_deg(before, after) < 0.01
-    assert [fc.array_index for fc in ob.animation_data.action.fcurves] == [0]  # no Y or Z keys to mask the strip
+    assert [fc.array_index for fc in channels.of(ob)] == [0]  # no Y or Z keys to mask the strip
     assert r["targets"][0]["written_channels"] == 0
 
 
 def test_a_strip_beneath_channels_the_action_does_not_key_is_refused_by_track():
     ob = scenes.keyed("tilt", "XYZ", [(f, v[:2] + (0.0,)) for f, v in MULTI])
-    ob.animation_data.action.fcurves.remove(ob.animation_data.action.fcurves.find("rotation_euler", index=2))
+    channels.of(ob).remove(channels.of(ob).find("rotation_euler", index=2))
     with_strip(ob, {("rotation_euler", 2): [(1, 0.0), (40, d(300))]})
     before = scenes.snapshot(ob.animation_data.action)
     with pytest.raises(Refusal, match=r"tilt: rotation_euler\[2\] is not keyed in action '.*', and NLA track "
@@ -139,18 +140,18 @@ def test_a_muted_channel_stays_muted_and_out_of_the_blend():
     ob = scenes.keyed("m", "XYZ", [(1, (0, 0, 0)), (20, (d(80), d(50), 0)), (40, (d(-60), d(-30), 0))])
     ob.rotation_euler = (d(15), 0, 0)  # what Blender plays for a muted X
     ac = ob.animation_data.action
-    ac.fcurves.find("rotation_euler", index=0).mute = True
+    channels.of(ac).find("rotation_euler", index=0).mute = True
     before, keys = scenes.playback([ob], QUARTERS)[0], scenes.snapshot(ac)
     run([ob])  # Y alone moves: one axis, as Blender plays it
     baked = ob.animation_data.action
     assert worst_deg(before, scenes.playback([ob], QUARTERS)[0]) < 0.01
     assert scenes.snapshot(baked)[("rotation_euler", 0)] == keys[("rotation_euler", 0)]
-    assert baked.fcurves.find("rotation_euler", index=0).mute
+    assert channels.of(baked).find("rotation_euler", index=0).mute
 
 
 def test_a_muted_channel_the_rebake_would_turn_is_refused():
     ob = scenes.keyed("m", "XYZ", MULTI)
-    ob.animation_data.action.fcurves.find("rotation_euler", index=0).mute = True
+    channels.of(ob).find("rotation_euler", index=0).mute = True
     with pytest.raises(Refusal, match=r"m: rotation_euler\[0\] is muted, and the rebake of the other channels turns it"):
         run([ob])
 
@@ -158,7 +159,7 @@ def test_a_muted_channel_the_rebake_would_turn_is_refused():
 def test_quaternion_output_leaves_a_muted_channel_out():
     ob = scenes.keyed("m", "XYZ", MULTI)
     ob.rotation_euler = (d(15), 0, 0)
-    ob.animation_data.action.fcurves.find("rotation_euler", index=0).mute = True
+    channels.of(ob).find("rotation_euler", index=0).mute = True
     keys = [f for f, _ in MULTI]
     before = scenes.playback([ob], keys)[0]
     run([ob], output_mode="QUATERNION")
@@ -222,7 +223,7 @@ def test_in_place_refuses_owners_that_need_different_bakes():
 # -- frame ranges
 
 def handles_set_by_hand(ob):
-    for fc in ob.animation_data.action.fcurves:
+    for fc in channels.of(ob):
         for n, kp in enumerate(fc.keyframe_points):
             kp.handle_left_type = kp.handle_right_type = "FREE"
             kp.handle_left = (kp.co.x - 2.5, kp.co.y + 0.1 * (n % 3 - 1))
@@ -233,7 +234,7 @@ def handles_set_by_hand(ob):
 def key_data(action, below, above):
     """Everything of every key outside (below, above), bit for bit."""
     out = {}
-    for fc in action.fcurves:
+    for fc in channels.of(action):
         out[(fc.data_path, fc.array_index)] = [
             (tuple(float.hex(v) for v in (*kp.co, *kp.handle_left, *kp.handle_right)), kp.handle_left_type,
              kp.handle_right_type, kp.interpolation, kp.easing) for kp in fc.keyframe_points
@@ -292,7 +293,7 @@ def test_no_two_keys_on_one_frame(step, start, end):
     frames, quats = scenes.key_rotations()
     ob = scenes.keyed_object("s", "ZXY", frames, quats, interpolation="BEZIER")
     cyc = scenes.keyed_object("c", "QUATERNION", frames, quats, interpolation="BEZIER")
-    for fc in cyc.animation_data.action.fcurves:
+    for fc in channels.of(cyc):
         if fc.data_path == "rotation_quaternion":
             fc.modifiers.new("CYCLES")
     run([ob, cyc], step=step, frame_start=start, frame_end=end)
@@ -304,33 +305,33 @@ def test_no_two_keys_on_one_frame(step, start, end):
 
 def test_bake_modifiers_bakes_a_noise_at_every_sample_and_says_so():
     ob = scenes.keyed("n", "XYZ", MULTI)
-    noise = ob.animation_data.action.fcurves.find("rotation_euler", index=1).modifiers.new("NOISE")
+    noise = channels.of(ob).find("rotation_euler", index=1).modifiers.new("NOISE")
     noise.scale, noise.strength = 2.0, 0.6
     every = np.arange(1.0, 40.01, 1.0)
     before = scenes.playback([ob], every)[0]
     r = run([ob], bake_modifiers=True, timing="keys")
     baked = ob.animation_data.action
     assert worst_deg(before, scenes.playback([ob], every)[0]) < 0.01  # the noise is there, sample by sample
-    assert not any(m.type == "NOISE" for fc in baked.fcurves for m in fc.modifiers)
+    assert not any(m.type == "NOISE" for fc in channels.of(baked) for m in fc.modifiers)
     assert r["targets"][0]["modifiers_baked"] == [{"channel": "rotation_euler[1]", "modifier": "NOISE",
                                                    "frames": [1.0, 40.0]}]
-    assert any(m.type == "NOISE" for fc in bpy.data.actions[r["targets"][0]["original_action"]].fcurves
+    assert any(m.type == "NOISE" for fc in channels.of(bpy.data.actions[r["targets"][0]["original_action"]])
                for m in fc.modifiers)  # the original keeps it
 
 
 def test_a_modifier_reaching_out_of_the_frame_range_is_not_baked_away():
     ob = scenes.keyed("n", "XYZ", MULTI)
-    ob.animation_data.action.fcurves.find("rotation_euler", index=1).modifiers.new("NOISE")
+    channels.of(ob).find("rotation_euler", index=1).modifiers.new("NOISE")
     with pytest.raises(Refusal, match=r"n: rotation_euler\[1\]'s NOISE modifier plays outside the frame range"):
         run([ob], bake_modifiers=True, frame_start=15, frame_end=35)
 
 
 def test_a_cycles_modifier_stays_when_modifiers_are_baked():
     ob = scenes.keyed("c", "XYZ", MULTI[:-1] + [(40, (0.0, 0.0, 0.0))])
-    for fc in ob.animation_data.action.fcurves:
+    for fc in channels.of(ob):
         fc.modifiers.new("CYCLES")
     run([ob], bake_modifiers=True)
-    assert all([m.type for m in fc.modifiers] == ["CYCLES"] for fc in ob.animation_data.action.fcurves)
+    assert all([m.type for m in fc.modifiers] == ["CYCLES"] for fc in channels.of(ob))
 
 
 # -- the smaller promises
@@ -342,8 +343,8 @@ def test_rekey_thins_rotation_channels_only():
         ob.keyframe_insert("delta_rotation_euler", index=0, frame=f)
     importers.rekey_rotations(4)
     ac = ob.animation_data.action
-    assert len(ac.fcurves.find("rotation_euler", index=0).keyframe_points) == 6
-    assert len(ac.fcurves.find("delta_rotation_euler", index=0).keyframe_points) == 20
+    assert len(channels.of(ac).find("rotation_euler", index=0).keyframe_points) == 6
+    assert len(channels.of(ac).find("delta_rotation_euler", index=0).keyframe_points) == 20
 
 
 def test_euler_output_stays_on_the_solution_of_the_curves_it_replaces():
@@ -351,9 +352,9 @@ def test_euler_output_stays_on_the_solution_of_the_curves_it_replaces():
     keys = [(1, (d(60), 0, 0)), (10, (d(60), d(85), d(20))), (20, (d(60), d(95), d(-30))), (30, (d(100), d(60), d(10)))]
     ob = scenes.keyed("g", "XYZ", keys)
     f = np.arange(1.0, 30.01, 0.25)
-    before = np.array([[fc.evaluate(x) for x in f] for fc in ob.animation_data.action.fcurves])
+    before = np.array([[fc.evaluate(x) for x in f] for fc in channels.of(ob)])
     run([ob])
-    after = np.array([[fc.evaluate(x) for x in f] for fc in ob.animation_data.action.fcurves])
+    after = np.array([[fc.evaluate(x) for x in f] for fc in channels.of(ob)])
     assert np.degrees(np.abs(after - before)).max() < 90  # the other solution is 180 away in X and Z
     assert np.allclose(after[:, -1], keys[-1][1], atol=1e-6)
 
@@ -374,7 +375,7 @@ def test_the_report_counts_f_curve_points_read_and_written():
     ob = scenes.keyed("p", "XYZ", MULTI)
     r = run([ob], step=0.5)
     t = r["targets"][0]
-    points = sum(len(fc.keyframe_points) for fc in ob.animation_data.action.fcurves)
+    points = sum(len(fc.keyframe_points) for fc in channels.of(ob))
     assert t["key_frames"] == 5 and t["keys_read"] == 15
     assert t["keys_written"] == t["keys_after"] == points == 3 * t["samples"]
     assert r["totals"]["keys_written"] == points

@@ -6,6 +6,7 @@ import tempfile
 import bpy
 import pytest
 
+import channels
 import scenes
 from rotblend_addon.blender import bake, targets
 from rotblend_addon.core.checks import Refusal
@@ -40,14 +41,14 @@ def rig():
 
 def test_driver_on_a_rotation_channel():
     bad = rig()
-    bad.animation_data.action.fcurves.remove(bad.animation_data.action.fcurves.find("rotation_quaternion", index=2))
+    channels.of(bad).remove(channels.of(bad).find("rotation_quaternion", index=2))
     bad.driver_add("rotation_quaternion", 2)
     refuse(r"bad: rotation_quaternion\[2\] has a driver")
 
 
 def test_fcurve_modifier_unless_asked():
     bad = rig()
-    bad.animation_data.action.fcurves.find("rotation_quaternion", index=1).modifiers.new("NOISE")
+    channels.of(bad).find("rotation_quaternion", index=1).modifiers.new("NOISE")
     refuse(r"bad: rotation_quaternion\[1\] has F-curve modifiers \(NOISE\).*Bake Modifiers")
     assert bpy.ops.rotblend.bake(bake_modifiers=True) == {"FINISHED"}
 
@@ -55,7 +56,7 @@ def test_fcurve_modifier_unless_asked():
 def test_a_cycles_modifier_on_some_channels_only():
     # a loop is baked when every rotation channel loops; one looping channel alone is no loop
     bad = rig()
-    bad.animation_data.action.fcurves.find("rotation_quaternion", index=1).modifiers.new("CYCLES")
+    channels.of(bad).find("rotation_quaternion", index=1).modifiers.new("CYCLES")
     refuse(r"bad: only some of rotation_quaternion's channels have a Cycles modifier")
     refuse(r"bad: only some of rotation_quaternion's channels", bake_modifiers=True)
 
@@ -63,14 +64,14 @@ def test_a_cycles_modifier_on_some_channels_only():
 def test_a_mirroring_cycles_modifier():
     bad = rig()
     for i in range(4):
-        bad.animation_data.action.fcurves.find("rotation_quaternion", index=i).modifiers.new("CYCLES").mode_after = "MIRROR"
+        channels.of(bad).find("rotation_quaternion", index=i).modifiers.new("CYCLES").mode_after = "MIRROR"
     refuse(r"bad: rotation_quaternion\[0\] has a Cycles modifier that mirrors \(REPEAT, MIRROR\)")
 
 
 def test_zero_quaternion_key():
     bad = rig()
     for i in range(4):
-        fc = bad.animation_data.action.fcurves.find("rotation_quaternion", index=i)
+        fc = channels.of(bad).find("rotation_quaternion", index=i)
         fc.keyframe_points[2].co.y = 0.0
         fc.update()  # as an edit in the Graph Editor leaves it
     refuse(r"bad: rotation_quaternion is the zero quaternion \(0, 0, 0, 0\) at frame 13")
@@ -78,7 +79,7 @@ def test_zero_quaternion_key():
 
 def test_non_finite_key():
     bad = rig()
-    fc = bad.animation_data.action.fcurves.find("rotation_quaternion", index=3)
+    fc = channels.of(bad).find("rotation_quaternion", index=3)
     fc.keyframe_points[1].co.y = math.nan
     fc.update()
     refuse(r"bad: rotation_quaternion\[3\] is nan at frame 9")
@@ -86,7 +87,7 @@ def test_non_finite_key():
 
 def test_pose_bone_refusals_name_the_bone():
     arm = scenes.armature("rig", ("XYZ",), FRAMES, QUATS)
-    arm.animation_data.action.fcurves.find('pose.bones["bone_XYZ"].rotation_euler', index=0).modifiers.new("NOISE")
+    channels.of(arm).find('pose.bones["bone_XYZ"].rotation_euler', index=0).modifiers.new("NOISE")
     scenes.select_only(arm)
     refuse(r"rig: bone 'bone_XYZ': pose.bones\[\"bone_XYZ\"\].rotation_euler\[0\] has F-curve modifiers")
 

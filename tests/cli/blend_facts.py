@@ -9,6 +9,7 @@ import bpy
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
+import channels  # noqa: E402
 from scenes import angle  # noqa: E402  rotation angle in radians, q ~ -q
 
 args = sys.argv[sys.argv.index("--") + 1:]
@@ -19,7 +20,7 @@ def shown(holder):
     return np.array(tuple(holder.matrix_basis.to_quaternion()), float)
 
 
-facts = {"actions": {a.name: {"fake_user": a.use_fake_user, "users": a.users, "fcurves": len(a.fcurves)}
+facts = {"actions": {a.name: {"fake_user": a.use_fake_user, "users": a.users, "fcurves": len(channels.of(a))}
                      for a in bpy.data.actions}, "objects": {}}
 scene = bpy.context.scene
 for ob in bpy.data.objects:
@@ -28,7 +29,7 @@ for ob in bpy.data.objects:
         continue
     baked = ad.action
     original = bpy.data.actions.get(baked.name[:-len(".rotblend")]) if baked.name.endswith(".rotblend") else None
-    frames = sorted({kp.co[0] for fc in baked.fcurves if "rotation" in fc.data_path for kp in fc.keyframe_points})
+    frames = sorted({kp.co[0] for fc in channels.of(baked) if "rotation" in fc.data_path for kp in fc.keyframe_points})
     frames = frames[:max_frames]
     worst, steps, sign_flips = {}, {}, 0
     for which, action in (("baked", baked), ("original", original)):
@@ -48,7 +49,7 @@ for ob in bpy.data.objects:
     flips = {}  # per action and bone: sign flips of the raw quaternion channels between keys
     for which, action in (("baked", baked), ("original", original)):
         for b in (ob.pose.bones if action else []):
-            fcs = [action.fcurves.find(b.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
+            fcs = [channels.of(action).find(b.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
             if all(fcs):
                 q = np.array([[kp.co[1] for kp in fc.keyframe_points] for fc in fcs]).T
                 flips.setdefault(which, {})[b.name] = int(np.sum(np.sum(q[1:] * q[:-1], axis=1) < 0))

@@ -12,6 +12,7 @@ args = sys.argv[sys.argv.index("--") + 1:]
 sys.path.insert(0, os.environ["ROTBLEND_ADDON_DIR"])
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
 from rotblend_addon.blender import importers  # noqa: E402  loading only: the same scene as the command saw
+import channels  # noqa: E402
 from scenes import angle  # noqa: E402  rotation angle in radians, q ~ -q
 
 path, report_path, rotate_mode, rekey = args[0], args[1], args[2], int(args[3])
@@ -32,7 +33,7 @@ for t in report["targets"]:
     ob = bpy.data.objects[t["object"]]
     pb = ob.pose.bones[t["bone"]]
     action = ob.animation_data.action = bpy.data.actions[t["action"]]  # the importer's others are in NLA tracks
-    fcs = [action.fcurves.find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
+    fcs = [channels.of(action).find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
     keys = np.array(t["series"]["key_frames"])
     raw_keys = np.array([[fc.evaluate(k) for fc in fcs] for k in keys])
     long_way = int(np.sum(np.sum(raw_keys[1:] * raw_keys[:-1], axis=1) < 0))

@@ -9,16 +9,19 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 ADDON_DIR = os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "build", "addon"))
 DATA = os.path.join(ROOT, "tests", "data")
+sys.path.insert(0, os.path.join(ROOT, "tests"))
+from blender_noise import without_blender_noise  # noqa: E402
+
 ENV = dict(os.environ, PATH="/usr/bin:" + os.environ.get("PATH", ""), ROTBLEND_ADDON_DIR=ADDON_DIR)
 
 
 def run_cli(*args, check=True):
-    """scripts/rotblend with these arguments: (exit status, output)."""
+    """scripts/rotblend with these arguments: (exit status, output, Blender's own start-up noise left out)."""
     p = subprocess.run([os.path.join(ROOT, "scripts", "rotblend"), *args], env=ENV, capture_output=True, text=True,
                        timeout=600)
     if check and p.returncode != 0:
         raise AssertionError(f"rotblend {' '.join(args)} exited {p.returncode}:\n{p.stdout}\n{p.stderr}")
-    return p.returncode, p.stdout + p.stderr
+    return p.returncode, without_blender_noise(p.stdout + p.stderr)
 
 
 def run_blender(script, *args, env=None, blend=None):

@@ -11,6 +11,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "blender"))
+import channels  # noqa: E402
 import scenes  # noqa: E402
 
 
@@ -23,7 +24,7 @@ facts = {}
 for ob in bpy.data.objects:
     baked = ob.animation_data.action
     original = bpy.data.actions[baked.name[:-len(".rotblend")]]
-    frames = sorted({kp.co[0] for fc in original.fcurves for kp in fc.keyframe_points})
+    frames = sorted({kp.co[0] for fc in channels.of(original) for kp in fc.keyframe_points})
     t = np.arange(frames[0] - 2, frames[-1] + 2.001, 0.25)
     before, after = playback(ob, original, t), playback(ob, baked, t)
     f = {"max_deg": float(np.degrees(max(scenes.angle(a, b) for a, b in zip(before, after))))}
@@ -57,6 +58,6 @@ for ob in bpy.data.objects:
         around = scenes.playback([ob], frames[-1] + np.arange(-1, 1.001, 0.25))[0]
         seam = [scenes.angle(x, y) for x, y in zip(around[:-1], around[1:])]
         f["seam_step_ratio"] = float(max(seam) / min(seam))
-        f["modifiers"] = sorted({m.type for fc in baked.fcurves for m in fc.modifiers})
+        f["modifiers"] = sorted({m.type for fc in channels.of(baked) for m in fc.modifiers})
     facts[ob.name] = f
 print("RESULT " + json.dumps(facts))

@@ -1,13 +1,35 @@
-"""The zips install as a user installs them, into a fresh Blender, and say clearly what is wrong when
-the native module is missing or built for another Python."""
+"""The zips install as a user installs them, into a fresh Blender (the add-on installer on 3.x,
+`blender -c extension install-file` on 4.2+), and say clearly what is wrong when the native module is
+missing or built for another Python. scripts/matrix.sh passes the one release zip it built on the
+host (ROTBLEND_RELEASE_ZIP, with its modules for several Pythons) to every Blender of the matrix."""
 import ast
 import glob
+import json
 import os
+import re
+import subprocess
 import sys
 import tomllib
 import zipfile
 
-from conftest import ADDON_DIR, ROOT, run_blender
+import pytest
+from conftest import ADDON_DIR, ENV, ROOT, run_blender
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RELEASE = os.environ.get("ROTBLEND_RELEASE_ZIP")  # the matrix's one extension zip, else this build's
+RUNNING = f"{sys.version_info.major}{sys.version_info.minor}"  # Debian's Blender runs the system's Python
+
+
+def blender_version():
+    out = subprocess.run(["blender", "--version"], env=ENV, capture_output=True, text=True).stdout
+    return tuple(int(x) for x in re.search(r"Blender (\d+)\.(\d+)", out).groups())
+
+
+def extension_zip():
+    if RELEASE:
+        return RELEASE
+    (z,) = glob.glob(os.path.join(ADDON_DIR, "rotblend-*-extension.zip"))
+    return z
 
 
 def legacy_zip():
@@ -27,16 +49,16 @@ def test_legacy_zip_installs_enables_and_bakes(tmp_path):
 
 
 def repacked(tmp_path, rename):
-    """The legacy zip with its native module renamed (to None: left out)."""
+    """The legacy zip with its native modules left out, or (rename) one of them under that name."""
     out = tmp_path / "broken.zip"
     with zipfile.ZipFile(legacy_zip()) as src, zipfile.ZipFile(out, "w") as dst:
+        modules = [i for i in src.infolist() if os.path.basename(i.filename).startswith("rotblend.")
+                   and i.filename.endswith(".so")]
         for item in src.infolist():
-            name = item.filename
-            if os.path.basename(name).startswith("rotblend.") and name.endswith(".so"):
-                if rename is None:
-                    continue
-                name = os.path.join(os.path.dirname(name), rename)
-            dst.writestr(name, src.read(item))
+            if item not in modules:
+                dst.writestr(item.filename, src.read(item))
+        if rename is not None:
+            dst.writestr(os.path.join(os.path.dirname(modules[0].filename), rename), src.read(modules[0]))
     return str(out)
 
 
@@ -53,7 +75,7 @@ def test_module_for_another_python_is_explained(tmp_path):
     assert not r["enabled"]
     assert "was built for Python 3.10" in r["enable_error"]
     assert f"This Blender runs Python {sys.version_info.major}.{sys.version_info.minor}" in r["enable_error"]
-    assert "needs rotblend.cpython-311" in r["enable_error"]
+    assert f"needs rotblend.cpython-{RUNNING}" in r["enable_error"]
 
 
 def test_extension_zip_has_its_manifest_at_the_root():
@@ -71,3 +93,38 @@ def test_extension_zip_has_its_manifest_at_the_root():
     bl_info = next(ast.literal_eval(n.value) for n in tree.body
                    if isinstance(n, ast.Assign) and n.targets[0].id == "bl_info")
     assert ".".join(map(str, bl_info["version"])) == manifest["version"]
+
+
+def test_the_zips_carry_a_module_for_this_blenders_python():
+    for z in (legacy_zip(), extension_zip()):
+        with zipfile.ZipFile(z) as f:
+            assert any(n.endswith(f"rotblend.cpython-{RUNNING}-x86_64-linux-gnu.so") for n in f.namelist()), z
+
+
+@pytest.mark.skipif(not RELEASE, reason="no release zip given (scripts/matrix.sh builds one on the host)")
+def test_the_release_zip_serves_the_pythons_of_official_builds():
+    # official Blender 4.2 to 5.0 bundle CPython 3.11, 5.1 and later 3.13
+    with zipfile.ZipFile(RELEASE) as f:
+        names = f.namelist()
+    for py in ("311", "313"):
+        assert f"rotblend.cpython-{py}-x86_64-linux-gnu.so" in names
+
+
+@pytest.mark.skipif(blender_version() < (4, 2), reason="Blender 4.2 brought the extension platform; 3.x installs "
+                                                       "the legacy zip (the test above)")
+def test_extension_zip_installs_with_blenders_own_command_and_bakes(tmp_path):
+    env = dict(ENV, BLENDER_USER_RESOURCES=str(tmp_path / "user"))
+    p = subprocess.run(["blender", "-b", "-c", "extension", "install-file", "-r", "user_default", "-e",
+                        extension_zip()], env=env, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    installed = glob.glob(str(tmp_path / "user" / "**" / "blender_manifest.toml"), recursive=True)
+    assert installed and "rotblend" in open(installed[0]).read()
+    # a fresh Blender with those preferences: the extension enabled, the operator baking
+    p = subprocess.run(["blender", "-b", "--python-exit-code", "1", "--python", os.path.join(HERE, "bake_with_operator.py")],
+                       env=env, capture_output=True, text=True, timeout=300)
+    lines = [line for line in p.stdout.splitlines() if line.startswith("RESULT ")]
+    assert p.returncode == 0 and lines, p.stdout[-3000:] + p.stderr[-3000:]
+    r = json.loads(lines[-1][len("RESULT "):])
+    assert r["module"].startswith("bl_ext.user_default.rotblend") and r["module_file"].endswith(
+        f"rotblend.cpython-{RUNNING}-x86_64-linux-gnu.so")
+    assert r["bake"] == ["FINISHED"] and r["action"] == "obAction.rotblend" and r["keys"] == 21
