@@ -30,7 +30,7 @@ def bake_properties():
                                         description="Bake only this range (off: each target's own keys' range)"),
         "frame_start": FloatProperty(name="Start", default=1.0, description="First frame to bake"),
         "frame_end": FloatProperty(name="End", default=250.0, description="Last frame to bake"),
-        "step": FloatProperty(name="Step", default=1.0, min=0.01, soft_max=10.0,
+        "step": FloatProperty(name="Step", default=1.0, min=opts.MIN_STEP, soft_max=10.0,
                               description="Frames between baked keys (0.5 for sub-frame keys, e.g. motion blur)"),
         "in_place": BoolProperty(name="In Place", default=False,
                                  description="Overwrite the original action (off: bake into a copy and keep the "

@@ -36,6 +36,7 @@ OUTPUT_MODES = {  # identifier: (label, description)
     "QUATERNION": ("Quaternion", "Switch every target to quaternion rotation"),
 }
 
+MIN_STEP = 0.02  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
 MAX_SAMPLES = 10_000_000  # per bake, all targets together: about 1 GB of working arrays
 
 
@@ -79,8 +80,9 @@ class BakeOptions:
             value = getattr(self, name)
             if value is not None and not math.isfinite(value):
                 raise OptionError(f"{name}: must be a finite number of frames (got {value})")
-        if not self.step > 0:
-            raise OptionError(f"step: must be positive (got {self.step})")
+        if not self.step >= MIN_STEP * (1 - 1e-6):  # the UI's float32 0.02 too
+            raise OptionError(f"step: must be {MIN_STEP} frames or more (got {self.step}): Blender 4.0 and later "
+                              "merge keys closer than 0.01 frame")
         if not self.max_samples >= 1:
             raise OptionError(f"max_samples: must be 1 or more (got {self.max_samples})")
         if self.actions and self.all_actions:

@@ -123,15 +123,18 @@ def segment_of(frames, t):
     return np.searchsorted(frames, t, side="right") - 1
 
 
+KEY_GAP = 0.0125  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
+
+
 def with_keys(samples, frames):
-    """The sample frames with every key frame inside their range added: keys stay keys."""
+    """The sample frames with every key frame inside their range added: keys stay keys. A sample
+    nearer a key than KEY_GAP is left out, so that Blender never merges it into the key."""
     inside = frames[(frames >= samples[0] - 1e-9) & (frames <= samples[-1] + 1e-9)]
     out = np.union1d(samples, inside)
     if not len(inside):
         return out
-    # a sample within 1e-6 of a key is that key (no two keys on one frame)
     i = np.clip(np.searchsorted(inside, out), 1, len(inside) - 1) if len(inside) > 1 else np.zeros(len(out), int)
-    near = np.minimum(np.abs(out - inside[i]), np.abs(out - inside[np.maximum(i - 1, 0)])) < 1e-6
+    near = np.minimum(np.abs(out - inside[i]), np.abs(out - inside[np.maximum(i - 1, 0)])) < KEY_GAP
     return out[np.isin(out, inside) | ~near]
 
 

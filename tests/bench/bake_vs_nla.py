@@ -73,7 +73,7 @@ def synthetic(frames, bones=100, key_every=10):
         b.head, b.tail = (n, 0, 0), (n, 0, 1)
     bpy.ops.object.mode_set(mode="OBJECT")
     action = channels.new_action("synthetic")
-    ob.animation_data_create().action = action
+    channels.assign(ob, action)
     rng = np.random.default_rng(0)
     key_frames = np.arange(1, frames + 1, key_every, dtype=float)
     for n in range(bones):

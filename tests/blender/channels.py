@@ -84,3 +84,19 @@ def new_action(name):
     if layered(action) or hasattr(action, "slots"):
         _bag(action, ensure=True)
     return action
+
+
+def assign(owner, action):
+    """owner plays action as its active action; in 4.4+ through the action's first slot where Blender
+    picks none itself (it does only for a slot named after the owner), as an animator sharing an action
+    between objects picks it."""
+    ad = owner.animation_data or owner.animation_data_create()
+    ad.action = action
+    if getattr(ad, "action_slot", "none") is None and action.slots:
+        ad.action_slot = action.slots[0]
+
+
+def select_bone(armature, name, state=True):
+    """Selects a bone for pose mode: Bone.select up to 4.x, PoseBone.select from 5.0."""
+    bone = armature.data.bones[name]
+    (bone if hasattr(bone, "select") else armature.pose.bones[name]).select = state

@@ -123,7 +123,7 @@ def test_pose_mode_bakes_the_selected_bones_only():
     scenes.select_only(arm)
     bpy.ops.object.mode_set(mode="POSE")
     for b in arm.data.bones:
-        b.select = b.name == "bone_QUATERNION"
+        channels.select_bone(arm, b.name, b.name == "bone_QUATERNION")
     assert bpy.ops.rotblend.bake() == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
     after = scenes.snapshot(arm.animation_data.action)

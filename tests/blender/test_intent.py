@@ -236,7 +236,7 @@ def test_multi_axis_bezier_segments_take_the_schemes_path_at_blenders_timing(nat
     k, s = chord_progress(ob, "rotation_quaternion", frames, np.arange(frames[0], frames[-1], 0.5))
     assert (s >= 0).all() and (s <= 1).all()  # BEZIER keys with automatic handles do not overshoot
     scenes.select_only(ob)
-    assert bpy.ops.rotblend.bake(scheme=scheme, step=dt) == {"FINISHED"}
+    assert bpy.ops.rotblend.bake(scheme=scheme, step=0.02) == {"FINISHED"}  # the finest: Blender 4+ merges finer
     # the path: every baked frame lies on the scheme's own curve through the keys (rotblend.resample,
     # checked against scipy in tests/python), somewhere in its segment
     t = np.arange(frames[0], frames[-1], 0.5)

@@ -174,11 +174,11 @@ def test_owners_of_one_action_each_play_their_own_rebake():
     obs = {n: scenes.keyed(n, "XYZ", MULTI) for n in ("A", "B", "A2", "B2")}
     shared = obs["A"].animation_data.action
     shared.name = "shared"
-    obs["B"].animation_data.action = shared
+    channels.assign(obs["B"], shared)
     for n in ("B", "B2"):
         obs[n].rotation_mode = "ZXY"
     for n in ("A2", "B2"):
-        obs[n].animation_data.action = obs[n].animation_data.action.copy()
+        channels.assign(obs[n], obs[n].animation_data.action.copy())
     r = run([obs["A"], obs["B"]])
     run([obs["A2"]]), run([obs["B2"]])
     pa, pb, pa2, pb2 = scenes.playback([obs[n] for n in ("A", "B", "A2", "B2")], QUARTERS)
@@ -195,7 +195,7 @@ def sharing(mode):
     a = scenes.keyed("A", "XYZ", MULTI)
     b = bpy.data.objects.new("B", None)
     bpy.context.scene.collection.objects.link(b)
-    b.animation_data_create().action = a.animation_data.action
+    channels.assign(b, a.animation_data.action)
     b.rotation_mode = mode
     return a, b
 

@@ -106,7 +106,7 @@ def test_linked_action_in_place():
         assert linked.library is not None
         ob = bpy.data.objects.new("user", None)
         bpy.context.scene.collection.objects.link(ob)
-        ob.animation_data_create().action = linked
+        channels.assign(ob, linked)
         scenes.select_only(ob)
         refuse(r"user: action 'LibAction' is linked from .*lib.blend and cannot be edited in place", in_place=True)
         assert bpy.ops.rotblend.bake() == {"FINISHED"}  # into a local copy, which is fine

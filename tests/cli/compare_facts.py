@@ -32,7 +32,8 @@ out = []
 for t in report["targets"]:
     ob = bpy.data.objects[t["object"]]
     pb = ob.pose.bones[t["bone"]]
-    action = ob.animation_data.action = bpy.data.actions[t["action"]]  # the importer's others are in NLA tracks
+    action = bpy.data.actions[t["action"]]  # the importer's others are in NLA tracks
+    channels.assign(ob, action)
     fcs = [channels.of(action).find(pb.path_from_id("rotation_quaternion"), index=i) for i in range(4)]
     keys = np.array(t["series"]["key_frames"])
     raw_keys = np.array([[fc.evaluate(k) for fc in fcs] for k in keys])

@@ -16,7 +16,7 @@ import scenes  # noqa: E402
 
 
 def playback(ob, action, t):
-    ob.animation_data.action = action
+    channels.assign(ob, action)
     return scenes.playback([ob], t)[0]
 
 
@@ -40,7 +40,7 @@ for ob in bpy.data.objects:
         turns = (kr[:-1].inv() * kr[1:]).as_rotvec()
         inside = (t >= frames[0]) & (t <= frames[-1])
         want = scenes.along_turns(keys, turns, t[inside], frames)
-        ob.animation_data.action = baked
+        channels.assign(ob, baked)
         f["off_slerp_deg"] = float(np.degrees(max(scenes.angle(a, b) for a, b in zip(np.asarray(after)[inside], want))))
     if ob.name == "flip":  # the angle turned between the first two keys, before and after
         first = (t >= frames[0]) & (t <= frames[1])
@@ -52,7 +52,7 @@ for ob in bpy.data.objects:
     if ob.name == "cycle":  # a second period plays the first again; the step across the seam is like the rest
         period = frames[-1] - frames[0]
         one = np.arange(frames[0], frames[-1] + 0.001, 0.25)
-        ob.animation_data.action = baked
+        channels.assign(ob, baked)
         a, b = scenes.playback([ob], one)[0], scenes.playback([ob], one + period)[0]
         f["second_period_deg"] = float(np.degrees(max(scenes.angle(x, y) for x, y in zip(a, b))))
         around = scenes.playback([ob], frames[-1] + np.arange(-1, 1.001, 0.25))[0]

@@ -73,7 +73,7 @@ def test_refusals_exit_non_zero_with_one_line(tmp_path, data):
                            check=False)
     assert status == 2 and "'squad' works only with method 'geodesic'" in text
     status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "0", check=False)
-    assert status == 2 and "step: must be positive" in text
+    assert status == 2 and "step: must be 0.02 frames or more" in text
 
 
 def png_size(path):

@@ -4,6 +4,7 @@ is baked, and the report says which were and which were not."""
 import hashlib
 import json
 import os
+import re
 
 import numpy as np
 import pytest
@@ -70,7 +71,8 @@ def test_outputs_that_would_overwrite_the_input_or_a_folder_are_refused(tmp_path
     (["--frame-end", "inf"], "frame_end: must be a finite number"),
     (["--frame-start", "nan"], "frame_start: must be a finite number"),
     (["--step", "inf"], "step: must be a finite number"),
-    (["--step", "-1"], "step: must be positive"),
+    (["--step", "-1"], "step: must be 0.02 frames or more"),
+    (["--step", "1e-6"], "step: must be 0.02 frames or more"),
     (["--bvh-rotate-mode", "FOO"], "argument --bvh-rotate-mode: invalid choice: 'FOO'"),
     (["--rekey", "0"], "rekey: must be 1 or more"),
     (["--max-samples", "0"], "max_samples: must be 1 or more"),
@@ -101,9 +103,10 @@ def test_broken_inputs_say_what_the_importer_said(tmp_path, data):
 
 def test_a_sample_budget_instead_of_running_out_of_memory(tmp_path, data):
     bvh = os.path.join(data, BVH)
-    # 31 bones x 993 frames / 1e-6: 3e10 samples; refused at the first target, before any is made
-    refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "1e-6",
-            match="samples (frames 1-994 every 1e-06) would pass the budget of 10,000,000")
+    # 31 bones x 993 frames / 0.02: 1.5 million samples; refused at the target that passes the budget,
+    # before its samples are made
+    refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--step", "0.02", "--max-samples", "1000000",
+            match="samples (frames 1-994 every 0.02) would pass the budget of 1,000,000")
     refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
             "--max-samples", "1000", match="budget of 1,000")
     status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
@@ -129,8 +132,9 @@ def test_every_animation_of_a_gltf_file_is_baked(tmp_path, data):
     status, text = run_cli("bake", src, "-o", out, "--report", report)
     assert "baked 3 targets" in text
     r = json.load(open(report))
-    assert r["actions"]["baked"] == ["CubicSpline Rotation_Cube.005", "Linear Rotation_Cube.006",
-                                     "Step Rotation_Cube.004"]
+    # named after the animation (Blender 3.4 and 4.3 append the object's name, 5.2 does not)
+    assert [animation(a) for a in r["actions"]["baked"]] == ["CubicSpline Rotation", "Linear Rotation",
+                                                             "Step Rotation"]
     left = {x["action"]: x["why"] for x in r["actions"]["left_out"]}
     assert len(left) == 6 and all(w == "no rotation keys of the chosen targets" for w in left.values())
     before, after = run_blender("actions_facts.py", src), run_blender("actions_facts.py", blend=out)
@@ -145,13 +149,21 @@ def test_every_animation_of_a_gltf_file_is_baked(tmp_path, data):
             assert low <= deg < high, (name, t, deg)
 
 
+def animation(action_name):
+    """The glTF animation an imported action holds: 'Walk' of 'Walk_root' (3.4, 4.3) or 'Walk' (5.2)."""
+    return re.sub(r"_(root|Cube\.\d+)$", "", action_name)
+
+
 def test_actions_named_on_the_command_line(tmp_path, data):
     fox = os.path.join(data, "Fox.glb")
     report = str(tmp_path / "r.json")
-    run_cli("bake", fox, "-o", str(tmp_path / "w.blend"), "--action", "Walk_root", "--report", report)
+    run_cli("compare", fox, "--report", report)
+    names = {animation(a): a for a in json.load(open(report))["actions"]["baked"]}
+    assert set(names) == {"Survey", "Walk", "Run"}
+    run_cli("bake", fox, "-o", str(tmp_path / "w.blend"), "--action", names["Walk"], "--report", report)
     r = json.load(open(report))
-    assert r["actions"]["baked"] == ["Walk_root"] and {t["original_action"] for t in r["targets"]} == {"Walk_root"}
+    assert r["actions"]["baked"] == [names["Walk"]] and {t["original_action"] for t in r["targets"]} == {names["Walk"]}
     assert {(x["action"], x["why"]) for x in r["actions"]["left_out"]} == {
-        ("Survey_root", "not named in --action"), ("Run_root", "not named in --action")}
+        (names["Survey"], "not named in --action"), (names["Run"], "not named in --action")}
     refused(tmp_path, "bake", fox, "-o", str(tmp_path / "x.blend"), "--action", "Jump",
             match="no action named 'Jump' on the chosen targets")

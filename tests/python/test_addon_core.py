@@ -22,7 +22,8 @@ def test_option_names_are_rotblends():
 @pytest.mark.parametrize("change,message", [
     (dict(method="slerp"), "method: unknown method 'slerp'"),
     (dict(scheme="squad", method="expmap"), "'squad' works only with method 'geodesic'"),
-    (dict(step=0), "step: must be positive"),
+    (dict(step=0), "step: must be 0.02 frames or more"),
+    (dict(step=0.01), "Blender 4.0 and later merge keys closer than 0.01 frame"),
     (dict(frame_start=10, frame_end=5), r"frame_end \(5\) is before frame_start \(10\)"),
     (dict(ghost=True, in_place=True), "ghost: plays the original action"),
     (dict(output_mode="EULER"), "output_mode: unknown output_mode 'EULER'"),
@@ -118,6 +119,9 @@ def test_moving_channels_and_keys_among_the_samples():
     samples = segments.with_keys(np.array([0.0, 8.0]), np.array([0.0, 1.3, 1.3000000001, 8.0]))
     assert samples.tolist() == [0.0, 1.3, 1.3000000001, 8.0]  # keys stay keys, however close
     assert segments.with_keys(np.array([0.0, 1.0000001, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == [0, 1, 2]
+    # a sample nearer a key than Blender 4's merge distance (0.01 frame) would be merged into it
+    assert segments.with_keys(np.array([0.0, 0.995, 1.012, 1.02, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == \
+        [0, 1, 1.02, 2]
     # keys on every frame: a third and two thirds into each segment are read too
     inside = segments.inside_every_segment(np.array([0.0, 1.0, 2.0, 2.5, 3.0, 3.5]), np.array([0.0, 1.0, 2.0, 3.5]),
                                            np.array([True, False, True]))  # the middle one LINEAR: known
