@@ -32,6 +32,9 @@ pybind11_add_module(rotblend_python python/module.cpp)
 set_target_properties(rotblend_python PROPERTIES OUTPUT_NAME rotblend
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(rotblend_python PRIVATE rotblend_core)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # pybind11's -flto links serially, with a warning saying so
+  target_link_options(rotblend_python PRIVATE -flto=auto)
+endif()
 target_compile_definitions(rotblend_python PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
 
 # The same module for the Python of ROTBLEND_BLENDER, bundled into the add-on. Where that Python is

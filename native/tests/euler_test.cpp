@@ -71,6 +71,24 @@ TEST(Euler, CompatibleStaysContinuousThroughGimbalLock) {
     }
 }
 
+TEST(Euler, NearGimbalLockTheAnglesGiveBackTheRotationToRounding) {
+    // cos(middle angle) from 1e-6 down to 1e-12, on both sides of the lock threshold, in every order:
+    // the first and last angles are each ill-conditioned there, the rotation they make is not
+    for (const euler::Order o : {euler::Order::XYZ, euler::Order::XZY, euler::Order::YXZ, euler::Order::YZX,
+                                 euler::Order::ZXY, euler::Order::ZYX}) {
+        const euler::Axes a = euler::axes(o);
+        for (double c = 1e-6; c > 1e-13; c *= 0.1) {
+            for (const double side : {-1.0, 1.0}) {
+                Vec3 e;
+                e[a.i] = 0.7, e[a.j] = side * (so3::pi / 2 - c), e[a.k] = -1.1;
+                const quat::Quat q = euler::to_quat(e, o);
+                const quat::Quat back = euler::to_quat(euler::from_quat(q, o), o);
+                EXPECT_LT((quat::aligned(back, q) - q).norm(), 1e-14) << static_cast<int>(o) << " " << c;
+            }
+        }
+    }
+}
+
 TEST(Euler, UnknownOrderIsAnInputError) {
     EXPECT_THROW(euler::parse_order("XYX"), InputError);
     EXPECT_EQ(euler::parse_order("ZXY"), euler::Order::ZXY);

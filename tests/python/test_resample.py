@@ -3,7 +3,7 @@ import threading
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 import reference
@@ -229,6 +229,9 @@ step_angles = st.one_of(st.floats(0, np.pi), st.floats(0, 1e-9), st.floats(np.pi
 @given(st.lists(st.tuples(st.lists(st.floats(-1, 1), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 1e-3),
                           step_angles), min_size=1, max_size=6),
        st.sampled_from(PAIRS), st.sampled_from(rotblend.KNOTS))
+# found by Debian 13's Hypothesis: euler near gimbal lock lost 2.5e-10 at a key (native/include/rotblend/euler.hpp)
+@example(steps=[([1.0, 0.0, 1.0], 3.1415926525897935), ([0.0, 0.0, 1.0], 1.0)], pair=("euler", "linear"),
+         knots="uniform")
 def test_key_steps_near_0_and_pi_stay_rotations_and_interpolating_schemes_hit_the_keys(steps, pair, knots):
     method, scheme = pair
     rot = [Rotation.identity()]

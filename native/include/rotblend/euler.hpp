@@ -60,8 +60,10 @@ inline Quat to_quat(const Vec3& e, Order order) {
 }
 
 namespace detail {
-// |cos| of the middle angle below which the first and last axes line up (gimbal lock).
-inline constexpr double gimbal_cos = 1e-10;
+// |cos| of the middle angle below which the first and last axes line up (gimbal lock): there the
+// first angle is set, not read, which leaves out a rotation of about that size. Above it the first
+// angle is read however noisy (the last makes up for it, below), so the bound sits near rounding.
+inline constexpr double gimbal_cos = 1e-14;
 
 inline double wrap_near(double angle, double ref) {
     return angle + 2.0 * so3::pi * std::round((ref - angle) / (2.0 * so3::pi));
@@ -74,14 +76,14 @@ inline Vec3 from_matrix(const Mat3& r, Order order, double first) {
     const double cos_mid = std::hypot(r(a.i, a.i), r(a.j, a.i));
     Vec3 e;
     e[a.j] = std::atan2(-s * r(a.k, a.i), cos_mid);
-    if (cos_mid > gimbal_cos) {
-        e[a.i] = std::atan2(s * r(a.k, a.j), r(a.k, a.k));
-        e[a.k] = std::atan2(s * r(a.j, a.i), r(a.i, a.i));
-    } else {  // only first and last together are defined: R Ri(-first) = Rk(last) Rj(mid)
-        const Mat3 m = r * axis_rotation(a.i, -first);
-        e[a.i] = first;
-        e[a.k] = std::atan2(-s * m(a.i, a.j), m(a.j, a.j));
-    }
+    // The first angle from its own entries (at gimbal lock it is not defined: `first`). The last from
+    // R Ri(-first) = Rk(last) Rj(mid), whose column j is Rk(last) e_j whatever the middle angle: near
+    // the lock the first angle is known only to eps / cos(mid), and the last, so taken, makes up for
+    // it, so that the angles give back R to rounding (taken from its own entries too, the two errors
+    // add up instead: 2.5e-10 seen at cos(mid) ~ 1e-9).
+    e[a.i] = cos_mid > gimbal_cos ? std::atan2(s * r(a.k, a.j), r(a.k, a.k)) : first;
+    const Mat3 m = r * axis_rotation(a.i, -e[a.i]);
+    e[a.k] = std::atan2(-s * m(a.i, a.j), m(a.j, a.j));
     return e;
 }
 }  // namespace detail
