@@ -98,7 +98,7 @@ release_zips() {
       [ -f "$inc/Python.h" ] && extra+=("$inc")
     done
   done
-  say "release: the zips for Python 3.$(python3 -c 'import sys; print(sys.version_info[1])') and ${extra[*]##*/}"
+  say "release: the zips for Python 3.$(/usr/bin/python3 -c 'import sys; print(sys.version_info[1])') and ${extra[*]##*/}"
   "$src/scripts/bootstrap.sh"
   local IFS=';'
   PATH="/usr/bin:$PATH" cmake -S "$src" -B "$src/build/release" -DROTBLEND_TESTS=OFF -DROTBLEND_BENCHMARKS=OFF \

@@ -33,6 +33,11 @@ def extension_zip():
 
 
 def legacy_zip():
+    """The legacy zip (Blender 3.x): the release's, beside its extension zip, where it is given."""
+    if RELEASE:
+        beside = glob.glob(os.path.join(os.path.dirname(RELEASE), "rotblend-*-legacy.zip"))
+        if beside:
+            return beside[0]
     (z,) = glob.glob(os.path.join(ADDON_DIR, "rotblend-*-legacy.zip"))
     return z
 
