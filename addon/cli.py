@@ -157,7 +157,9 @@ def main(argv):
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 2
     if args.command == "compare":
-        print("\n".join(report_mod.compare_lines(report) + [f"note: {n}" for n in report.get("notes", [])]))
+        print("\n".join(report_mod.compare_lines(report)))
+    for note in report.get("notes", []):
+        print(f"note: {note}")
     print(report_mod.summary_line(report) if args.command == "bake" else
           f"rotblend: compared {len(report['targets'])} targets in {report['totals']['seconds']:.2f} s")
     return 0
