@@ -93,7 +93,7 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     fresh = ~reuse
     at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(np.isin(after[fresh], (STEP, STEPS)),
                                                                        CONSTANT, LINEAR), old)
-    # the samples strictly inside each SAMPLES segment
+    # the samples strictly inside each SAMPLES or STEPS segment
     seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
     inner = np.ones(len(samples), bool)
     inner[at] = False
