@@ -408,15 +408,14 @@ def chosen_actions(targets, options, report):
                       "why": "not named in --action" if options.actions else
                       "in an NLA strip, not the active action: --all-actions or --action bakes it"}
                      for a, u in active + in_strips if (a, u) not in pick]
-    chosen = {a.name_full for pick in out.values() for a, _ in pick}
-    missing = [n for n in options.actions if n not in {a.name for pick in out.values() for a, _ in pick}]
+    picked = {a.name for pick in out.values() for a, _ in pick}
+    theirs = picked | {x["action"] for x in left_out}
+    missing = [n for n in options.actions if n not in picked]
     if missing:
-        theirs = sorted({a.name for pick in out.values() for a, _ in pick} | {x["action"] for x in left_out})
         raise Refusal(f"no action named {', '.join(map(repr, missing))} on the chosen targets (active or in their NLA "
-                      f"strips; theirs: {', '.join(theirs) or 'none'})")
-    theirs = chosen | {x["action"] for x in left_out}
+                      f"strips; theirs: {', '.join(sorted(theirs)) or 'none'})")
     left_out += [{"action": a.name, "owner": None, "why": "not an action of the chosen targets"}
-                 for a in bpy.data.actions if a.name_full not in theirs and a.name not in theirs]
+                 for a in bpy.data.actions if a.name not in theirs]
     report["actions"]["left_out"] = left_out
     return out
 
