@@ -141,7 +141,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         if anim_data.drivers.find(target.data_path(prop), index=c):
             raise Refusal(f"{target.name}: {path} has a driver; rotblend bakes keys only (remove the driver, or "
                           "leave this target out)")
-        others = [m.type for m in fc.modifiers if m.type != "CYCLES"] if fc is not None else []
+        others = [m.type for m in read.baked_modifiers(fc)]
         if others and not options.bake_modifiers:
             raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(others)}); "
                           "turn on 'Bake Modifiers' to bake through them")
@@ -159,8 +159,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                       f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
                       "targets or a larger max_samples")
     samples = segments.with_keys(frames_mod.grid(origin, frames[0], frames[-1], options.step), frames)
-    if options.bake_modifiers and inside.all() and any(m.type != "CYCLES" for fc in curves if fc is not None
-                                                       for m in fc.modifiers):
+    if options.bake_modifiers and inside.all() and any(read.baked_modifiers(fc) for fc in curves):
         # what the modifiers play between the keys is read at every sample, and each sample is a key;
         # each of their segments keeps the kind of the key segment it lies in
         frames, inside, span = samples, np.ones(len(samples) - 1, bool), (0, len(samples) - 1)
@@ -260,7 +259,7 @@ def output_of(native, plan, quats, options):
     span = (plan.samples >= plan.key_frames[a]) & (plan.samples <= plan.key_frames[b])
     if options.bake_modifiers and (a, b) != (0, len(plan.key_frames) - 1):
         for c, fc in enumerate(plan.curves):
-            others = [m.type for m in fc.modifiers if m.type != "CYCLES"] if fc is not None else []
+            others = [m.type for m in read.baked_modifiers(fc)]
             if others:
                 raise Refusal(f"{where}[{c}]'s {', '.join(others)} modifier plays outside the frame range too, where "
                               "baking it away would change the curve; bake the whole range, or turn off Bake Modifiers")
@@ -367,7 +366,7 @@ def write_plan(plan, action, output, options):
             if plan.cyclic:  # the new channels loop as the old ones did
                 fc.modifiers.new("CYCLES")
         if options.bake_modifiers:  # baked through; a Cycles modifier stays: the baked keys loop with it
-            for m in [m for m in fc.modifiers if m.type != "CYCLES"]:
+            for m in read.baked_modifiers(fc):
                 baked_away.append({"channel": f"{path}[{c}]", "modifier": m.type,
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
@@ -428,23 +427,19 @@ def prepare(native, targets, options, report):
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
     actions = chosen_actions(targets, options, report)
     plans, budget = [], options.max_samples
+    in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""
     for t in targets:
         for action, user in actions[t.owner.name]:
             p = plan_target(native, t, options, action, budget, user)
             if p is None:
-                report["skipped"].append({"target": t.name, "action": action.name,
-                                          "why": "no rotation keys" + (" in the frame range" if options.frame_start
-                                                                       is not None or options.frame_end is not None
-                                                                       else "")})
+                report["skipped"].append({"target": t.name, "action": action.name, "why": "no rotation keys" + in_range})
             else:
                 plans.append(p)
                 budget -= len(p.samples)
         if not actions[t.owner.name]:
             report["skipped"].append({"target": t.name, "action": None, "why": "no action"})
     if not plans:
-        raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys"
-                      + (" in the frame range" if options.frame_start is not None or options.frame_end is not None
-                         else ""))
+        raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys{in_range}")
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
     report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
                                       for owner, acts in actions.items() for a, _ in acts

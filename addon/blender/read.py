@@ -36,6 +36,11 @@ def interpolations(fcurve):
     return codes
 
 
+def baked_modifiers(fcurve):
+    """The F-curve's modifiers a bake must bake through (all but Cycles, which a baked curve keeps)."""
+    return [m for m in fcurve.modifiers if m.type != "CYCLES"] if fcurve is not None else []
+
+
 def muted(fcurve):
     """Blender does not play a muted F-curve, nor one in a muted group: the property keeps its value."""
     return fcurve.mute or (fcurve.group is not None and fcurve.group.mute)
