@@ -3,7 +3,7 @@
     rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
-options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --frame-start A --frame-end B
+options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG --frame-start A --frame-end B
          --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions --output-mode KEEP|QUATERNION
          --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
 Exits 0 on success; 2 with one line `rotblend: error: ...` on any refusal, having written nothing.
@@ -38,6 +38,9 @@ def _common(p):
     p.add_argument("--order", default="XYZ", choices=list(opts.ORDERS),
                    help="Euler order for method euler on targets not in an Euler mode")
     p.add_argument("--step", type=float, default=1.0, help="frames between baked keys (default 1)")
+    p.add_argument("--tolerance", type=float, default=0.0, metavar="DEG",
+                   help="write the fewest BEZIER keys with which Blender plays the rebake within DEG degrees at "
+                        "every step (default 0: a key every step)")
     p.add_argument("--max-samples", type=int, default=opts.MAX_SAMPLES,
                    help=f"refuse a bake of more samples than this, all targets together (default {opts.MAX_SAMPLES:,})")
     p.add_argument("--frame-start", type=float)
@@ -83,6 +86,7 @@ def _options(args):
     options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, timing=args.timing,
                                quaternion_turns=args.quaternion_turns, order=args.order,
                                frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
+                               tolerance=args.tolerance,
                                output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
                                in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False),
                                actions=tuple(args.actions or ()), max_samples=args.max_samples,

@@ -1,5 +1,6 @@
 """The bake: read every target, check everything, resample all targets in one native call, write.
 Nothing is changed until every target has passed its checks."""
+import math
 import time
 from dataclasses import dataclass
 
@@ -250,7 +251,7 @@ def output_of(native, plan, quats, options):
     else:
         values, _ = native.to_channels(quats, mode)
         signs = np.ones(len(plan.key_frames))
-    modes = segment_modes(plan, same, options.bake_modifiers)
+    modes = segment_modes(plan, same, options)
     a, b = plan.span
     if same and (modes[a:b] == write.KEEP).all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
         return Output(prop, mode, values, signs, modes, [], [])  # Blender already plays it right: nothing changes
@@ -338,17 +339,23 @@ def _use(anim_data, action, out):
             strip.frame_start, strip.frame_end, strip.action_frame_start, strip.action_frame_end = frames
 
 
-def segment_modes(plan, same_channels, through_modifiers=False):
+def segment_modes(plan, same_channels, options):
     """Per segment how it is written: its original keys (kept, where the channels stay the same), one
     CONSTANT key (a step), or the samples (CONSTANT ones for a step baked through modifiers, whose
-    playback may not hold still)."""
-    step = write.STEPS if through_modifiers else write.STEP
-    return np.where(plan.keep & same_channels, write.KEEP,
+    playback may not hold still). With a tolerance, kept segments of sampled motion inside the range
+    are samples too (of Blender's own playback there), so that the fit thins their keys as well."""
+    step = write.STEPS if options.bake_modifiers else write.STEP
+    keep = plan.keep.copy()
+    if options.tolerance > 0:
+        a, b = plan.span
+        keep[a:b] &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
+    return np.where(keep & same_channels, write.KEEP,
                     np.where(plan.kinds == segments.STILL, step, write.SAMPLES)).astype(object)
 
 
-def write_plan(plan, action, output, options):
-    """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away)."""
+def write_plan(native, plan, action, output, options):
+    """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away,
+    the fit's numbers or None: see fit_entry)."""
     target = plan.target
     if output.prop != plan.prop:
         for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):
@@ -358,7 +365,13 @@ def write_plan(plan, action, output, options):
     frames = plan.key_frames[a:b + 1]
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
-    written, baked_away = 0, []
+    written, baked_away, every_step = 0, [], 0
+    fit = fit_angle = None
+    if options.tolerance > 0 and output.channels:
+        # a hair inside the tolerance: Blender's ALIGNED handles are realigned in single precision
+        fit, fit_angle = write.fitted_keys(native, plan.samples[inside], output.values[inside], output.modes[a:b],
+                                           frames, output.mode, math.radians(options.tolerance) * (1 - 1e-3),
+                                           options.step)
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
         if fc is None:
@@ -371,10 +384,20 @@ def write_plan(plan, action, output, options):
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
         old = write.read_keys(fc if output.prop == plan.prop else None)
-        written += write.write_keys(fc, write.rebuilt_keys(
-            old, frames, output.signs[a:b + 1], output.modes[a:b], plan.samples[inside], output.values[inside, c],
-            pin_ends=plan.span != (0, len(plan.key_frames) - 1)))
-    return written, baked_away
+        args = (old, frames, output.signs[a:b + 1], output.modes[a:b], plan.samples[inside], output.values[inside, c])
+        pin = plan.span != (0, len(plan.key_frames) - 1)
+        written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c)))
+        if fit is not None:
+            every_step += len(write.rebuilt_keys(*args, pin_ends=pin)["co"])
+    if fit is None:
+        return written, baked_away, None
+    # Blender's own playback of what was written, at every sample, against the rebake
+    curves = read.rotation_curves(target, action, plan.user, output.prop)[1]
+    played = channel_quats(native, output.mode, read.values_at(target, output.prop, curves, plan.samples[inside]))
+    wanted = channel_quats(native, output.mode, output.values[inside])
+    measured = float(np.degrees(native.rotation_angles(played, wanted).max()))
+    return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written), "keys_every_step": every_step,
+                                 "max_angle_deg": round(measured, 6), "fit_angle_deg": round(math.degrees(fit_angle), 6)}
 
 
 def actions_of(owner):
@@ -494,7 +517,7 @@ def bake(native, targets, options, progress=None, truth=None):
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
     into, writes = output_actions(plans, outputs, options.in_place, report)
     for n, (p, o) in enumerate(zip(plans, outputs)):
-        written, baked_away = write_plan(p, into[n], o, options) if writes[n] else (0, [])
+        written, baked_away, fitted = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
             p.target.holder.rotation_mode = o.mode
             p.target.holder[ORIGINAL_MODE] = p.rotation_mode
@@ -504,6 +527,8 @@ def bake(native, targets, options, progress=None, truth=None):
             extra["new_channels"] = [f"{p.target.data_path(o.prop)}[{c}]" for c in o.new]
         if baked_away:
             extra["modifiers_baked"] = baked_away
+        if fitted:
+            extra["fit"] = fitted
         if o.prop != p.prop:
             extra["original_rotation_mode"] = p.rotation_mode
         if p.partial:

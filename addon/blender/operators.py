@@ -122,6 +122,7 @@ def draw_settings(layout, s):
         col.prop(s, "order")
         col.prop(s, "target_order")
     col.prop(s, "step")
+    col.prop(s, "tolerance")
     col.prop(s, "use_frame_range")
     if s.use_frame_range:
         sub = col.column(align=True)

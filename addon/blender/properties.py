@@ -32,6 +32,10 @@ def bake_properties():
         "frame_end": FloatProperty(name="End", default=250.0, description="Last frame to bake"),
         "step": FloatProperty(name="Step", default=1.0, min=opts.MIN_STEP, soft_max=10.0,
                               description="Frames between baked keys (0.5 for sub-frame keys, e.g. motion blur)"),
+        "tolerance": FloatProperty(name="Tolerance", default=0.0, min=0.0, max=opts.MAX_TOLERANCE, soft_max=1.0,
+                                   precision=3, step=1,
+                                   description="Degrees: write the fewest Bezier keys with which Blender plays the "
+                                               "rebake this close at every step (0: a key every step)"),
         "in_place": BoolProperty(name="In Place", default=False,
                                  description="Overwrite the original action (off: bake into a copy and keep the "
                                              "original with a fake user)"),
@@ -54,7 +58,7 @@ def to_options(p):
         order=p.order, target_order=p.target_order,
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
-        step=p.step, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers,
+        step=p.step, tolerance=p.tolerance, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers,
         ghost=p.ghost)
 
 

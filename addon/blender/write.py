@@ -1,9 +1,10 @@
 """Writing a rebaked channel into its F-curve in bulk (foreach_get/foreach_set): keys outside the
 rebaked frames stay as they were, kept segments keep their keys and handles, and rebaked segments
-get LINEAR keys at the samples (a step gets one CONSTANT key)."""
+get LINEAR keys at the samples (a step gets one CONSTANT key), or, with a tolerance, the BEZIER keys
+the native fit chose (rotblend.fit_keys)."""
 import numpy as np
 
-from ..core.segments import CONSTANT, LINEAR, segment_of
+from ..core.segments import BEZIER, CONSTANT, LINEAR, segment_of
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes,
 # except the handle types, which foreach_get does not read (it returns garbage for them in 3.4)
@@ -14,6 +15,7 @@ BULK = [p for p in KEY_PROPS if p[2] is not object]
 EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
 HANDLE_TYPES = ("handle_left_type", "handle_right_type")
 FREE = "FREE"  # a handle Blender leaves where it is when it recomputes automatic handles
+ALIGNED = "ALIGNED"  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
 DEFAULT_HANDLE = "AUTO_CLAMPED"  # what keyframe_points.add gives
 KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: samples held CONSTANT
 REBAKED = (STEP, STEPS, SAMPLES)
@@ -52,7 +54,7 @@ def _new_keys(frames, values, interpolation, template):
     return keys
 
 
-def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False):
+def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False, fit=None):
     """The channel's new keys: old keys outside [key_frames[0], key_frames[-1]] as they were; at each key
     frame its old key where a neighbouring segment is kept (its value and handles times key_signs), or
     where the curve beyond the rebaked frames still uses it (moved to the new value, handles with it),
@@ -61,7 +63,9 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     beyond must not move by a rounding). modes: (K-1,) KEEP, STEP, STEPS or SAMPLES;
     values: the channel at `samples`, which hold every key frame. An old key next to a changed
     segment gets FREE handles, so that Blender, recomputing automatic handles from its new
-    neighbours, does not move them. All in arrays: no Python step per key."""
+    neighbours, does not move them. fit (see fitted_keys): inside SAMPLES segments only the fit's keys,
+    BEZIER, with its handles, and key frames it left out are no keys. All in arrays: no Python step per
+    key."""
     eps = 1e-6
     f_old = old["co"][:, 0]
     K = len(key_frames)
@@ -75,7 +79,10 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
     beyond[0] = (f_old < key_frames[0] - eps).any()
     beyond[-1] |= (f_old > key_frames[-1] + eps).any()
-    reuse = match & (next_to_kept | beyond)
+    dropped = np.zeros(K, bool)  # key frames the fit left out (keys of sampled motion)
+    if fit is not None:
+        dropped = ~fit["key"][at]
+    reuse = match & (next_to_kept | beyond) & ~dropped
     changed = np.isin(before, REBAKED) | np.isin(after, REBAKED)
 
     kept = {n: v[j[reuse]].copy() for n, v in old.items()}
@@ -90,7 +97,7 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     kept["interpolation"][rebaked_after, 0] = np.where(np.isin(after[reuse][rebaked_after], (STEP, STEPS)),
                                                        CONSTANT, LINEAR)
 
-    fresh = ~reuse
+    fresh = ~reuse & ~dropped
     at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(np.isin(after[fresh], (STEP, STEPS)),
                                                                        CONSTANT, LINEAR), old)
     # the samples strictly inside each SAMPLES or STEPS segment
@@ -100,14 +107,94 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
     if K > 1:
         inner &= np.isin(modes[seg], (SAMPLES, STEPS))
+        if fit is not None:
+            inner &= (modes[seg] == STEPS) | fit["key"]
     inside = _new_keys(samples[inner], values[inner], np.where(modes[seg[inner]] == STEPS, CONSTANT, LINEAR)
                        if K > 1 else LINEAR, old)
 
     middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old}
+    if fit is not None:
+        _fitted_handles(middle, samples, fit)
     order = np.argsort(middle["co"][:, 0], kind="stable")
     parts = [{n: v[f_old < key_frames[0] - eps] for n, v in old.items()}, {n: v[order] for n, v in middle.items()},
              {n: v[f_old > key_frames[-1] + eps] for n, v in old.items()}]
     return {n: np.concatenate([p[n] for p in parts]) for n in old}
+
+
+def _fitted_handles(keys, samples, fit):
+    """Gives the keys at the fit's keys its handles: BEZIER where a fitted segment starts, ALIGNED
+    handles at its smooth keys, FREE at the others."""
+    i = np.clip(np.searchsorted(samples, keys["co"][:, 0]), 0, len(samples) - 1)
+    at = (np.abs(samples[i] - keys["co"][:, 0]) < 1e-6) & fit["key"][i]
+    for side in ("left", "right"):
+        x = fit[side + "_x"][i]
+        has = at & np.isfinite(x)
+        keys["handle_" + side][has] = np.stack([x[has], fit[side][i][has]], axis=1)
+        keys["handle_%s_type" % side][at, 0] = np.where(fit["aligned"][i][at], ALIGNED, FREE)
+        if side == "right":
+            keys["interpolation"][has, 0] = BEZIER
+
+
+def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step):
+    """The fewest BEZIER keys with which Blender plays `values` (S, channels) at `samples` within
+    `tolerance` (radians) in each run of SAMPLES segments (rotblend.fit_keys; one fit for all channels
+    of a target, so they share their key frames). Key frames are kept as keys, except where the keys
+    are themselves samples of motion: a key at most a step (or a frame) from its neighbours on both
+    sides, as motion capture and earlier bakes have, is fitted within the tolerance like any sample.
+    Returns ({"key", "left_x", "right_x", "aligned"}: (S,) arrays, "left", "right": (S, channels);
+    the largest angle the fit measured), for rebuilt_keys, one channel's column each."""
+    S, C = values.shape
+    nan = np.full(S, np.nan)
+    fit = {"key": np.zeros(S, bool), "left_x": nan, "right_x": nan.copy(), "aligned": np.zeros(S, bool),
+           "left": np.full((S, C), np.nan), "right": np.full((S, C), np.nan)}
+    modes = np.asarray(modes, dtype=object)
+    at = np.searchsorted(samples, key_frames)
+    fit["key"][at] = True  # every key frame, unless a fit leaves it out
+    sampled = sampled_segments(key_frames, step)
+    # a sampled hold needs only its first key: each key frame between two STEP segments of sampled
+    # motion that holds the value before it is left out (exact: a CONSTANT key holds until the next)
+    inner = np.arange(1, len(key_frames) - 1)
+    same = np.all(values[at[inner]] == values[at[inner - 1]], axis=1)
+    fit["key"][at[inner]] &= ~((modes[inner - 1] == STEP) & (modes[inner] == STEP) & sampled[inner - 1] &
+                               sampled[inner] & same)
+    worst = 0.0
+    k = 0
+    while k < len(modes):
+        if modes[k] != SAMPLES:
+            k += 1
+            continue
+        end = k
+        while end < len(modes) and modes[end] == SAMPLES:
+            end += 1  # the run is segments k .. end-1, keys k .. end
+        a, b = at[k], at[end]
+        fixed = np.zeros(b - a + 1, bool)
+        keys = np.arange(k, end + 1)
+        inner = keys[1:-1]
+        fixed[at[inner] - a] = ~(sampled[inner - 1] & sampled[inner])
+        r = native.fit_keys(samples[a:b + 1], values[a:b + 1], mode, fixed, tolerance)
+        fit["key"][a + 1:b] = False
+        idx = a + r["at"]
+        fit["key"][idx] = True
+        for name in ("left_x", "right_x", "aligned"):
+            fit[name][idx] = r[name]
+        for name in ("left", "right"):
+            fit[name][idx] = r[name]
+        worst = max(worst, r["max_angle"])
+        k = end
+    return fit, worst
+
+
+def sampled_segments(key_frames, step):
+    """(K-1,) bool: key segments of sampled motion, a step (or a frame) long or less: motion capture, an
+    earlier bake. A bake with a tolerance fits their keys like samples, rather than keeping each."""
+    return np.diff(key_frames) <= max(step, 1.0) + 1e-6
+
+
+def channel_fit(fit, c):
+    """The fit of one channel, for rebuilt_keys."""
+    if fit is None:
+        return None
+    return {**fit, "left": fit["left"][:, c], "right": fit["right"][:, c]}
 
 
 def write_keys(fcurve, keys):

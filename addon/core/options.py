@@ -38,6 +38,7 @@ OUTPUT_MODES = {  # identifier: (label, description)
 
 MIN_STEP = 0.02  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
 MAX_SAMPLES = 10_000_000  # per bake, all targets together: about 1 GB of working arrays
+MAX_TOLERANCE = 10.0  # degrees: beyond this a fit no longer plays the rebake, it replaces it
 
 
 class OptionError(ValueError):
@@ -63,6 +64,7 @@ class BakeOptions:
     actions: Tuple[str, ...] = ()  # bake these actions of the targets (active or in NLA strips); () the active one
     all_actions: bool = False  # bake every action of the targets: the active one and their NLA strips'
     max_samples: int = MAX_SAMPLES  # refuse a bake of more samples than this, all targets together
+    tolerance: float = 0.0  # degrees: write the fewest BEZIER keys playing the rebake this close; 0: every step
 
     def check(self):
         for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS),
@@ -76,13 +78,16 @@ class BakeOptions:
         if self.ghost and self.in_place:
             raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
                               "new action to have a ghost")
-        for name in ("step", "frame_start", "frame_end"):
+        for name in ("step", "frame_start", "frame_end", "tolerance"):
             value = getattr(self, name)
             if value is not None and not math.isfinite(value):
                 raise OptionError(f"{name}: must be a finite number of frames (got {value})")
         if not self.step >= MIN_STEP * (1 - 1e-6):  # the UI's float32 0.02 too
             raise OptionError(f"step: must be {MIN_STEP} frames or more (got {self.step}): Blender 4.0 and later "
                               "merge keys closer than 0.01 frame")
+        if not 0.0 <= self.tolerance <= MAX_TOLERANCE:
+            raise OptionError(f"tolerance: must be 0 (a key every step) to {MAX_TOLERANCE:g} degrees (got "
+                              f"{self.tolerance})")
         if not self.max_samples >= 1:
             raise OptionError(f"max_samples: must be 1 or more (got {self.max_samples})")
         if self.actions and self.all_actions:

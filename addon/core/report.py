@@ -17,6 +17,12 @@ def finish(report, seconds):
         "keys_after": sum(x.get("keys_after", x["keys_read"]) for x in t),
         "seconds": round(seconds, 4),
     }
+    fits = [x["fit"] for x in t if "fit" in x]
+    if fits:  # a bake with a tolerance: the keys it wrote against a key every step, and its largest error
+        report["totals"]["fit"] = {"keys": sum(f["keys"] for f in fits),
+                                   "keys_every_step": sum(f["keys_every_step"] for f in fits),
+                                   "max_angle_deg": max(f["max_angle_deg"] for f in fits),
+                                   "tolerance_deg": fits[0]["tolerance_deg"]}
     return report
 
 
@@ -24,6 +30,10 @@ def summary_line(report):
     s = report["totals"]
     line = (f"rotblend: baked {s['targets']} target{'s' if s['targets'] != 1 else ''}, "
             f"{s['keys_read']:,} keys read, {s['keys_written']:,} keys written in {s['seconds']:.2f} s")
+    fit = s.get("fit")
+    if fit:
+        line += (f" ({fit['keys_every_step']:,} with a key every step; Blender plays them within "
+                 f"{fit['max_angle_deg']:.3g} degrees of the rebake, tolerance {fit['tolerance_deg']:g})")
     if report["skipped"]:
         whys = sorted({x["why"] if isinstance(x, dict) else "no rotation keys" for x in report["skipped"]})
         line += f" ({len(report['skipped'])} skipped: {'; '.join(whys)})"

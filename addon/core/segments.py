@@ -15,7 +15,7 @@ the F-curves'. A segment is
 import numpy as np
 
 # Blender's keyframe interpolation, as foreach_get reads it
-CONSTANT, LINEAR = 0, 1
+CONSTANT, LINEAR, BEZIER = 0, 1, 2
 # rotblend.resample's segment kinds
 CURVE, LINE, STILL = 0, 1, 2
 

@@ -10,6 +10,8 @@
 
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
+#include "rotblend/fcurve.hpp"
+#include "rotblend/fit.hpp"
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/metrics.hpp"
 #include "rotblend/playback.hpp"
@@ -441,6 +443,95 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     return d;
 }
 
+// A rotation mode's name ('QUATERNION', 'AXIS_ANGLE' or an Euler order) as its channels.
+rotblend::tracks::Channels channels_of(const std::string& mode) {
+    rotblend::tracks::Channels ch;
+    if (mode == "QUATERNION") ch.kind = rotblend::tracks::Channels::quaternion;
+    else if (mode == "AXIS_ANGLE") ch.kind = rotblend::tracks::Channels::axis_angle;
+    else ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::parse_order(mode, "mode");
+    return ch;
+}
+
+// (N,) booleans, or null for None.
+std::vector<unsigned char> optional_mask(const py::object& obj, const char* name, py::ssize_t n) {
+    if (obj.is_none()) return {};
+    const auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
+    if (!a || a.ndim() != 1 || a.shape(0) != n)
+        throw InputError(std::string(name) + ": expected (" + std::to_string(n) + ",) booleans");
+    return std::vector<unsigned char>(a.data(), a.data() + n);
+}
+
+py::dict fit_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& fixed,
+                  double tolerance, bool smooth) {
+    const rotblend::tracks::Channels ch = channels_of(mode);
+    const Array t = as_array(times, "times", {-1});
+    const py::ssize_t N = t.shape(0), C = ch.count();
+    const Array v = as_array(values, "values", {N, C});
+    const std::vector<unsigned char> fx = optional_mask(fixed, "fixed", N);
+    rotblend::fit::Keys k;
+    {
+        py::gil_scoped_release release;
+        k = rotblend::fit::fit(t.data(), v.data(), static_cast<std::size_t>(N), ch, fx.empty() ? nullptr : fx.data(),
+                               tolerance, smooth);
+    }
+    const auto M = static_cast<py::ssize_t>(k.at.size());
+    py::array_t<long long> at(M);
+    py::array_t<bool> aligned(M);
+    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
+    py::array_t<double> left({M, C}), right({M, C});
+    std::copy(k.left.begin(), k.left.end(), left.mutable_data());
+    std::copy(k.right.begin(), k.right.end(), right.mutable_data());
+    py::dict d;
+    d["at"] = at;
+    d["left"] = left;
+    d["right"] = right;
+    d["left_x"] = to_numpy(k.left_x);
+    d["right_x"] = to_numpy(k.right_x);
+    d["aligned"] = aligned;
+    d["max_angle"] = k.max_angle;
+    return d;
+}
+
+py::array_t<double> evaluate_fcurve(const py::handle& co, const py::handle& handle_left, const py::handle& handle_right,
+                                    const py::handle& interpolation, const py::handle& frames,
+                                    const std::string& extrapolation) {
+    const Array c = as_array(co, "co", {-1, 2});
+    const py::ssize_t K = c.shape(0);
+    if (K == 0) throw InputError("co: an F-curve needs a key");
+    const Array hl = as_array(handle_left, "handle_left", {K, 2}), hr = as_array(handle_right, "handle_right", {K, 2});
+    const auto ip = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(interpolation);
+    if (!ip || ip.ndim() != 1 || ip.shape(0) != K) throw InputError("interpolation: expected (" + std::to_string(K) + ",) codes");
+    const Array f = as_array(frames, "frames", {-1});
+    for (const Array* a : {&c, &hl, &hr, &f}) check_finite(*a, a == &c ? "co" : a == &hl ? "handle_left" : a == &hr ? "handle_right" : "frames");
+    if (extrapolation != "CONSTANT" && extrapolation != "LINEAR")
+        throw InputError("extrapolation: expected 'CONSTANT' or 'LINEAR' (got '" + extrapolation + "')");
+    std::vector<rotblend::fcurve::Key> keys(static_cast<std::size_t>(K));
+    for (py::ssize_t k = 0; k < K; ++k) {
+        const int code = ip.data()[k];
+        if (code < 0 || code > 2)
+            throw InputError("interpolation[" + std::to_string(k) + "] = " + std::to_string(code) +
+                             ": only CONSTANT (0), LINEAR (1) and BEZIER (2) are modelled");
+        if (k && !(c.data()[2 * k] >= c.data()[2 * (k - 1)])) throw InputError("co[" + std::to_string(k) + "]: keys must be sorted by frame");
+        auto& key = keys[static_cast<std::size_t>(k)];
+        key.x = static_cast<float>(c.data()[2 * k]), key.y = static_cast<float>(c.data()[2 * k + 1]);
+        key.left_x = static_cast<float>(hl.data()[2 * k]), key.left_y = static_cast<float>(hl.data()[2 * k + 1]);
+        key.right_x = static_cast<float>(hr.data()[2 * k]), key.right_y = static_cast<float>(hr.data()[2 * k + 1]);
+        key.interpolation = static_cast<rotblend::fcurve::Interpolation>(code);
+    }
+    py::array_t<double> out(f.shape(0));
+    for (py::ssize_t n = 0; n < f.shape(0); ++n)
+        out.mutable_data()[n] = rotblend::fcurve::evaluate(keys.data(), keys.size(), static_cast<float>(f.data()[n]),
+                                                            extrapolation == "LINEAR");
+    return out;
+}
+
+py::array_t<double> rotation_angles(const py::handle& a, const py::handle& b) {
+    const Array x = unit_quats(a, "a", -1), y = unit_quats(b, "b", x.shape(0));
+    py::array_t<double> out(x.shape(0));
+    for (py::ssize_t n = 0; n < x.shape(0); ++n) out.mutable_data()[n] = rotblend::metrics::rotation_angle(x.data() + 4 * n, y.data() + 4 * n);
+    return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(rotblend, m) {
@@ -583,10 +674,7 @@ PYBIND11_MODULE(rotblend, m) {
     m.def("to_channels",
           [](py::handle qs, const std::string& mode, const py::object& compatible, const py::object& key_at,
              const py::object& key_values, const py::object& reference) {
-              rotblend::tracks::Channels ch;
-              if (mode == "QUATERNION") ch.kind = rotblend::tracks::Channels::quaternion;
-              else if (mode == "AXIS_ANGLE") ch.kind = rotblend::tracks::Channels::axis_angle;
-              else ch.kind = rotblend::tracks::Channels::euler, ch.order = eu::parse_order(mode, "mode");
+              const rotblend::tracks::Channels ch = channels_of(mode);
               const py::ssize_t C = ch.count();
               const Array a = unit_quats(qs, "quats", -1);
               const auto S = static_cast<std::size_t>(a.shape(0));
@@ -666,6 +754,28 @@ has travelled, NaN for the time fraction (Blender's own timing, from rotblend.re
 cyclic: the keys loop (the last key is the first again): tangents wrap around the seam.
 The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
+    m.def("fit_keys", &fit_keys, py::arg("times"), py::arg("values"), py::arg("mode"), py::arg("fixed") = py::none(),
+          py::arg("tolerance"), py::arg("smooth") = true,
+          R"(The fewest Bezier keys with which Blender plays a sampled rotation curve within `tolerance` radians.
+
+times (N,) strictly increasing; values (N, channels) the channels of rotation mode `mode`
+('QUATERNION', 'AXIS_ANGLE' or an Euler order) at those times, continuous; fixed (N,) samples that
+must be keys (the first and last always are; the slope may change there). Keys are shared by all
+channels. Returns a dict: at (M,) the sample indices of the keys; left, right (M, channels) their
+handle values and left_x, right_x (M,) the handles' frames (a third of the way to the neighbouring
+key; NaN for the first key's left and the last key's right); aligned (M,) keys whose handles lie on
+one line (the inserted ones: write them ALIGNED, the others FREE); max_angle the largest angle
+(radians) between a sample's rotation and Blender's playback of the keys, in Blender's own
+single-precision evaluation of the keys as it stores them.)");
+    m.def("evaluate_fcurve", &evaluate_fcurve, py::arg("co"), py::arg("handle_left"), py::arg("handle_right"),
+          py::arg("interpolation"), py::arg("frames"), py::arg("extrapolation") = "CONSTANT",
+          R"(Blender's playback of F-curve keys at frames (F,), as Blender computes it (single precision).
+
+co, handle_left, handle_right (K, 2) as the keyframe points' properties, sorted by frame;
+interpolation (K,) Blender's codes: CONSTANT 0, LINEAR 1, BEZIER 2 (easing is not modelled);
+extrapolation 'CONSTANT' or 'LINEAR', the F-curve's. Returns (F,) values.)");
+    m.def("rotation_angles", &rotation_angles, py::arg("a"), py::arg("b"),
+          "(N,) angles in radians between the rotations of (N, 4) quaternions a and b (any non-zero norm; q ~ -q).");
     m.def("read_playback", &read_playback, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
           py::arg("path_channels"), py::arg("short_turns") = false,
           R"(Blender's own playback of a rotation track, read along a path of frames.

@@ -1,0 +1,37 @@
+// The fewest Bezier keys with which Blender's own per-channel playback stays within a stated angle of a
+// sampled rotation curve: what makes a bake editable. Keys are placed greedily, each segment reaching
+// as far as the tolerance allows, at frames shared by all channels of the rotation; each segment's
+// handles are solved by least squares on the samples inside it, with handle frames a third of the way
+// to the neighbouring key (so Blender's x(t) is a line and the segment a cubic Hermite in the frame).
+// Inserted keys are smooth: their handles are aligned (the slope coming in goes on out), so the
+// curves stay C1 and edit like hand-set ALIGNED keys. Every candidate segment is checked by
+// rotblend::fcurve, Blender's own evaluation, on the keys as Blender stores them (single precision),
+// against the samples' rotations, in rotation angle: the channels together, through their rotation
+// mode (quaternions normalized, Euler angles through their order).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "rotblend/tracks.hpp"
+
+namespace rotblend::fit {
+
+struct Keys {
+    std::vector<std::size_t> at;          // the samples that are keys, the first and the last among them
+    std::vector<double> left, right;      // at.size() x C: each key's handle values (left, right)
+    std::vector<double> left_x, right_x;  // at.size(): the handles' frames; NaN outside the samples
+                                          // (the first key's left, the last key's right)
+    std::vector<char> aligned;            // at.size(): its handles are on one line (inserted keys)
+    double max_angle = 0.0;               // radians: the largest angle from a sample's rotation to
+                                          // Blender's playback of these keys at its frame
+};
+
+// times (N >= 2) strictly increasing, finite; values (N x ch.count()) the channels at those times,
+// continuous (Euler unwrapped, quaternions sign-continuous); fixed (N): samples that must be keys (the
+// first and the last always are). At a fixed key the slope may change (the curve may have a corner
+// there), so its handles are free. tolerance: radians, > 0. Throws InputError on bad input.
+Keys fit(const double* times, const double* values, std::size_t N, const tracks::Channels& ch,
+         const unsigned char* fixed, double tolerance, bool smooth = true);
+
+}  // namespace rotblend::fit

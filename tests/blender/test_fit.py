@@ -1,0 +1,173 @@
+"""Editable bakes (--tolerance): rotblend's model of Blender's F-curve evaluation against Blender's own
+fcurve.evaluate, and a bake with a tolerance against Blender's own playback (frame_set, then the
+matrix) of the same bake with a key on every step: within the tolerance at every step and source key,
+source keys kept, holds and steps exact, fewer keys."""
+import math
+import os
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Quaternion
+
+import channels
+import scenes
+from rotblend_addon.blender import bake, importers, targets
+from rotblend_addon.core.options import BakeOptions
+
+DATA = os.path.join(os.path.dirname(__file__), "..", "data")
+
+
+def random_curve(rng, action, extrapolation):
+    """An F-curve of up to 8 keys, CONSTANT, LINEAR or BEZIER, with FREE handles that reach anywhere on
+    their side (past the neighbouring key too: Blender shortens those)."""
+    fc = channels.of(action).new("location", index=0)
+    x = np.unique(np.round(rng.uniform(-20, 40, int(rng.integers(1, 9))), 2))
+    n = len(x)
+    co = np.stack([x, rng.normal(0, 3, n)], 1)
+    fc.keyframe_points.add(n)
+    fc.keyframe_points.foreach_set("co", co.ravel())
+    fc.keyframe_points.foreach_set("interpolation", rng.choice([0, 1, 2, 2, 2], n).astype(np.int32))
+    for kp in fc.keyframe_points:
+        kp.handle_left_type = kp.handle_right_type = "FREE"
+    fc.keyframe_points.foreach_set("handle_left", (co + np.stack([-rng.exponential(4, n), rng.normal(0, 5, n)], 1)).ravel())
+    fc.keyframe_points.foreach_set("handle_right", (co + np.stack([rng.exponential(4, n), rng.normal(0, 5, n)], 1)).ravel())
+    fc.extrapolation = extrapolation
+    fc.update()
+    return fc
+
+
+def keys_of(fc):
+    n = len(fc.keyframe_points)
+    out = {}
+    for name in ("co", "handle_left", "handle_right"):
+        a = np.empty(2 * n)
+        fc.keyframe_points.foreach_get(name, a)
+        out[name] = a.reshape(n, 2)
+    out["interpolation"] = np.empty(n, np.int32)
+    fc.keyframe_points.foreach_get("interpolation", out["interpolation"])
+    return out
+
+
+def test_bezier_model_is_blenders_evaluation(native):
+    rng = np.random.default_rng(11)
+    action = channels.new_action("curves")
+    worst, compared = 0.0, 0
+    for trial in range(200):
+        extrapolation = ("CONSTANT", "LINEAR")[trial % 2]
+        fc = random_curve(rng, action, extrapolation)
+        k = keys_of(fc)
+        x = k["co"][:, 0]
+        frames = np.concatenate([rng.uniform(x[0] - 5, x[-1] + 5, 300), x, x + 3e-5, x - 2e-4])
+        ours = native.evaluate_fcurve(k["co"], k["handle_left"], k["handle_right"], k["interpolation"], frames,
+                                      extrapolation)
+        theirs = np.array([fc.evaluate(f) for f in frames])
+        worst = max(worst, float(np.abs(ours - theirs).max()))
+        compared += len(frames)
+        channels.of(action).remove(fc)
+    assert compared > 60000
+    assert worst <= 1e-9, worst
+
+
+def test_bezier_model_refuses_what_it_does_not_model(native):
+    co = np.array([[1.0, 0.0], [5.0, 1.0]])
+    with pytest.raises(ValueError, match=r"interpolation\[0\] = 3: only CONSTANT"):
+        native.evaluate_fcurve(co, co, co, [3, 2], [2.0])
+    with pytest.raises(ValueError, match="extrapolation"):
+        native.evaluate_fcurve(co, co, co, [2, 2], [2.0], "CYCLIC")
+    with pytest.raises(ValueError, match="sorted"):
+        native.evaluate_fcurve(co[::-1].copy(), co, co, [2, 2], [2.0])
+
+
+def hand_keyed():
+    """Two objects keyed by hand, 10 to 30 frames apart with large turns, Euler XYZ and quaternion,
+    Bezier; the Euler one holds (two equal keys) and steps (a CONSTANT key) on the way."""
+    frames = [1.0, 15.0, 31.0, 52.0, 62.0, 80.0]
+    rng = np.random.default_rng(3)
+    quats = [Quaternion()]
+    for _ in frames[1:]:
+        axis = rng.normal(size=3)
+        quats.append(Quaternion(axis / np.linalg.norm(axis), math.radians(rng.uniform(50, 120))) @ quats[-1])
+    quats[3] = quats[2]  # a hold from 31 to 52 (Euler)
+    euler = scenes.keyed_object("hand_euler", "XYZ", frames, quats, "BEZIER", location=False)
+    for fc in channels.of(euler.animation_data.action):
+        fc.keyframe_points[4].interpolation = "CONSTANT"  # a step from 62 to 80
+    quats[3] = Quaternion((0, 0, 1), 0.7) @ quats[2]
+    quat = scenes.keyed_object("hand_quat", "QUATERNION", frames, quats, "BEZIER", location=False)
+    return [euler, quat], frames
+
+
+def bake_copy(obs, **options):
+    native = __import__("rotblend_addon").native.load()
+    return bake.bake(native, [targets.Target(o) for o in obs], BakeOptions(**options))
+
+
+def test_a_bake_within_a_tolerance_plays_the_bake_with_a_key_every_step(native):
+    obs, key_frames = hand_keyed()
+    originals = {o.name: o.animation_data.action for o in obs}
+    every = np.arange(1.0, 80.01, 1.0)
+    per_step = bake_copy(obs)
+    wanted = scenes.playback(obs, every)
+    for o in obs:  # back to the original, then the same bake with a tolerance
+        channels.assign(o, originals[o.name])
+    report = bake_copy(obs, tolerance=0.05)
+    played = scenes.playback(obs, every)
+    for w, p in zip(wanted, played):
+        assert max(math.degrees(scenes.angle(a, b)) for a, b in zip(w, p)) <= 0.05
+    fit = report["totals"]["fit"]
+    assert fit["keys"] == report["totals"]["keys_written"] < per_step["totals"]["keys_written"]
+    assert fit["keys_every_step"] == per_step["totals"]["keys_written"]
+    assert 0 < fit["max_angle_deg"] <= 0.05
+    for o in obs:
+        action = o.animation_data.action
+        assert action != originals[o.name] and ".rotblend" in action.name  # a copy: the original stays
+        prop = "rotation_euler" if o.rotation_mode == "XYZ" else "rotation_quaternion"
+        curves = [fc for fc in channels.of(action) if fc.data_path == prop]
+        frames = [np.array([kp.co.x for kp in fc.keyframe_points]) for fc in curves]
+        for f in frames[1:]:  # one set of key frames for all channels of the rotation
+            assert np.array_equal(f, frames[0])
+        assert np.isin(key_frames, frames[0]).all()  # every source key is a key
+        assert len(frames[0]) < len(every)
+        inner = [kp for fc in curves for kp in fc.keyframe_points if kp.co.x not in key_frames]
+        assert inner and all(kp.interpolation == "BEZIER" for kp in inner)
+        assert all(kp.handle_left_type in ("ALIGNED", "FREE") for kp in inner)
+    # the Euler object's hold and step are exact, at sub-frames too
+    hold = scenes.playback(obs[:1], np.arange(31.0, 52.01, 0.25))[0]
+    assert max(math.degrees(scenes.angle(hold[0], q)) for q in hold) < 1e-4
+    step = scenes.playback(obs[:1], np.arange(62.0, 79.9, 0.25))[0]
+    assert max(math.degrees(scenes.angle(step[0], q)) for q in step) < 1e-4
+    euler_x = next(fc for fc in channels.of(obs[0].animation_data.action) if fc.array_index == 0)
+    assert [kp.interpolation for kp in euler_x.keyframe_points if kp.co.x == 62.0] == ["CONSTANT"]
+    assert not any(31.0 < kp.co.x < 52.0 or 62.0 < kp.co.x < 80.0 for kp in euler_x.keyframe_points)
+
+
+def test_tolerance_zero_is_a_key_every_step(native):
+    obs, _ = hand_keyed()
+    report = bake_copy(obs, tolerance=0.0)
+    assert "fit" not in report["totals"]
+    assert len(channels.of(obs[1].animation_data.action).find("rotation_quaternion", index=0).keyframe_points) == 80
+
+
+def test_motion_capture_fits_in_a_tenth_of_its_keys(native):
+    importers.open_input(os.path.join(DATA, "cmu_131_01.bvh"), "QUATERNION")
+    rig = next(o for o in bpy.data.objects if o.pose)
+    report = bake.bake(native, targets.from_names(), BakeOptions(tolerance=0.1))
+    fit = report["totals"]["fit"]
+    per_frame = sum(t["keys_read"] for t in report["targets"])  # a key every frame, as imported
+    assert fit["keys_every_step"] == per_frame
+    assert fit["keys"] * 10 <= per_frame
+    # Blender's own playback of every rotation channel written, against the imported keys
+    original = bpy.data.actions[report["targets"][0]["original_action"]]
+    baked = rig.animation_data.action
+    worst = 0.0
+    for pb in rig.pose.bones:
+        path = pb.path_from_id("rotation_quaternion")
+        old = [channels.of(original).find(path, index=c) for c in range(4)]
+        new = [channels.of(baked).find(path, index=c) for c in range(4)]
+        if old[0] is None:
+            continue
+        frames = np.array([kp.co.x for kp in old[0].keyframe_points])
+        a = np.array([[fc.evaluate(f) for fc in old] for f in frames])
+        b = np.array([[fc.evaluate(f) for fc in new] for f in frames])
+        worst = max(worst, float(np.degrees(native.rotation_angles(a, b)).max()))
+    assert 0.0 < worst <= 0.1

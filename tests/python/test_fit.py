@@ -1,0 +1,152 @@
+"""rotblend.fit_keys and rotblend.evaluate_fcurve through the Python module, against independent
+oracles: a cubic Bezier solved in double precision with numpy (its x(t) = frame by bisection), and
+scipy's rotations (Blender's Euler order XYZ is scipy's extrinsic 'xyz')."""
+import math
+
+import numpy as np
+import pytest
+import rotblend
+from scipy.spatial.transform import Rotation
+
+
+def bezier_at(p0, p1, p2, p3, x):
+    """A cubic Bezier segment (points (x, y)) at frames x, in double precision: bisection on x(t)."""
+    lo, hi = np.zeros_like(x), np.ones_like(x)
+    cubic = lambda a, b, c, d, t: (1 - t) ** 3 * a + 3 * (1 - t) ** 2 * t * b + 3 * (1 - t) * t * t * c + t ** 3 * d
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        left = cubic(p0[0], p1[0], p2[0], p3[0], mid) < x
+        lo, hi = np.where(left, mid, lo), np.where(left, hi, mid)
+    return cubic(p0[1], p1[1], p2[1], p3[1], 0.5 * (lo + hi))
+
+
+def played(times, fit, values, c):
+    """Channel c of the fitted keys at `times`, by bezier_at."""
+    at, out = fit["at"], np.empty(len(times))
+    for m in range(len(at) - 1):
+        a, b = at[m], at[m + 1]
+        inside = (times >= times[a]) & (times <= times[b])
+        out[inside] = bezier_at((times[a], values[a, c]), (fit["right_x"][m], fit["right"][m, c]),
+                                (fit["left_x"][m + 1], fit["left"][m + 1, c]), (times[b], values[b, c]), times[inside])
+    return out
+
+
+def curve(n=241, noise=0.0, seed=0):
+    t = np.arange(float(n))
+    rng = np.random.default_rng(seed)
+    rv = np.stack([np.sin(t / 17) * 1.2, np.cos(t / 23) * 0.8, np.sin(t / 9 + 1) * 0.5], 1) + rng.normal(0, noise, (n, 3))
+    return t, Rotation.from_rotvec(rv)
+
+
+def quats(r):
+    q = r.as_quat()[:, [3, 0, 1, 2]]
+    return q * np.where(np.cumsum(np.r_[0, np.sum(q[1:] * q[:-1], 1) < 0]) % 2, -1, 1)[:, None]  # sign-continuous
+
+
+@pytest.mark.parametrize("mode", ["QUATERNION", "XYZ", "AXIS_ANGLE"])
+@pytest.mark.parametrize("tolerance", [0.02, 0.05, 0.5])
+def test_the_fitted_keys_play_within_the_tolerance(mode, tolerance):
+    t, r = curve()
+    if mode == "QUATERNION":
+        values = quats(r)
+    elif mode == "XYZ":
+        values = np.unwrap(r.as_euler("xyz"), axis=0)
+    else:
+        rv = r.as_rotvec()
+        angle = np.linalg.norm(rv, axis=1)
+        values = np.column_stack([angle, rv / angle[:, None]])
+    fit = rotblend.fit_keys(t, values, mode, None, math.radians(tolerance))
+    at = fit["at"]
+    assert at[0] == 0 and at[-1] == len(t) - 1 and (np.diff(at) > 0).all()
+    assert len(at) < len(t) / 4
+    got = np.column_stack([played(t, fit, values, c) for c in range(values.shape[1])])
+    if mode == "QUATERNION":
+        back = Rotation.from_quat(got[:, [1, 2, 3, 0]])
+    elif mode == "XYZ":
+        back = Rotation.from_euler("xyz", got)
+    else:
+        back = Rotation.from_rotvec(got[:, 1:] / np.linalg.norm(got[:, 1:], axis=1)[:, None] * got[:, :1])
+    worst = np.degrees((back * r.inv()).magnitude()).max()
+    # rotblend checks Blender's single-precision playback; in double it is a rounding away
+    assert worst <= tolerance * (1 + 1e-3)
+    assert math.degrees(fit["max_angle"]) == pytest.approx(worst, abs=1e-4)
+
+
+def test_fewer_keys_for_a_larger_tolerance_and_every_fixed_sample_a_key():
+    t, r = curve(noise=1e-3)
+    q = quats(r)
+    counts = [len(rotblend.fit_keys(t, q, "QUATERNION", None, math.radians(tol))["at"]) for tol in (0.05, 0.1, 0.3)]
+    assert counts[0] > counts[1] > counts[2]
+    fixed = np.zeros(len(t), bool)
+    fixed[[17, 18, 100, 203]] = True
+    fit = rotblend.fit_keys(t, q, "QUATERNION", fixed, math.radians(0.1))
+    assert np.isin(np.flatnonzero(fixed), fit["at"]).all()
+    assert not fit["aligned"][np.isin(fit["at"], np.flatnonzero(fixed))].any()  # free there: a corner may be
+
+
+def test_aligned_keys_have_their_handles_on_one_line():
+    t, r = curve()
+    q = quats(r)
+    fit = rotblend.fit_keys(t, q, "QUATERNION", None, math.radians(0.05))
+    m = np.flatnonzero(fit["aligned"])
+    assert len(m)
+    x = t[fit["at"][m]]
+    left = (q[fit["at"][m]] - fit["left"][m]) / (x - fit["left_x"][m])[:, None]
+    right = (fit["right"][m] - q[fit["at"][m]]) / (fit["right_x"][m] - x)[:, None]
+    np.testing.assert_allclose(left, right, rtol=1e-9, atol=1e-12)
+    assert not rotblend.fit_keys(t, q, "QUATERNION", None, math.radians(0.05), smooth=False)["aligned"].any()
+
+
+def test_a_still_curve_needs_its_two_ends():
+    t = np.arange(50.0)
+    fit = rotblend.fit_keys(t, np.tile([0.3, 0.1, -0.2], (50, 1)), "XYZ", None, math.radians(0.01))
+    assert list(fit["at"]) == [0, 49] and fit["max_angle"] < 1e-7  # the values as Blender stores them (float)
+
+
+def test_bad_input_is_refused_by_name():
+    t = np.arange(5.0)
+    q = np.tile([1.0, 0, 0, 0], (5, 1))
+    with pytest.raises(ValueError, match="tolerance"):
+        rotblend.fit_keys(t, q, "QUATERNION", None, 0.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        rotblend.fit_keys(t, q, "QUATERNION", None, float("nan"))
+    with pytest.raises(ValueError, match=r"times\[2\]"):
+        rotblend.fit_keys(np.array([0.0, 1, 1, 2, 3]), q, "QUATERNION", None, 0.01)
+    with pytest.raises(ValueError, match=r"values\[1, 0\]"):
+        rotblend.fit_keys(t, np.where(np.arange(20).reshape(5, 4) == 4, np.nan, q), "QUATERNION", None, 0.01)
+    with pytest.raises(ValueError, match="2 samples"):
+        rotblend.fit_keys(t[:1], q[:1], "QUATERNION", None, 0.01)
+    with pytest.raises(ValueError, match="values: expected shape"):
+        rotblend.fit_keys(t, q, "XYZ", None, 0.01)
+    with pytest.raises(ValueError, match="fixed"):
+        rotblend.fit_keys(t, q, "QUATERNION", np.ones(4, bool), 0.01)
+    with pytest.raises(ValueError, match="Euler order"):
+        rotblend.fit_keys(t, q, "QUATERNIONS", None, 0.01)
+
+
+def test_evaluate_fcurve_against_a_double_precision_bezier():
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        x = np.sort(rng.choice(np.arange(0.0, 60.0, 0.5), 5, replace=False))
+        y = rng.normal(0, 2, 5)
+        h = np.diff(x)
+        # handles within their segments (no correction), anywhere in value
+        right = np.stack([x[:-1] + rng.uniform(0.05, 0.95, 4) * h, y[:-1] + rng.normal(0, 2, 4)], 1)
+        left = np.stack([x[1:] - rng.uniform(0.05, 0.95, 4) * h, y[1:] + rng.normal(0, 2, 4)], 1)
+        co = np.stack([x, y], 1)
+        hl, hr = np.vstack([co[:1] - 1, left]), np.vstack([right, co[-1:] + 1])
+        frames = rng.uniform(x[0], x[-1], 200)
+        ours = rotblend.evaluate_fcurve(co, hl, hr, np.full(5, 2), frames)
+        seg = np.clip(np.searchsorted(x, frames) - 1, 0, 3)
+        theirs = np.array([bezier_at(co[s], hr[s], hl[s + 1], co[s + 1], np.array([f]))[0] for s, f in zip(seg, frames)])
+        np.testing.assert_allclose(ours, theirs, atol=2e-4 * (1 + np.abs(theirs).max()))  # single precision
+
+
+def test_evaluate_fcurve_constant_linear_and_ends():
+    co = np.array([[0.0, 1.0], [10.0, 3.0], [20.0, -1.0]])
+    hl = co - [3.0, 0.5]
+    hr = co + [3.0, 0.5]
+    out = rotblend.evaluate_fcurve(co, hl, hr, [0, 1, 2], [-5.0, 0.0, 5.0, 15.0, 20.0, 25.0])
+    np.testing.assert_allclose(out, [1.0, 1.0, 1.0, 1.0, -1.0, -1.0], atol=1e-6)
+    out = rotblend.evaluate_fcurve(co, hl, hr, [1, 1, 1], [-5.0, 25.0], "LINEAR")
+    np.testing.assert_allclose(out, [0.0, -3.0], atol=1e-6)
