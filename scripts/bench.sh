@@ -11,3 +11,5 @@ echo "== rotblend.resample against scipy"
 python3 native/bench/resample_vs_scipy.py
 echo "== bake against bpy.ops.nla.bake"
 blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- "$@" 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
+echo "== editable bakes: keys and error at a tolerance"
+blender -b --factory-startup --python tests/bench/fit_keys.py -- 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"

@@ -16,7 +16,6 @@ from rotblend_addon import native  # noqa: E402
 from rotblend_addon.blender import bake, compare, targets  # noqa: E402
 from rotblend_addon.core import options, plot, report  # noqa: E402
 
-OUT = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "demo-out"
 
 
 def axis(x, y, z):
@@ -99,4 +98,7 @@ def main():
     print(f"wrote {OUT}/demo.blend (rebaked rig beside the original), {OUT}/report.json, {OUT}/compare.png")
 
 
-main()
+if __name__ == "__main__":  # tests/bench/fit_keys.py imports build_rig
+    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    OUT = args[0] if args else "demo-out"
+    main()

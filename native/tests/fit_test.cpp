@@ -1,0 +1,102 @@
+// Blender's F-curve evaluation (rotblend::fcurve) at its corner cases, and the key fit (rotblend::fit)
+// against a double-precision cubic Hermite, the curve its keys stand for.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "rotblend/errors.hpp"
+#include "rotblend/euler.hpp"
+#include "rotblend/fcurve.hpp"
+#include "rotblend/fit.hpp"
+
+namespace {
+
+using rotblend::fcurve::Interpolation;
+using rotblend::fcurve::Key;
+
+Key key(float x, float y, float lx, float ly, float rx, float ry, Interpolation i = Interpolation::bezier) {
+    Key k;
+    k.x = x, k.y = y, k.left_x = lx, k.left_y = ly, k.right_x = rx, k.right_y = ry, k.interpolation = i;
+    return k;
+}
+
+TEST(FCurve, BezierWithHandlesAtThirdsIsTheHermiteCubic) {
+    // x(t) is then a line, and y the cubic Hermite with slopes 3 (ry - y) / h at each key
+    const Key a = key(0, 1, -1, 1, 2, 3), b = key(6, -2, 4, -1, 8, -3);
+    for (double x = 0.25; x < 6.0; x += 0.5) {
+        const double t = x / 6.0, sa = 3.0 * 2.0 / 6.0 * 6.0, sb = 3.0 * -1.0 / 6.0 * 6.0;
+        const double want = (2 * t * t * t - 3 * t * t + 1) * 1 + (t * t * t - 2 * t * t + t) * sa +
+                            (-2 * t * t * t + 3 * t * t) * -2 + (t * t * t - t * t) * sb;
+        EXPECT_NEAR(rotblend::fcurve::bezier(a, b, static_cast<float>(x)), want, 2e-6) << x;
+    }
+}
+
+TEST(FCurve, AHandleLongerThanItsSegmentIsShortenedAlongItself) {
+    // the right handle reaches 3 segment lengths: Blender plays it as the same direction, one length long
+    const Key a = key(0, 0, -1, 0, 12, 6), b = key(4, 1, 3, 1, 5, 1);
+    const Key shortened = key(0, 0, -1, 0, 4, 2), b2 = b;
+    for (float x : {0.5f, 1.0f, 2.0f, 3.5f})
+        EXPECT_FLOAT_EQ(rotblend::fcurve::bezier(a, b, x), rotblend::fcurve::bezier(shortened, b2, x)) << x;
+}
+
+TEST(FCurve, FlatSegmentsConstantsLinesKeysAndEnds) {
+    const std::vector<Key> keys = {key(0, 2, -1, 2, 1, 2), key(3, 2, 2, 2, 4, 5, Interpolation::constant),
+                                   key(6, -1, 5, 0, 7, -2, Interpolation::linear), key(10, 3, 9, 3, 11, 4)};
+    using rotblend::fcurve::evaluate;
+    EXPECT_EQ(evaluate(keys.data(), 4, 1.5f), 2.0f);       // flat: the value, unsolved
+    EXPECT_EQ(evaluate(keys.data(), 4, 5.9f), 2.0f);       // a step holds until the next key
+    EXPECT_FLOAT_EQ(evaluate(keys.data(), 4, 8.0f), 1.0f);  // a line
+    EXPECT_EQ(evaluate(keys.data(), 4, 6.00005f), -1.0f);  // within Blender's 1e-4 of a key: the key
+    EXPECT_EQ(evaluate(keys.data(), 4, -3.0f), 2.0f);      // held before the first key
+    EXPECT_EQ(evaluate(keys.data(), 4, 12.0f), 3.0f);      // and after the last
+    EXPECT_FLOAT_EQ(evaluate(keys.data(), 4, 12.0f, true), 5.0f);  // or continued along the end handle
+    EXPECT_EQ(evaluate(keys.data(), 1, 7.0f, true), 2.0f);  // one key: its value everywhere
+}
+
+// the Hermite cubic a fit's keys stand for, in double precision
+double hermite(const rotblend::fit::Keys& k, const std::vector<double>& t, const std::vector<double>& v, std::size_t C,
+               std::size_t c, double x) {
+    std::size_t m = 0;
+    while (m + 2 < k.at.size() && t[k.at[m + 1]] <= x) ++m;
+    const std::size_t a = k.at[m], b = k.at[m + 1];
+    const double h = t[b] - t[a], s = (x - t[a]) / h;
+    const double ya = v[C * a + c], yb = v[C * b + c];
+    const double u = 3.0 * (k.right[C * m + c] - ya), w = 3.0 * (yb - k.left[C * (m + 1) + c]);
+    return (2 * s * s * s - 3 * s * s + 1) * ya + (s * s * s - 2 * s * s + s) * u + (-2 * s * s * s + 3 * s * s) * yb +
+           (s * s * s - s * s) * w;
+}
+
+TEST(Fit, EulerKeysPlayWithinTheTolerance) {
+    const std::size_t N = 300, C = 3;
+    std::vector<double> t(N), v(N * C);
+    for (std::size_t i = 0; i < N; ++i) {
+        t[i] = 0.5 * static_cast<double>(i);
+        v[C * i] = std::sin(t[i] / 9), v[C * i + 1] = 0.7 * std::cos(t[i] / 13), v[C * i + 2] = 2.0 * std::sin(t[i] / 31);
+    }
+    rotblend::tracks::Channels ch;
+    ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::Order::ZXY;
+    const double tol = 0.05 * M_PI / 180.0;
+    const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, nullptr, tol);
+    ASSERT_GE(k.at.size(), 2u);
+    EXPECT_LT(k.at.size(), N / 5);
+    EXPECT_LE(k.max_angle, tol);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < N; ++i) {
+        Eigen::Vector3d e, want(v[C * i], v[C * i + 1], v[C * i + 2]);
+        for (std::size_t c = 0; c < C; ++c) e[c] = hermite(k, t, v, C, c, t[i]);
+        const auto q = rotblend::euler::to_quat(e, ch.order), p = rotblend::euler::to_quat(want, ch.order);
+        worst = std::max(worst, 2.0 * std::acos(std::min(1.0, std::abs(q.dot(p)))));
+    }
+    EXPECT_LE(worst, tol * (1 + 1e-3));  // the fit checks Blender's single precision; this is double
+}
+
+TEST(Fit, RefusesBadInput) {
+    const std::vector<double> t = {0, 1, 1}, v(12, 0.5);
+    rotblend::tracks::Channels ch;
+    EXPECT_THROW(rotblend::fit::fit(t.data(), v.data(), 3, ch, nullptr, 0.01), rotblend::InputError);
+    EXPECT_THROW(rotblend::fit::fit(t.data(), v.data(), 1, ch, nullptr, 0.01), rotblend::InputError);
+    EXPECT_THROW(rotblend::fit::fit(t.data(), v.data(), 2, ch, nullptr, -1.0), rotblend::InputError);
+}
+
+}  // namespace
