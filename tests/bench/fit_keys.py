@@ -16,13 +16,16 @@ import time
 
 import bpy
 import numpy as np
-from mathutils import Euler, Quaternion
+from mathutils import Quaternion
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "build", "addon")))
 from rotblend_addon import native  # noqa: E402
 from rotblend_addon.blender import bake, importers, targets  # noqa: E402
 from rotblend_addon.core.options import BakeOptions  # noqa: E402
+
+sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
+import channels  # noqa: E402  F-curves in every Blender's API
 
 rb = native.load()
 
@@ -63,7 +66,7 @@ def cmu():
 
 def source_keys():
     return sum(len(fc.keyframe_points) for ob in bpy.data.objects if ob.animation_data and ob.animation_data.action
-               for fc in ob.animation_data.action.fcurves if "rotation" in fc.data_path)
+               for fc in channels.of(ob.animation_data.action) if "rotation" in fc.data_path)
 
 
 def row(name, build, tolerance):
