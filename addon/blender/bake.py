@@ -355,7 +355,8 @@ def segment_modes(plan, same_channels, options):
 
 def write_plan(native, plan, action, output, options):
     """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away,
-    the fit's numbers or None: see fit_entry)."""
+    with a tolerance the report's `fit` for the target: keys, keys with a key every step, the largest
+    angle of Blender's playback of the written curves from the rebake; else None)."""
     target = plan.target
     if output.prop != plan.prop:
         for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):

@@ -122,8 +122,8 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
 
 
 def _fitted_handles(keys, samples, fit):
-    """Gives the keys at the fit's keys its handles: BEZIER where a fitted segment starts, ALIGNED
-    handles at its smooth keys, FREE at the others."""
+    """Gives the keys at the fit's key frames the fit's handles: BEZIER where a fitted segment starts,
+    ALIGNED handles at its smooth keys, FREE at the others."""
     i = np.clip(np.searchsorted(samples, keys["co"][:, 0]), 0, len(samples) - 1)
     at = (np.abs(samples[i] - keys["co"][:, 0]) < 1e-6) & fit["key"][i]
     for side in ("left", "right"):
