@@ -13,3 +13,8 @@ echo "== bake against bpy.ops.nla.bake"
 blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- "$@" 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
 echo "== editable bakes: keys and error at a tolerance"
 blender -b --factory-startup --python tests/bench/fit_keys.py -- 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
+if command -v xvfb-run >/dev/null; then
+  echo "== against Blender's own Decimate (Graph Editor, under Xvfb)"
+  timeout 900 xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup --python tests/gui/decimate.py 2>&1 |
+    grep -E "^(  |[A-Za-z-]+ .*: a key every frame|Traceback|  File|[A-Za-z]+Error)"
+fi

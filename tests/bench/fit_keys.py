@@ -110,4 +110,5 @@ def main():
           f"one key per {ratio:.1f} samples at 0.1 degrees)")
 
 
-main()
+if __name__ == "__main__":  # tests/gui/decimate.py imports the scenes
+    main()
