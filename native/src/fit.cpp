@@ -35,13 +35,16 @@ Quat rotation(const double* v, const Channels& ch) {
     return euler::to_quat(Vec3(v[0], v[1], v[2]), ch.order);
 }
 
-double angle(const Quat& a, const Quat& b) {  // accurate for tiny angles, unlike acos of the dot
+// How far apart two rotations are, as tan(angle / 4): |a - b| / |a + b| for the sign of b nearer a.
+// It grows with the angle (4 atan of it is the angle, accurate for tiny ones), so the fit compares it
+// with the tolerance's own, and needs no arctangent per sample.
+double apart(const Quat& a, const Quat& b) {
     const Quat c = quat::aligned(b, a);
-    return 4.0 * std::atan2((a - c).norm(), (a + c).norm());
+    return (a - c).norm() / (a + c).norm();
 }
 
 // A segment's handles, each as its value offset times 3 (h times the slope, per channel): u at its
-// first key, v at its last; and the largest angle off the samples inside it, and where.
+// first key, v at its last; and how far the samples inside it are off at most (as `apart`), and where.
 struct Segment {
     std::vector<double> u, v;
     double error = 0.0;
@@ -74,25 +77,63 @@ public:
     }
     double value(std::size_t i, std::size_t c) const { return f_[C_ * i + c]; }
 
-    // The segment a..b with both handles solved by least squares on the samples inside it; measured
-    // up to the first sample off by more than `stop`.
-    Segment free_segment(std::size_t a, std::size_t b, double stop) const {
-        const double h = t_[b] - t_[a];
+    // The segment a..b with both handles solved by least squares on the samples inside it, reweighted
+    // towards the largest angles while the curve strays past the tolerance (Lawson's iteration, which
+    // tends to the minimax handles). Its error is that of the double-precision curve; with `exact`,
+    // once that is within the tolerance, Blender's own evaluation of the stored keys. An error above
+    // the tolerance rejects the segment.
+    Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true) const {
+        constexpr int rounds = 8;
+        const std::size_t n = b > a + 1 ? b - a - 1 : 0;
+        std::vector<double> w(n, 1.0), e(n);
         Segment s;
+        for (int round = 0;; ++round) {
+            solve(a, b, w, s);
+            double worst = 0.0, sum = 0.0;
+            for (std::size_t j = 0; j < n; ++j) worst = std::max(worst, e[j] = hermite_error(a, b, a + 1 + j, s));
+            if (worst <= tolerance) {
+                if (exact)
+                    measure(a, b, s, tolerance);
+                else
+                    s.error = worst;
+                return s;
+            }
+            // reweighting gains a fraction of the error, not a multiple: far off, it is no use
+            if (round == rounds || worst > 2.0 * tolerance) {
+                s.error = worst;
+                return s;
+            }
+            for (std::size_t j = 0; j < n; ++j) sum += w[j] *= e[j];
+            for (double& x : w) x *= static_cast<double>(n) / sum;
+        }
+    }
+
+    // Weighted least squares for both handles of a..b, per channel.
+    void solve(std::size_t a, std::size_t b, const std::vector<double>& w, Segment& s) const {
+        const double h = t_[b] - t_[a];
         s.u.resize(C_), s.v.resize(C_);
         for (std::size_t c = 0; c < C_; ++c) {
             const double pull = 1e-6;  // relative to a sample's weight: decides only what the samples do not
             double A = pull, B = 0.0, D = pull, g1 = pull * h * slope(a, c), g2 = pull * h * slope(b, c);
             for (std::size_t i = a + 1; i < b; ++i) {
                 const Basis e = basis(a, b, i, c);
-                const double r = value(i, c) - e.rest;
-                A += e.hu * e.hu, B += e.hu * e.hv, D += e.hv * e.hv, g1 += e.hu * r, g2 += e.hv * r;
+                const double r = value(i, c) - e.rest, wi = w[i - a - 1];
+                A += wi * e.hu * e.hu, B += wi * e.hu * e.hv, D += wi * e.hv * e.hv, g1 += wi * e.hu * r, g2 += wi * e.hv * r;
             }
             const double det = A * D - B * B;
             s.u[c] = (D * g1 - B * g2) / det, s.v[c] = (A * g2 - B * g1) / det;
         }
-        measure(a, b, s, stop);
-        return s;
+    }
+
+    // The angle off sample i of the segment's curve in double precision (the cubic Hermite its keys
+    // stand for): the search's quick check, before Blender's own evaluation.
+    double hermite_error(std::size_t a, std::size_t b, std::size_t i, const Segment& s) const {
+        double v[4];
+        for (std::size_t c = 0; c < C_; ++c) {
+            const Basis e = basis(a, b, i, c);
+            v[c] = e.rest + e.hu * s.u[c] + e.hv * s.v[c];
+        }
+        return apart(rotation(v, ch_), ref_[i]);
     }
 
     // The largest angle off the samples inside a..b, as Blender plays the keys it will store (or the
@@ -105,7 +146,7 @@ public:
         s.error = 0.0;
         for (std::size_t i = a + 1; i < b; ++i) {
             for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
-            const double e = angle(rotation(played.data(), ch_), ref_[i]);
+            const double e = apart(rotation(played.data(), ch_), ref_[i]);
             if (e > s.error) s.error = e, s.worst = i;
             if (e > stop) break;
         }
@@ -138,29 +179,29 @@ std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::func
                             double tolerance, std::vector<std::size_t>& at) {
     std::vector<Segment> segs;
     at.assign(1, 0);
+    std::vector<std::size_t> next_fixed(N, N - 1);  // the first fixed sample after each
+    for (std::size_t i = N - 1; i-- > 0;) next_fixed[i] = is_fixed(i + 1) ? i + 1 : next_fixed[i + 1];
     for (std::size_t a = 0; a + 1 < N;) {
-        std::size_t limit = a + 1;
-        while (!is_fixed(limit)) ++limit;
+        const std::size_t limit = next_fixed[a];
+        // the reach is searched on the double-precision curve; the one chosen is then checked by
+        // Blender's evaluation, and shortened where single precision tips it over
+        auto reaches = [&](std::size_t b) { return fitter.free_segment(a, b, tolerance, false).error <= tolerance; };
         std::size_t good = a + 1, bad = 0;
-        Segment best = fitter.free_segment(a, good, tolerance);
         for (std::size_t span = 1; good < limit;) {
             span *= 2;
             const std::size_t b = std::min(a + span, limit);
-            Segment s = fitter.free_segment(a, b, tolerance);
-            if (s.error > tolerance) {
+            if (!reaches(b)) {
                 bad = b;
                 break;
             }
-            good = b, best = std::move(s);
+            good = b;
         }
         while (bad && bad - good > 1) {
             const std::size_t b = good + (bad - good) / 2;
-            Segment s = fitter.free_segment(a, b, tolerance);
-            if (s.error <= tolerance)
-                good = b, best = std::move(s);
-            else
-                bad = b;
+            (reaches(b) ? good : bad) = b;
         }
+        Segment best = fitter.free_segment(a, good, tolerance);
+        while (best.error > tolerance) best = fitter.free_segment(a, --good, tolerance);  // a + 1 always passes
         at.push_back(good);
         segs.push_back(std::move(best));
         a = good;
@@ -219,6 +260,7 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
          double tolerance, bool smooth) {
     const std::size_t C = static_cast<std::size_t>(ch.count());
     check(t, f, N, C, tolerance);
+    tolerance = std::tan(std::min(tolerance, so3::pi) / 4.0);  // as `apart` measures it
     const Fitter fitter(t, f, N, ch);
     const std::function<bool(std::size_t)> is_fixed = [&](std::size_t i) { return i == 0 || i + 1 == N || (fixed && fixed[i]); };
     // the fewest keys, with free handles; then each inserted key smooth (C1: ALIGNED handles) where
@@ -246,7 +288,7 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
             const double h = t[at[m + 1]] - t[i];
             k.right_x[m] = t[i] + h / 3.0;
             for (std::size_t c = 0; c < C; ++c) k.right[C * m + c] = f[C * i + c] + segs[m].u[c] / 3.0;
-            k.max_angle = std::max(k.max_angle, segs[m].error);
+            k.max_angle = std::max(k.max_angle, 4.0 * std::atan(segs[m].error));
         }
         k.aligned[m] = aligned[m];
     }
