@@ -353,6 +353,19 @@ def segment_modes(plan, same_channels, options):
                     np.where(plan.kinds == segments.STILL, step, write.SAMPLES)).astype(object)
 
 
+def fit_of(native, plan, output, options):
+    """With a tolerance, the keys the plan's Output is written with (write.fitted_keys, over the
+    samples of its range) and the largest angle the fit measured; else (None, None)."""
+    if not (options.tolerance > 0 and output.channels):
+        return None, None
+    a, b = plan.span
+    frames = plan.key_frames[a:b + 1]
+    inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
+    # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision
+    return write.fitted_keys(native, plan.samples[inside], output.values[inside], output.modes[a:b], frames,
+                             output.mode, math.radians(options.tolerance) * (1 - 1e-3), options.step)
+
+
 def write_plan(native, plan, action, output, options):
     """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away,
     with a tolerance the report's `fit` for the target: keys, keys with a key every step, the largest
@@ -367,12 +380,7 @@ def write_plan(native, plan, action, output, options):
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
     written, baked_away, every_step = 0, [], 0
-    fit = fit_angle = None
-    if options.tolerance > 0 and output.channels:
-        # a hair inside the tolerance: Blender's ALIGNED handles are realigned in single precision
-        fit, fit_angle = write.fitted_keys(native, plan.samples[inside], output.values[inside], output.modes[a:b],
-                                           frames, output.mode, math.radians(options.tolerance) * (1 - 1e-3),
-                                           options.step)
+    fit, fit_angle = fit_of(native, plan, output, options)
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
         if fc is None:

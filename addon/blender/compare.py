@@ -1,10 +1,12 @@
 """Blender's own interpolation against the rebaked rotations: the metrics come from the native
 module; here they are fed with arrays and gathered per target. Changes nothing in the scene."""
+import math
 import time
 
 import numpy as np
 
 from ..core import report as report_mod
+from ..core.checks import Refusal
 from . import bake, read
 from .targets import EULER_MODES
 
@@ -147,6 +149,21 @@ def against_truth(native, plan, rebaked, truth):
     return out
 
 
+def fit_entry(native, plan, rebaked, options):
+    """What a bake with the tolerance would write for the plan (the fit alone, nothing written): key
+    frames against the samples, and the largest angle of the fitted curve from the rebake (the fit's
+    own model of Blender's evaluation). None where the bake would refuse the plan."""
+    try:
+        output = bake.output_of(native, plan, rebaked, options)
+    except Refusal as e:
+        return {"refused": str(e)}
+    fit, angle = bake.fit_of(native, plan, output, options)
+    if fit is None:  # Blender already plays it right: the bake writes nothing
+        return {"key_frames": 0, "samples": 0, "fit_angle_deg": 0.0}
+    return {"key_frames": int(fit["key"].sum()), "samples": int(len(fit["key"])),
+            "fit_angle_deg": round(math.degrees(angle), 6)}
+
+
 def compare(native, targets, options, truth=None):
     """The comparison report for these targets, worst (largest deviation) first. truth: key_rotations
     read before the keys were thinned (--rekey): each curve is also measured against it."""
@@ -157,6 +174,8 @@ def compare(native, targets, options, truth=None):
     for p, q, m in zip(plans, rebaked, per_plan):
         extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
             if truth and p.target.name in truth else {}
+        if options.tolerance > 0:
+            extra["fit"] = fit_entry(native, p, q, options)
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if np.isin(p.samples, p.key_frames).all()]
     if on_keys:

@@ -17,12 +17,17 @@ def finish(report, seconds):
         "keys_after": sum(x.get("keys_after", x["keys_read"]) for x in t),
         "seconds": round(seconds, 4),
     }
-    fits = [x["fit"] for x in t if "fit" in x]
-    if fits:  # a bake with a tolerance: the keys it wrote against a key every step, and its largest error
-        report["totals"]["fit"] = {"keys": sum(f["keys"] for f in fits),
-                                   "keys_every_step": sum(f["keys_every_step"] for f in fits),
-                                   "max_angle_deg": max(f["max_angle_deg"] for f in fits),
-                                   "tolerance_deg": fits[0]["tolerance_deg"]}
+    written = [x["fit"] for x in t if "keys" in x.get("fit", {})]
+    if written:  # a bake with a tolerance: the keys it wrote against a key every step, and its largest error
+        report["totals"]["fit"] = {"keys": sum(f["keys"] for f in written),
+                                   "keys_every_step": sum(f["keys_every_step"] for f in written),
+                                   "max_angle_deg": max(f["max_angle_deg"] for f in written),
+                                   "tolerance_deg": written[0]["tolerance_deg"]}
+    fitted = [x["fit"] for x in t if "key_frames" in x.get("fit", {})]
+    if fitted:  # a comparison with a tolerance: what the fit alone would write
+        report["totals"]["fit"] = {"key_frames": sum(f["key_frames"] for f in fitted),
+                                   "samples": sum(f["samples"] for f in fitted),
+                                   "fit_angle_deg": max(f["fit_angle_deg"] for f in fitted)}
     return report
 
 
@@ -61,6 +66,12 @@ def compare_lines(report, count=10):
     more = len(report["targets"]) - count
     if more > 0:
         lines.append(f"... and {more} more")
+    fits = [t["fit"] for t in report["targets"] if "key_frames" in t.get("fit", {})]
+    if fits:
+        tolerance = report["options"]["tolerance"]
+        lines.append(f"at --tolerance {tolerance:g}: {sum(f['key_frames'] for f in fits):,} key frames where a key every "
+                     f"step has {sum(f['samples'] for f in fits):,}, the fitted curves within "
+                     f"{max(f['fit_angle_deg'] for f in fits):.3g} degrees of the rebake")
     return lines
 
 

@@ -171,3 +171,17 @@ def test_motion_capture_fits_in_a_tenth_of_its_keys(native):
         b = np.array([[fc.evaluate(f) for fc in new] for f in frames])
         worst = max(worst, float(np.degrees(native.rotation_angles(a, b)).max()))
     assert 0.0 < worst <= 0.1
+
+
+def test_compare_shows_what_a_fit_would_write_and_writes_nothing(native):
+    from rotblend_addon.blender import compare
+    obs, key_frames = hand_keyed()
+    before = {o.name: (o.animation_data.action.name, channels.of(o.animation_data.action)[0].keyframe_points[1].co.y)
+              for o in obs}
+    report = compare.compare(native, [targets.Target(o) for o in obs], BakeOptions(tolerance=0.05))
+    for t in report["targets"]:
+        assert len(key_frames) <= t["fit"]["key_frames"] < t["fit"]["samples"] == t["samples"]
+        assert 0 < t["fit"]["fit_angle_deg"] <= 0.05
+    assert report["totals"]["fit"]["key_frames"] == sum(t["fit"]["key_frames"] for t in report["targets"])
+    assert {o.name: (o.animation_data.action.name, channels.of(o.animation_data.action)[0].keyframe_points[1].co.y)
+            for o in obs} == before
