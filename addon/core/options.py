@@ -16,6 +16,7 @@ SCHEMES = {
     "linear": "Between neighbouring keys only (geodesic: slerp)",
     "bspline": "Cubic B-spline: passes near the keys, smoother still (C2); starts and ends on the end keys",
     "squad": "Shoemake's spherical cubic (geodesic only): interpolating, C1",
+    "c2": "Rotation spline (geodesic only): interpolating, and C2: no jump in angular acceleration at the keys",
 }
 KNOTS = {
     "time": "Key times as knots: unevenly spaced keys cause no speed jumps",
@@ -73,8 +74,8 @@ class BakeOptions:
             value = getattr(self, name)
             if value not in allowed:
                 raise OptionError(f"{name}: unknown {name} {value!r} (expected one of {', '.join(allowed)})")
-        if self.scheme == "squad" and self.method != "geodesic":
-            raise OptionError(f"scheme: 'squad' works only with method 'geodesic' (got method {self.method!r})")
+        if self.scheme in ("squad", "c2") and self.method != "geodesic":
+            raise OptionError(f"scheme: {self.scheme!r} works only with method 'geodesic' (got method {self.method!r})")
         if self.ghost and self.in_place:
             raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
                               "new action to have a ghost")

@@ -1,5 +1,7 @@
 #include "rotblend/resample.hpp"
 
+#include "rotblend/c2_spline.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -11,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "rotblend/c2_spline.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/quaternion.hpp"
@@ -426,6 +429,30 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
                 return quat::mul(r, quat::exp(c[3] * keys.w(i + 1)));
             });
 
+        case Scheme::c2: {
+            // the ends: at the track's, each end segment's mean rate (as scipy's RotationSpline); at a step
+            // or hold, still; next to a linear segment, its rate; at a cycle's seam, the mean of the two
+            // segments' rates that meet there, the same on both sides (C1 across the seam, C2 elsewhere)
+            std::vector<Quat> q(keys.K);
+            std::vector<Vec3> turn(keys.K - 1);
+            std::vector<double> h(keys.K - 1);
+            for (long k = 0; k < K; ++k) q[k] = keys.q(k);
+            for (long i = 0; i + 1 < K; ++i) turn[i] = 2.0 * keys.w(i), h[i] = keys.knot(i + 1) - keys.knot(i);
+            auto mean = [&](long i) { return Vec3(2.0 * keys.w(i) / (keys.knot(i + 1) - keys.knot(i))); };
+            auto rate = [&](End e, long inside, long across) {
+                switch (e) {
+                    case End::still: return Vec3(Vec3::Zero());
+                    case End::neighbour: return mean(across);
+                    case End::wrap: return Vec3(0.5 * (mean(inside) + mean(across)));
+                    case End::natural: break;
+                }
+                return mean(inside);
+            };
+            const c2::Spline spline(q.data(), turn.data(), h.data(), keys.K, rate(keys.start_end, 0, -1),
+                                    rate(keys.end_end, K - 2, K - 1));
+            return f([&](long i, double u, double) { return spline(static_cast<std::size_t>(i), u); });
+        }
+
         case Scheme::squad: {
             // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key: key k leaves
             // towards s_out and arrives from s_in; with uniform knots both are Shoemake's
@@ -629,6 +656,9 @@ Scheme parse_scheme(std::string_view name) { return parse<Scheme>(name, scheme_n
 Knots parse_knots(std::string_view name) { return parse<Knots>(name, knots_names, "knots"); }
 
 void check_options(const Options& o) {
+    if (o.scheme == Scheme::c2 && o.method != Method::geodesic)
+        throw InputError("scheme: 'c2' works only with method 'geodesic' (got method '" +
+                         std::string(method_names[static_cast<std::size_t>(o.method)]) + "')");
     if (o.scheme == Scheme::squad && o.method != Method::geodesic)
         throw InputError("scheme: 'squad' works only with method 'geodesic' (got method '" +
                          std::string(method_names[static_cast<std::size_t>(o.method)]) + "')");

@@ -66,7 +66,7 @@ std::vector<double> grid(double a, double b, double step) {
 const Options every[] = {
     {Method::geodesic, Scheme::catmull_rom}, {Method::geodesic, Scheme::linear}, {Method::geodesic, Scheme::bspline},
     {Method::geodesic, Scheme::squad},       {Method::quaternion, Scheme::catmull_rom}, {Method::expmap, Scheme::bspline},
-    {Method::euler, Scheme::catmull_rom},    {Method::matrix, Scheme::catmull_rom}};
+    {Method::euler, Scheme::catmull_rom},    {Method::matrix, Scheme::catmull_rom}, {Method::geodesic, Scheme::c2}};
 
 Options with_knots(Options o, Knots k) {
     o.knots = k;
@@ -87,7 +87,7 @@ TEST(Intent, OneAxisTurnsOfAnySizeAreFollowedByEveryGeodesicScheme) {
         c.turns.assign(turn.data(), turn.data() + 3);
         const std::vector<double> st = grid(0.0, 10.0, 0.125);
         for (double x : st) c.progress.push_back(x / 10.0);  // timing: the time fraction, given as progress
-        for (Scheme s : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad}) {
+        for (Scheme s : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad, Scheme::c2}) {
             const std::vector<Quat> got = run(c, st, {Method::geodesic, s});
             for (std::size_t n = 0; n < st.size(); ++n) {
                 const Quat want = quat::mul(start, quat::from_axis_angle(axis, angle * st[n] / 10.0));

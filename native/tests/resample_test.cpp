@@ -47,7 +47,7 @@ std::vector<Options> every_pair() {
         for (std::size_t s = 0; s < scheme_names.size(); ++s)
             for (std::size_t k = 0; k < knots_names.size(); ++k) {
                 Options o{static_cast<Method>(m), static_cast<Scheme>(s), static_cast<Knots>(k), euler::Order::ZXY};
-                if (o.scheme == Scheme::squad && o.method != Method::geodesic) continue;
+                if ((o.scheme == Scheme::squad || o.scheme == Scheme::c2) && o.method != Method::geodesic) continue;
                 all.push_back(o);
             }
     return all;

@@ -57,3 +57,17 @@ TEST(So3, LogAtExactlyPiGivesEitherAxisWithPositiveLeadingComponent) {
     w.cwiseAbs().maxCoeff(&k);
     EXPECT_GT(w[k], 0.0);
 }
+
+TEST(So3, RightJacobianIsTheBodyRateOfExpAndItsInverseUndoesIt) {
+    // R(s) = exp(theta + s d): body rate vee(R^T R') at s = 0 is J_r(theta) d (central differences)
+    std::mt19937_64 rng(7);
+    for (double angle : {0.0, 1e-6, 5e-5, 2e-4, 0.3, 1.5, 3.0, 3.1, 5.5}) {
+        const Vec3 theta = test::random_axis(rng) * angle, d = test::random_axis(rng);
+        const double e = 1e-6;
+        const Mat3 r0 = so3::exp(theta - e * d), r1 = so3::exp(theta + e * d), r = so3::exp(theta);
+        const Vec3 rate = so3::vee(r.transpose() * (r1 - r0) / (2.0 * e));
+        EXPECT_LT((so3::right_jacobian(theta) * d - rate).norm(), 1e-8) << angle;
+        EXPECT_LT((so3::right_jacobian_inverse(theta) * so3::right_jacobian(theta) - Mat3::Identity()).norm(), 1e-12)
+            << angle;
+    }
+}

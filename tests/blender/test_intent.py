@@ -15,7 +15,7 @@ import channels
 import scenes
 from scenes import angle, keyed
 
-SCHEMES = ("catmull_rom", "linear", "bspline", "squad")
+SCHEMES = ("catmull_rom", "linear", "bspline", "squad", "c2")
 EASINGS = ("SINE", "QUAD", "CUBIC", "QUART", "QUINT", "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC")
 TOLERANCE = math.radians(0.01)
 

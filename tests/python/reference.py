@@ -4,7 +4,7 @@ resample.hpp): phantom keys continue the end segments, bspline's phantoms make i
 the end keys, knots extend by the end intervals."""
 import numpy as np
 from scipy.interpolate import BSpline
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 
 def as_rotation(wxyz):
@@ -215,6 +215,12 @@ def geodesic(tr):
                 out = out * Rotation.from_rotvec(c[j] * relative_rotvec(r[i + j - 1], r[i + j]))
             return to_wxyz(out)
         return inside
+    if tr.scheme == "c2":
+        # scipy's RotationSpline on the knots (key indices for uniform knots): its ends are rotblend's
+        # at a track's ends, each end segment's mean rate
+        knot = tr.kv[3: 3 + len(tr.t)]
+        spline = RotationSpline(knot, keys) if len(tr.t) > 1 else None
+        return lambda i, u, tau, kn: to_wxyz(spline([tau]))[0]
     # squad: Shoemake's inner points from the Catmull-Rom tangent on the knots (rotation vectors)
     K = len(tr.t)
     knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K

@@ -10,7 +10,7 @@ import reference
 import rotblend
 from reference import angle_between, as_rotation, to_wxyz
 
-PAIRS = [(m, s) for m in rotblend.METHODS for s in rotblend.SCHEMES if s != "squad" or m == "geodesic"]
+PAIRS = [(m, s) for m in rotblend.METHODS for s in rotblend.SCHEMES if s not in ("squad", "c2") or m == "geodesic"]
 
 
 def keys(seed, K=8, step=1.2, uneven=True):
@@ -24,7 +24,7 @@ def keys(seed, K=8, step=1.2, uneven=True):
 
 def test_names():
     assert rotblend.METHODS == ("quaternion", "expmap", "euler", "matrix", "geodesic")
-    assert rotblend.SCHEMES == ("linear", "catmull_rom", "bspline", "squad")
+    assert rotblend.SCHEMES == ("linear", "catmull_rom", "bspline", "squad", "c2")
     assert rotblend.KNOTS == ("uniform", "time")
     assert rotblend.ORDERS == ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 

@@ -25,11 +25,11 @@
 namespace rotblend {
 
 enum class Method { quaternion, expmap, euler, matrix, geodesic };
-enum class Scheme { linear, catmull_rom, bspline, squad };
+enum class Scheme { linear, catmull_rom, bspline, squad, c2 };
 enum class Knots { uniform, time };
 
 inline constexpr std::array<std::string_view, 5> method_names = {"quaternion", "expmap", "euler", "matrix", "geodesic"};
-inline constexpr std::array<std::string_view, 4> scheme_names = {"linear", "catmull_rom", "bspline", "squad"};
+inline constexpr std::array<std::string_view, 5> scheme_names = {"linear", "catmull_rom", "bspline", "squad", "c2"};
 inline constexpr std::array<std::string_view, 2> knots_names = {"uniform", "time"};
 
 // How a key segment is travelled: by the scheme; at constant speed on the great arc of its turn; or

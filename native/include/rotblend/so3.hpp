@@ -80,6 +80,31 @@ inline Vec3 log(const Mat3& r) {
     return t * n;
 }
 
+// The right Jacobian of exp: a curve R(t) = R0 exp(hat(theta(t))) turns at the body angular velocity
+// right_jacobian(theta) * theta'(t). J_r = I - (1 - cos t)/t^2 K + (t - sin t)/t^3 K^2, t = |theta|.
+inline Mat3 right_jacobian(const Vec3& theta) {
+    const double t2 = theta.squaredNorm(), t = std::sqrt(t2);
+    double a, b;  // (1 - cos t)/t^2 and (t - sin t)/t^3
+    if (t < 1e-4) {
+        a = 0.5 - t2 / 24.0;
+        b = 1.0 / 6.0 - t2 / 120.0;
+    } else {
+        a = (1.0 - std::cos(t)) / t2;
+        b = (t - std::sin(t)) / (t2 * t);
+    }
+    const Mat3 k = hat(theta);
+    return Mat3::Identity() - a * k + b * (k * k);
+}
+
+// Its inverse, theta' from the body angular velocity: I + K/2 + (1 - (t/2) cot(t/2))/t^2 K^2. Singular
+// where t is a non-zero multiple of 2 pi (there theta stops being a coordinate).
+inline Mat3 right_jacobian_inverse(const Vec3& theta) {
+    const double t2 = theta.squaredNorm(), t = std::sqrt(t2);
+    const double c = t < 1e-4 ? 1.0 / 12.0 + t2 / 720.0 : (1.0 - 0.5 * t / std::tan(0.5 * t)) / t2;
+    const Mat3 k = hat(theta);
+    return Mat3::Identity() + 0.5 * k + c * (k * k);
+}
+
 // Of the rotation vectors of the same rotation as v ((|v| + 2 pi n) v/|v| for every integer n, any
 // multiple of 2 pi along any axis where v is 0), the one nearest `near`: how a rotation vector is
 // followed continuously along a path, and so how a path's turns beyond pi are counted.
