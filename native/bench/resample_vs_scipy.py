@@ -48,6 +48,10 @@ def main():
         ("geodesic/squad", "scipy RotationSpline",
          lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "squad"),
          lambda: RotationSpline(key_times, rots)(samples)),
+        # the same spline (C2, through every key): rotblend solves its rates to convergence, scipy in 10 repeats
+        ("geodesic/c2", "scipy RotationSpline",
+         lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "c2"),
+         lambda: RotationSpline(key_times, rots)(samples)),
     ]
     print(f"{a.keys} keys, {a.samples} samples, one thread, median of {a.repeat} runs")
     print(f"{'rotblend':22} {'ms':>8}   {'peer':22} {'ms':>8}   {'ratio':>6}")

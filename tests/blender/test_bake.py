@@ -65,7 +65,8 @@ def test_linear_keys_bake_to_constant_speed_great_arcs_along_blenders_own_turns(
 @pytest.mark.parametrize("method,scheme,knots", [("geodesic", "catmull_rom", "time"), ("geodesic", "bspline", "time"),
                                                  ("geodesic", "squad", "uniform"), ("quaternion", "catmull_rom", "time"),
                                                  ("expmap", "linear", "time"), ("euler", "catmull_rom", "uniform"),
-                                                 ("matrix", "bspline", "time")])
+                                                 ("matrix", "bspline", "time"), ("geodesic", "c2", "time"),
+                                                 ("geodesic", "c2", "uniform")])
 def test_bake_matches_rotblend_resample(native, method, scheme, knots):
     # BEZIER keys with the scheme's own timing: the bake is rotblend.resample along Blender's turns
     holders = all_targets()

@@ -60,6 +60,16 @@ def test_fox_glb_bakes_its_quaternion_keys(tmp_path, data):
     assert fox and sum(fox[0]["raw_quaternion_sign_flips"]["baked"].values()) == 0
 
 
+def test_the_c2_scheme_bakes_from_the_command_line(tmp_path, data):
+    out, report = str(tmp_path / "c2.blend"), str(tmp_path / "c2.json")
+    run_cli("bake", os.path.join(data, "cmu_131_01.bvh"), "-o", out, "--report", report, "--bones", "Hips,LeftKnee",
+            "--rekey", "8", "--scheme", "c2", "--bvh-rotate-mode", "QUATERNION")
+    r = json.load(open(report))
+    assert r["options"]["scheme"] == "c2" and len(r["targets"]) == 2
+    for t in r["targets"]:  # through every key it kept
+        assert t["compare"]["key_fidelity_rebaked_max_deg"] < 1e-6 and t["keys_written"] > 0
+
+
 def test_refusals_exit_non_zero_with_one_line(tmp_path, data):
     bvh = os.path.join(data, "cmu_131_01.bvh")
     status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--objects", "Nope", check=False)
