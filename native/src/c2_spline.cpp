@@ -41,7 +41,20 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
     // Row j (key j, 1 <= j <= K-2), the accelerations of segments j-1 (its end) and j (its start) equal:
     // 2 J_{j-1}/h_{j-1} w_{j-1} + 4 (1/h_{j-1} + 1/h_j) w_j + 2 Jinv_j/h_j w_{j+1}
     //   = 6 (turn_{j-1}/h_{j-1}^2 + turn_j/h_j^2) - quadratic_term(turn_{j-1}, Jinv_{j-1} w_j)
-    std::vector<Mat3> diag(n), upper(n);
+    // The matrix stays the same from pass to pass, only the right side changes: eliminate once
+    // (block Thomas: the lower blocks 2 J_{j-1}/h_{j-1} folded into the diagonal), then each pass
+    // substitutes forward and back.
+    std::vector<Mat3> upper(n), inv_diag(n), fold(n);  // fold[r]: multiplier of row r-1 into row r
+    for (std::size_t r = 0; r < n; ++r) {
+        const std::size_t j = r + 1;
+        Mat3 diag = 4.0 * (1.0 / h[j - 1] + 1.0 / h[j]) * Mat3::Identity();
+        upper[r] = 2.0 * Jinv[j] / h[j];
+        if (r) {
+            fold[r] = 2.0 * J[j - 1] / h[j - 1] * inv_diag[r - 1];
+            diag -= fold[r] * upper[r - 1];
+        }
+        inv_diag[r] = diag.inverse();
+    }
     std::vector<Vec3> rhs(n);
     // the repeat converges slowly where keys are far apart (about 50 passes for random keys up to 180
     // degrees apart, 110 for some): scipy stops after 10, rotblend when the rates stop changing
@@ -50,22 +63,14 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
             const std::size_t j = r + 1;
             rhs[r] = 6.0 * (turns[j - 1] / (h[j - 1] * h[j - 1]) + turns[j] / (h[j] * h[j])) -
                      quadratic_term(turns[j - 1], Jinv[j - 1] * rate_[j]);
-            diag[r] = 4.0 * (1.0 / h[j - 1] + 1.0 / h[j]) * Mat3::Identity();
-            upper[r] = 2.0 * Jinv[j] / h[j];
         }
         rhs[0] -= 2.0 * J[0] / h[0] * rate_[0];
         rhs[n - 1] -= 2.0 * Jinv[n] / h[n] * rate_[K - 1];
-        // block Thomas: eliminate the lower blocks 2 J_{j-1}/h_{j-1}, then substitute back
-        for (std::size_t r = 1; r < n; ++r) {
-            const Mat3 lower = 2.0 * J[r] / h[r];
-            const Mat3 m = lower * diag[r - 1].inverse();
-            diag[r] -= m * upper[r - 1];
-            rhs[r] -= m * rhs[r - 1];
-        }
+        for (std::size_t r = 1; r < n; ++r) rhs[r] -= fold[r] * rhs[r - 1];
         double change = 0.0;
         Vec3 next = Vec3::Zero();
         for (std::size_t r = n; r-- > 0;) {
-            const Vec3 w = diag[r].partialPivLu().solve(rhs[r] - (r + 1 < n ? Vec3(upper[r] * next) : Vec3::Zero()));
+            const Vec3 w = inv_diag[r] * (rhs[r] - (r + 1 < n ? Vec3(upper[r] * next) : Vec3::Zero()));
             change = std::max(change, ((w - rate_[r + 1]).cwiseAbs().array() / (1.0 + w.cwiseAbs().array())).maxCoeff());
             rate_[r + 1] = next = w;
         }

@@ -69,6 +69,19 @@ def compare():
     assert len(bpy.context.scene.rotblend.compare_rows) == 2
 
 
+def bake():
+    """The Bake button with the panel's settings set as an animator sets them: scheme c2, a tolerance."""
+    from rotblend_addon.blender import properties
+    s = bpy.context.scene.rotblend
+    s.scheme, s.tolerance = "c2", 0.05
+    win, all_areas = areas()
+    view3d = next(a for a in all_areas if a.type == "VIEW_3D")
+    with bpy.context.temp_override(window=win, area=view3d):
+        assert bpy.ops.rotblend.bake(**{n: getattr(s, n) for n in properties.bake_properties()}) == {"FINISHED"}
+    obs = [o for o in bpy.context.scene.objects if o.animation_data]
+    assert obs and all(o.animation_data.action.name.endswith(".rotblend") for o in obs)
+
+
 def shoot():
     for space, h in handlers:
         space.draw_handler_remove(h, "WINDOW")
@@ -83,7 +96,7 @@ def graph_ready():
 
 # (what must hold before the step, the step); each step also waits for two more frames of both editors
 STEPS = [(lambda: drawn["VIEW_3D"] > 0, scene), (lambda: True, graph_editor), (graph_ready, sidebars),
-         (lambda: True, compare), (lambda: True, shoot)]
+         (lambda: True, compare), (lambda: True, bake), (lambda: True, shoot)]
 state = {"step": 0, "since": dict(drawn), "t0": time.monotonic()}
 
 
