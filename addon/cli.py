@@ -3,9 +3,9 @@
     rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
-options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG --frame-start A --frame-end B
-         --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions --output-mode KEEP|QUATERNION
-         --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
+options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG
+         --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions
+         --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
 Exits 0 on success; 2 with one line `rotblend: error: ...` on any refusal, having written nothing.
 Every option and path is checked before Blender reads the input."""
 import argparse

@@ -405,8 +405,9 @@ def write_plan(native, plan, action, output, options):
     played = channel_quats(native, output.mode, read.values_at(target, output.prop, curves, plan.samples[inside]))
     wanted = channel_quats(native, output.mode, output.values[inside])
     measured = float(np.degrees(native.rotation_angles(played, wanted).max()))
-    return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written), "keys_every_step": every_step,
-                                 "max_angle_deg": round(measured, 6), "fit_angle_deg": round(math.degrees(fit_angle), 6)}
+    return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written),
+                                 "keys_every_step": every_step, "max_angle_deg": round(measured, 6),
+                                 "fit_angle_deg": round(math.degrees(fit_angle), 6)}
 
 
 def actions_of(owner):

@@ -152,7 +152,7 @@ def against_truth(native, plan, rebaked, truth):
 def fit_entry(native, plan, rebaked, options):
     """What a bake with the tolerance would write for the plan (the fit alone, nothing written): key
     frames against the samples, and the largest angle of the fitted curve from the rebake (the fit's
-    own model of Blender's evaluation). None where the bake would refuse the plan."""
+    own model of Blender's evaluation); where the bake would refuse the plan, why."""
     try:
         output = bake.output_of(native, plan, rebaked, options)
     except Refusal as e:

@@ -58,8 +58,8 @@ def to_options(p):
         order=p.order, target_order=p.target_order,
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
-        step=p.step, tolerance=p.tolerance, in_place=p.in_place, output_mode=p.output_mode, bake_modifiers=p.bake_modifiers,
-        ghost=p.ghost)
+        step=p.step, tolerance=p.tolerance, in_place=p.in_place, output_mode=p.output_mode,
+        bake_modifiers=p.bake_modifiers, ghost=p.ghost)
 
 
 class RotblendCompareRow(bpy.types.PropertyGroup):

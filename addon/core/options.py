@@ -79,10 +79,11 @@ class BakeOptions:
         if self.ghost and self.in_place:
             raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
                               "new action to have a ghost")
-        for name in ("step", "frame_start", "frame_end", "tolerance"):
+        for name, unit in (("step", "frames"), ("frame_start", "frames"), ("frame_end", "frames"),
+                           ("tolerance", "degrees")):
             value = getattr(self, name)
             if value is not None and not math.isfinite(value):
-                raise OptionError(f"{name}: must be a finite number of frames (got {value})")
+                raise OptionError(f"{name}: must be a finite number of {unit} (got {value})")
         if not self.step >= MIN_STEP * (1 - 1e-6):  # the UI's float32 0.02 too
             raise OptionError(f"step: must be {MIN_STEP} frames or more (got {self.step}): Blender 4.0 and later "
                               "merge keys closer than 0.01 frame")

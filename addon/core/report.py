@@ -69,8 +69,8 @@ def compare_lines(report, count=10):
     fits = [t["fit"] for t in report["targets"] if "key_frames" in t.get("fit", {})]
     if fits:
         tolerance = report["options"]["tolerance"]
-        lines.append(f"at --tolerance {tolerance:g}: {sum(f['key_frames'] for f in fits):,} key frames where a key every "
-                     f"step has {sum(f['samples'] for f in fits):,}, the fitted curves within "
+        lines.append(f"at --tolerance {tolerance:g}: {sum(f['key_frames'] for f in fits):,} key frames where a key "
+                     f"every step has {sum(f['samples'] for f in fits):,}, the fitted curves within "
                      f"{max(f['fit_angle_deg'] for f in fits):.3g} degrees of the rebake")
     return lines
 

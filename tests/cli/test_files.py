@@ -78,7 +78,7 @@ def test_outputs_that_would_overwrite_the_input_or_a_folder_are_refused(tmp_path
     (["--max-samples", "0"], "max_samples: must be 1 or more"),
     (["--tolerance", "-0.1"], "tolerance: must be 0 (a key every step) to 10 degrees"),
     (["--tolerance", "11"], "tolerance: must be 0 (a key every step) to 10 degrees"),
-    (["--tolerance", "nan"], "tolerance: must be a finite number"),
+    (["--tolerance", "nan"], "tolerance: must be a finite number of degrees"),
     (["--method", "slerp"], "argument --method: invalid choice"),
     (["--frame-start", "30", "--frame-end", "10"], "frame_end (10.0) is before frame_start (30.0)"),
     (["--action", "Walk", "--all-actions"], "not both"),
