@@ -11,22 +11,28 @@ endif()
 
 option(ROTBLEND_TESTS "Build and register the tests" ON)
 option(ROTBLEND_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" ON)
+option(ROTBLEND_PYTHON "Build the Python modules, the add-on and their tests (off: the C++ core and its tests)" ON)
+option(ROTBLEND_SANITIZE "Build the C++ core and tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ROTBLEND_FUZZ "Build the libFuzzer harnesses (clang) and register their short runs as tests" OFF)
 find_program(ROTBLEND_BLENDER_DEFAULT blender)
 set(ROTBLEND_BLENDER "${ROTBLEND_BLENDER_DEFAULT}" CACHE FILEPATH
     "The Blender the add-on is built for: its Python decides the native module's ABI")
 
 # At the top: tests/ runs the Python tests with the interpreter found here (newer CMake keeps
 # Python3_EXECUTABLE in the directory that found it, not in the cache).
-find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
-
-list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
-include(RotblendBlender)
+if(ROTBLEND_PYTHON)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+  include(RotblendBlender)
+endif()
 
 if(ROTBLEND_TESTS)
   enable_testing()
 endif()
 add_subdirectory(native)
-add_subdirectory(addon)
-if(ROTBLEND_TESTS)
-  add_subdirectory(tests)
+if(ROTBLEND_PYTHON)
+  add_subdirectory(addon)
+  if(ROTBLEND_TESTS)
+    add_subdirectory(tests)
+  endif()
 endif()

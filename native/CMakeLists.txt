@@ -1,12 +1,23 @@
 # No version in find_package: Eigen's config accepts only its own major version (5.x would refuse
 # "3.4"), and pybind11's likewise; the lowest each needs is checked instead.
 find_package(Eigen3 REQUIRED NO_MODULE)
+# The sanitizer preset (CMakePresets.json "sanitize"): the core and its tests under AddressSanitizer
+# and UndefinedBehaviorSanitizer, and the libFuzzer harnesses (clang).
+if(ROTBLEND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ROTBLEND_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(Eigen3_VERSION VERSION_LESS 3.4)
   message(FATAL_ERROR "rotblend: Eigen ${Eigen3_VERSION} found; it needs Eigen 3.4 or later (libeigen3-dev)")
 endif()
-find_package(pybind11 CONFIG REQUIRED)
-if(pybind11_VERSION VERSION_LESS 2.10)
-  message(FATAL_ERROR "rotblend: pybind11 ${pybind11_VERSION} found; it needs 2.10 or later (pybind11-dev)")
+if(ROTBLEND_PYTHON)
+  find_package(pybind11 CONFIG REQUIRED)
+  if(pybind11_VERSION VERSION_LESS 2.10)
+    message(FATAL_ERROR "rotblend: pybind11 ${pybind11_VERSION} found; it needs 2.10 or later (pybind11-dev)")
+  endif()
 endif()
 
 set(ROTBLEND_WARNINGS -Wall -Wextra)
@@ -28,6 +39,7 @@ endif()
 find_package(Threads REQUIRED)
 target_link_libraries(rotblend_core PUBLIC Threads::Threads)
 
+if(ROTBLEND_PYTHON)
 # `import rotblend` for the Python that CMake found (scripts, tests, pipelines without Blender).
 pybind11_add_module(rotblend_python python/module.cpp)
 set_target_properties(rotblend_python PROPERTIES OUTPUT_NAME rotblend
@@ -97,6 +109,7 @@ foreach(inc ${ROTBLEND_EXTRA_PYTHONS})
   message(STATUS "rotblend: also bundling the module for Python 3.${minor} (${inc})")
 endforeach()
 set(ROTBLEND_EXTRA_MODULES "${extra_modules}" CACHE INTERNAL "")
+endif()  # ROTBLEND_PYTHON
 
 if(ROTBLEND_TESTS)
   find_package(GTest REQUIRED)
@@ -106,6 +119,10 @@ if(ROTBLEND_TESTS)
   target_link_libraries(rotblend_tests PRIVATE rotblend_core GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(rotblend_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS native)
+endif()
+
+if(ROTBLEND_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(ROTBLEND_BENCHMARKS)

@@ -6,6 +6,12 @@ set -euo pipefail
 packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-numpy python3-scipy
           python3-pytest python3-hypothesis python3-matplotlib libgtest-dev libbenchmark-dev xvfb xauth)
 
+# the sanitizer build and the fuzz harnesses (scripts/test.sh): clang and its runtime libraries
+if [ "${ROTBLEND_SANITIZE:-1}" != 0 ]; then
+  clang_version=$(apt-cache policy clang 2>/dev/null | sed -n 's/ *Candidate: 1:\([0-9]*\).*/\1/p')
+  packages+=(clang "libclang-rt-${clang_version:-14}-dev")
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

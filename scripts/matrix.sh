@@ -87,7 +87,7 @@ ready_root() {
   make_root "$1" || return 1
   copy_tree "$1"
   say "$1: installing what the project needs (scripts/bootstrap.sh; minutes the first time)"
-  enter "$1" bash -c 'cd /root/rotblend && scripts/bootstrap.sh'
+  enter "$1" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh'
 }
 
 # The release zips, built on the host for its Python and for those of the roots.
@@ -122,7 +122,7 @@ run_suite() {
       release_in_root="/root/release/$(basename "$release")"
     fi
     say "$suite: the test suite inside the root"
-    enter "$suite" bash -c 'cd /root/rotblend && scripts/test.sh' || status=$?
+    enter "$suite" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/test.sh' || status=$?
   fi
   results+=("$suite: $([ $status -eq 0 ] && echo passed || echo "FAILED (exit $status)") in $((SECONDS - t0)) s")
   return $status

@@ -55,7 +55,13 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
         }
         inv_diag[r] = diag.inverse();
     }
-    std::vector<Vec3> rhs(n);
+    std::vector<Vec3> rhs(n), fallback(rate_);  // the first guess, then the first pass's rates
+    // the rates that keep the curve within reach: far beyond the steepest segment's mean rate, the
+    // repeat has run away (it can, with very uneven keys far apart), and the rates of the first pass
+    // stand instead (or the first guess, each segment's mean rate): C1 at the keys, not C2
+    double steepest = 0.0;
+    for (std::size_t i = 0; i + 1 < K; ++i) steepest = std::max(steepest, turns[i].norm() / h[i]);
+    const double runaway = 1e6 * (1.0 + steepest);
     // the repeat converges slowly where keys are far apart (about 50 passes for random keys up to 180
     // degrees apart, 110 for some): scipy stops after 10, rotblend when the rates stop changing
     for (int pass = 0; pass < 500 && n > 0; ++pass) {
@@ -74,6 +80,13 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
             change = std::max(change, ((w - rate_[r + 1]).cwiseAbs().array() / (1.0 + w.cwiseAbs().array())).maxCoeff());
             rate_[r + 1] = next = w;
         }
+        bool away = false;
+        for (const Vec3& w : rate_) away = away || !w.allFinite() || w.norm() > runaway;
+        if (away) {
+            rate_ = fallback;
+            break;
+        }
+        if (pass == 0) fallback = rate_;
         if (change < 1e-15) break;  // converged: what is left is rounding
     }
     for (std::size_t i = 0; i + 1 < K; ++i) {

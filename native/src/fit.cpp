@@ -24,8 +24,7 @@ Quat rotation(const double* v, const Channels& ch) {
     switch (ch.kind) {
         case Channels::quaternion: {
             const Quat q(v[0], v[1], v[2], v[3]);
-            const double n = q.norm();
-            return n > 0.0 ? Quat(q / n) : quat::identity();
+            return q.stableNorm() > 0.0 ? Quat(q.stableNormalized()) : quat::identity();
         }
         case Channels::axis_angle:
             return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
@@ -243,12 +242,18 @@ bool align(const Fitter& fitter, const std::vector<std::size_t>& at, std::size_t
 
 void check(const double* t, const double* f, std::size_t N, std::size_t C, double tolerance) {
     if (N < 2) throw InputError("times: a fit needs 2 samples or more (got " + std::to_string(N) + ")");
+    // Blender stores keys in single precision: frames it cannot tell apart, or values beyond its range,
+    // cannot be keys
+    constexpr double largest = 1e30;
     for (std::size_t i = 0; i < N; ++i) {
-        if (!std::isfinite(t[i]) || (i && !(t[i] > t[i - 1])))
-            throw InputError("times[" + std::to_string(i) + "] is not finite and greater than the one before");
+        if (!std::isfinite(t[i]) || std::abs(t[i]) > largest ||
+            (i && !(static_cast<float>(t[i]) > static_cast<float>(t[i - 1]))))
+            throw InputError("times[" + std::to_string(i) + "] is not finite, within 1e30 and greater than the one "
+                             "before in single precision (as Blender stores frames)");
         for (std::size_t c = 0; c < C; ++c)
-            if (!std::isfinite(f[C * i + c]))
-                throw InputError("values[" + std::to_string(i) + ", " + std::to_string(c) + "] is not finite");
+            if (!std::isfinite(f[C * i + c]) || std::abs(f[C * i + c]) > largest)
+                throw InputError("values[" + std::to_string(i) + ", " + std::to_string(c) + "] is not finite and "
+                                 "within 1e30 (as Blender stores values in single precision)");
     }
     if (!(tolerance > 0.0) || !std::isfinite(tolerance))
         throw InputError("tolerance: must be a finite angle above 0 (got " + std::to_string(tolerance) + ")");

@@ -18,14 +18,18 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     constexpr double off_arc = 1e-9;  // radians off the arc's axis that still count as on it
     if (K == 0) throw InputError("key_times: no keys");
     for (std::size_t p = 0; p < P; ++p) {
-        if (!std::isfinite(pt[p]) || (p && !(pt[p] > pt[p - 1])))
-            throw InputError("path_times[" + std::to_string(p) + "] is not finite and greater than the one before");
+        // frames closer than 1e-9 give no speed that holds: a finite angle over such a gap overflows
+        if (!std::isfinite(pt[p]) || (p && !(pt[p] - pt[p - 1] >= 1e-9)))
+            throw InputError("path_times[" + std::to_string(p) + "] is not finite and at least 1e-9 after the one before");
         const Eigen::Map<const Quat> q(pq + 4 * p);
         if (!q.allFinite() || !(q.squaredNorm() > 0.0))
             throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
+        // rotation channels (radians, quaternion or axis-angle units) beyond this hold no rotation a path
+        // can be read from, and their differences would overflow
         for (std::size_t c = 0; c < C; ++c)
-            if (!std::isfinite(pc[C * p + c]))
-                throw InputError("path_channels[" + std::to_string(p) + ", " + std::to_string(c) + "] is not finite");
+            if (!std::isfinite(pc[C * p + c]) || std::abs(pc[C * p + c]) > 1e6)
+                throw InputError("path_channels[" + std::to_string(p) + ", " + std::to_string(c) +
+                                 "] is not finite and within 1e6");
     }
     // the path frame of each key
     std::vector<std::size_t> at(K);
@@ -45,7 +49,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
     r.path_progress.assign(P, nan);
-    auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).normalized()); };
+    auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).stableNormalized()); };
     auto between = [&](std::size_t p, std::size_t q) {  // the angle, accurate for tiny ones too, unlike acos of the dot
         const Quat a = unit(p), b = quat::aligned(unit(q), a);
         return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
@@ -92,7 +96,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         // the channels' own progress: their motion projected on the chord from key k to key k+1
         double chord2 = 0.0;
         for (std::size_t c = 0; c < C; ++c) chord2 += std::pow(pc[C * b + c] - pc[C * a + c], 2);
-        if (chord2 > 0.0)
+        if (chord2 > 1e-24)  // a chord shorter than 1e-12 is none: the channels hold
             for (std::size_t p = a; p < b; ++p) {
                 double dot = 0.0;
                 for (std::size_t c = 0; c < C; ++c) dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);

@@ -63,9 +63,9 @@ struct Track {
     Track(const double* kt, const double* kq, std::size_t K, const Intent& in) {
         t.push_back(kt[0]);
         uniform.push_back(0.0);
-        q.push_back(Eigen::Map<const Quat>(kq).normalized());
+        q.push_back(Eigen::Map<const Quat>(kq).stableNormalized());
         for (std::size_t k = 0; k + 1 < K; ++k) {
-            const Quat a = q.back(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).normalized();
+            const Quat a = q.back(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).stableNormalized();
             const Vec3 turn = in.turns ? Vec3(0.5 * Eigen::Map<const Vec3>(in.turns + 3 * k))
                                        : quat::log(quat::mul(quat::conjugate(a), quat::aligned(b, a)));
             Kind kd = in.kinds ? static_cast<Kind>(in.kinds[k]) : Kind::curve;
@@ -684,11 +684,24 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
     if (K >= 2 && !std::isfinite(4.0 * (kt[K - 1] - kt[0])))
         throw InputError(at + "key_times: the keys span " + number(kt[K - 1] - kt[0]) +
                          " frames, too wide to place the phantom keys past both ends (at most 4e307)");
+    // the cubic schemes weigh neighbouring intervals by their ratios: a key closer to the one before than
+    // 1e-12 of the keys' span would make them overflow
+    for (std::size_t k = 1; K >= 2 && k < K; ++k)
+        if (!(kt[k] - kt[k - 1] >= 1e-12 * (kt[K - 1] - kt[0])))
+            throw InputError(at + "key_times[" + std::to_string(key_base + k) + "] = " + number(kt[k]) +
+                             " is closer to the key before than 1e-12 of the keys' span (" + number(kt[K - 1] - kt[0]) +
+                             " frames)");
     for (std::size_t s = 0; s < S; ++s)
         if (!std::isfinite(st[s]))
             throw InputError(at + "sample_times[" + std::to_string(sample_base + s) + "] is not finite (" +
                              number(st[s]) + ")");
 }
+
+// The intent's bounds: a turn of more than 1000 times round would split into some 6000 sub-segments
+// per segment; a timing more than a million segments past its keys has no meaning, and beyond about
+// 1e154 the arithmetic of its overshoot overflows.
+constexpr double max_turn = 2000.0 * so3::pi;
+constexpr double max_progress = 1e6;
 
 void validate_intent(const Intent& in, const double* kq, std::size_t K, std::size_t S, std::size_t key_base,
                      std::size_t sample_base, std::string_view where) {
@@ -701,17 +714,24 @@ void validate_intent(const Intent& in, const double* kq, std::size_t K, std::siz
         if (!in.turns) continue;
         const Eigen::Map<const Vec3> turn(in.turns + 3 * k);
         if (!turn.allFinite()) throw InputError(at + "turns[" + idx + "] has a non-finite component");
+        // a turn is split into sub-segments of at most 120 degrees: beyond this, too many to hold
+        if (turn.norm() > max_turn)
+            throw InputError(at + "turns[" + idx + "] turns " + number(turn.norm() / (2.0 * so3::pi)) +
+                             " times round; at most 1000 turns per segment");
         // the turn must take key k to key k+1 (as rotations, whatever the number of turns)
-        const Quat a = Eigen::Map<const Quat>(kq + 4 * k).normalized(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).normalized();
+        const Quat a = Eigen::Map<const Quat>(kq + 4 * k).stableNormalized(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).stableNormalized();
         const double off = 2.0 * std::acos(std::min(1.0, std::abs(quat::mul(a, quat::from_rotvec(turn)).dot(b))));
         if (off > 1e-6)
             throw InputError(at + "turns[" + idx + "] does not take key_quats[" + idx + "] to the next key (" +
                              number(off * 180.0 / so3::pi) + " degrees off)");
     }
-    if (in.progress)
-        for (std::size_t s = 0; s < S; ++s)
-            if (std::isinf(in.progress[s]))
-                throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] is infinite (NaN: the time fraction)");
+    for (std::size_t s = 0; in.progress && s < S; ++s) {
+        if (std::isinf(in.progress[s]))
+            throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] is infinite (NaN: the time fraction)");
+        if (std::abs(in.progress[s]) > max_progress)
+            throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] = " + number(in.progress[s]) +
+                             " is beyond a million segments past its keys");
+    }
 }
 
 void resample(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,

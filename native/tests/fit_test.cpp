@@ -100,3 +100,14 @@ TEST(Fit, RefusesBadInput) {
 }
 
 }  // namespace
+
+TEST(Fit, RefusesWhatBlenderCannotStore) {
+    rotblend::tracks::Channels ch;
+    const std::vector<double> v(12, 0.5);
+    const std::vector<double> same_float = {16777216.0, 16777217.0, 16777300.0};  // one float frame for two
+    EXPECT_THROW(rotblend::fit::fit(same_float.data(), v.data(), 3, ch, nullptr, 0.01), rotblend::InputError);
+    const std::vector<double> t = {0, 1, 2};
+    std::vector<double> huge = v;
+    huge[5] = 1e31;
+    EXPECT_THROW(rotblend::fit::fit(t.data(), huge.data(), 3, ch, nullptr, 0.01), rotblend::InputError);
+}

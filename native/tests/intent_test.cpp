@@ -353,3 +353,12 @@ TEST(So3, UnwrapFollowsARotationVectorAcrossPi) {
     }
     EXPECT_LT((so3::unwrap(Vec3::Zero(), 6.2 * axis) - 2.0 * pi * axis).norm(), 1e-12);  // identity: a whole turn
 }
+
+TEST(Intent, PathsTooCloseOrChannelsTooLargeAreRefused) {
+    const double kt[] = {0.0}, pq[8] = {1, 0, 0, 0, 1, 0, 0, 0}, pc[2] = {0.0, 0.0};
+    const double close[] = {0.0, 5e-309};
+    EXPECT_THROW(playback::read(kt, 1, close, pq, pc, 1, 2, false), InputError);
+    const double pt[] = {0.0, 1.0}, big[2] = {0.0, 2e6};
+    EXPECT_THROW(playback::read(kt, 1, pt, pq, big, 1, 2, false), InputError);
+    EXPECT_NO_THROW(playback::read(kt, 1, pt, pq, pc, 1, 2, false));
+}

@@ -278,3 +278,35 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
         }
     }
 }
+
+// What the fuzz harnesses found (native/fuzz): accepted inputs whose arithmetic overflowed into NaN
+// are refused by name.
+TEST(Resample, InputsBeyondWhatTheArithmeticHoldsAreRefused) {
+    auto message = [](auto&& f) {
+        try {
+            f();
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const double q[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    const double st[] = {0.5};
+    double out[4];
+    const double close[] = {0.0, 1e-14, 10.0};  // a gap under 1e-12 of the span
+    EXPECT_NE(message([&] { resample(close, q, 3, st, 1, Options{}, out); }).find("closer to the key before than 1e-12"),
+              std::string::npos);
+    const double t[] = {0.0, 1.0};
+    const double far_turn[] = {0.0, 0.0, 2.0 * so3::pi * 1001.0};  // more than 1000 times round
+    Intent spin;
+    spin.turns = far_turn;
+    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, spin); }).find("at most 1000 turns"), std::string::npos);
+    const double progress[] = {-5e245};
+    Intent timing;
+    timing.progress = progress;
+    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, timing); }).find("progress[0]"), std::string::npos);
+    // a key quaternion whose squared norm is denormal normalizes to unit norm
+    const double tiny[8] = {1, 0, 0, 0, 0, 9.2e-159, 0, 3.7e-294};
+    resample(t, tiny, 2, st, 1, Options{Method::quaternion, Scheme::linear, Knots::time, {}}, out);
+    EXPECT_NEAR(Eigen::Map<const Eigen::Vector4d>(out).norm(), 1.0, 1e-15);
+}

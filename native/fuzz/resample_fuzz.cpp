@@ -1,0 +1,44 @@
+// rotblend::resample (one track, with or without an Intent): an InputError, or unit quaternions.
+#include "input.hpp"
+#include "rotblend/errors.hpp"
+#include "rotblend/resample.hpp"
+
+using namespace rotblend;
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    fuzz::Input in(data, size);
+    Options o;
+    o.method = static_cast<Method>(in.byte() % 5);
+    o.scheme = static_cast<Scheme>(in.byte() % 5);
+    o.knots = static_cast<Knots>(in.byte() % 2);
+    o.order = static_cast<euler::Order>(in.byte() % 6);
+    o.simd = in.byte() & 1;
+    const std::uint8_t parts = in.byte();
+    const std::size_t K = in.count(9), S = in.count(24);
+    const std::vector<double> kt = in.times(K), kq = in.numbers(4 * K), st = in.times(S);
+    std::vector<double> turns, progress;
+    std::vector<int> kinds;
+    const unsigned char cyclic = parts & 8 ? 1 : 0;
+    Intent intent;
+    if (parts & 1) turns = in.numbers(3 * (K ? K - 1 : 0)), intent.turns = turns.data();
+    if (parts & 2) {
+        for (std::size_t k = 0; k + 1 < K; ++k) kinds.push_back(in.byte() % 4 - (in.byte() % 16 == 0));
+        intent.kinds = kinds.data();
+    }
+    if (parts & 4) progress = in.numbers(S), intent.progress = progress.data();
+    if (parts & 8) intent.cyclic = &cyclic;
+    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt}, {"key_quats", &kq},
+                                   {"sample_times", &st}, {"turns", &turns}, {"progress", &progress}})
+        fuzz::show(name, *v);
+    fuzz::show("method scheme knots order simd cyclic",
+               {double(o.method), double(o.scheme), double(o.knots), double(o.order), double(o.simd), double(cyclic)});
+    fuzz::show("kinds", std::vector<double>(kinds.begin(), kinds.end()));
+    std::vector<double> out(4 * S);
+    try {
+        resample(kt.data(), kq.data(), K, st.data(), S, o, out.data(), intent);
+    } catch (const InputError&) {
+        return 0;
+    }
+    fuzz::expect_unit_quats(out.data(), S);
+    return 0;
+}
