@@ -38,6 +38,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (parts & 2) intent.kinds = kinds.data();
     if (parts & 4) intent.progress = progress.data();
     if (parts & 8) intent.cyclic = cyclic.data();
+    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt}, {"key_quats", &kq},
+                                   {"sample_times", &st}, {"turns", &turns}, {"progress", &progress}})
+        fuzz::show(name, *v);
+    fuzz::show("key_offsets", std::vector<double>(ko.begin(), ko.end()));
+    fuzz::show("sample_offsets", std::vector<double>(so.begin(), so.end()));
+    fuzz::show("kinds", std::vector<double>(kinds.begin(), kinds.end()));
+    fuzz::show("cyclic", std::vector<double>(cyclic.begin(), cyclic.end()));
+    std::vector<double> order_codes;
+    for (euler::Order x : orders) order_codes.push_back(static_cast<double>(x));
+    fuzz::show("orders", order_codes);
+    fuzz::show("method scheme knots parts", {double(o.method), double(o.scheme), double(o.knots), double(parts)});
     std::vector<double> out(4 * st.size());
     try {
         resample_many(T, ko.data(), kt.data(), kq.data(), so.data(), st.data(), o, parts & 16 ? orders.data() : nullptr,

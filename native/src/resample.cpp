@@ -684,8 +684,11 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
     if (K >= 2 && !std::isfinite(4.0 * (kt[K - 1] - kt[0])))
         throw InputError(at + "key_times: the keys span " + number(kt[K - 1] - kt[0]) +
                          " frames, too wide to place the phantom keys past both ends (at most 4e307)");
-    // the cubic schemes weigh neighbouring intervals by their ratios: a key closer to the one before than
-    // 1e-12 of the keys' span would make them overflow
+    // the cubic schemes weigh neighbouring intervals by their ratios and products: a span under 1e-9
+    // frames, or a key closer to the one before than 1e-12 of the span, would make them underflow or
+    // overflow
+    if (K >= 2 && !(kt[K - 1] - kt[0] >= 1e-9))
+        throw InputError(at + "key_times: the keys span " + number(kt[K - 1] - kt[0]) + " frames; at least 1e-9");
     for (std::size_t k = 1; K >= 2 && k < K; ++k)
         if (!(kt[k] - kt[k - 1] >= 1e-12 * (kt[K - 1] - kt[0])))
             throw InputError(at + "key_times[" + std::to_string(key_base + k) + "] = " + number(kt[k]) +

@@ -296,6 +296,8 @@ TEST(Resample, InputsBeyondWhatTheArithmeticHoldsAreRefused) {
     const double close[] = {0.0, 1e-14, 10.0};  // a gap under 1e-12 of the span
     EXPECT_NE(message([&] { resample(close, q, 3, st, 1, Options{}, out); }).find("closer to the key before than 1e-12"),
               std::string::npos);
+    const double narrow[] = {0.0, 8.8e-320};  // a span of denormals
+    EXPECT_NE(message([&] { resample(narrow, q, 2, st, 1, Options{}, out); }).find("at least 1e-9"), std::string::npos);
     const double t[] = {0.0, 1.0};
     const double far_turn[] = {0.0, 0.0, 2.0 * so3::pi * 1001.0};  // more than 1000 times round
     Intent spin;
