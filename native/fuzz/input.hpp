@@ -10,6 +10,8 @@
 #include <cstring>
 #include <vector>
 
+#include "rotblend/resample.hpp"
+
 namespace rotblend::fuzz {
 
 class Input {
@@ -51,6 +53,17 @@ private:
     const std::uint8_t* d_;
     std::size_t n_, i_ = 0;
 };
+
+// resample's options, every method, scheme and knots (the pairs it refuses too)
+inline Options options(Input& in) {
+    Options o;
+    o.method = static_cast<Method>(in.byte() % method_names.size());
+    o.scheme = static_cast<Scheme>(in.byte() % scheme_names.size());
+    o.knots = static_cast<Knots>(in.byte() % knots_names.size());
+    o.order = static_cast<euler::Order>(in.byte() % euler::order_names.size());
+    o.simd = in.byte() & 1;
+    return o;
+}
 
 // With ROTBLEND_FUZZ_SHOW set, each input's arrays are printed: to read a finding, run the harness on
 // its crash file.

@@ -7,12 +7,7 @@ using namespace rotblend;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     fuzz::Input in(data, size);
-    Options o;
-    o.method = static_cast<Method>(in.byte() % 5);
-    o.scheme = static_cast<Scheme>(in.byte() % 5);
-    o.knots = static_cast<Knots>(in.byte() % 2);
-    o.order = static_cast<euler::Order>(in.byte() % 6);
-    o.simd = in.byte() & 1;
+    const Options o = fuzz::options(in);
     const std::uint8_t parts = in.byte();
     const std::size_t K = in.count(9), S = in.count(24);
     const std::vector<double> kt = in.times(K), kq = in.numbers(4 * K), st = in.times(S);

@@ -8,10 +8,7 @@ using namespace rotblend;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     fuzz::Input in(data, size);
-    Options o;
-    o.method = static_cast<Method>(in.byte() % 5);
-    o.scheme = static_cast<Scheme>(in.byte() % 5);
-    o.knots = static_cast<Knots>(in.byte() % 2);
+    const Options o = fuzz::options(in);
     const std::uint8_t parts = in.byte();
     const std::size_t T = in.count(4);
     std::vector<std::size_t> ko{0}, so{0};
