@@ -43,11 +43,10 @@ double apart(const Quat& a, const Quat& b) {
 }
 
 // A segment's handles, each as its value offset times 3 (h times the slope, per channel): u at its
-// first key, v at its last; and how far the samples inside it are off at most (as `apart`), and where.
+// first key, v at its last; and how far the samples inside it are off at most (as `apart`).
 struct Segment {
     std::vector<double> u, v;
     double error = 0.0;
-    std::size_t worst = 0;
 };
 
 class Fitter {
@@ -146,7 +145,7 @@ public:
         for (std::size_t i = a + 1; i < b; ++i) {
             for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
             const double e = apart(rotation(played.data(), ch_), ref_[i]);
-            if (e > s.error) s.error = e, s.worst = i;
+            s.error = std::max(s.error, e);
             if (e > stop) break;
         }
     }

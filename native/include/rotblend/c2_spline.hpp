@@ -27,7 +27,6 @@ public:
            const Vec3& rate_last);
     // Segment i at the fraction u of it.
     Quat operator()(std::size_t i, double u) const;
-    const std::vector<Vec3>& rates() const { return rate_; }
 
 private:
     const Quat* q_;
