@@ -75,7 +75,7 @@ def read_path(native, target, prop, curves, frames, path, values, smooth, short)
         if not coarse.any():
             break
         path = segments.refine(path, frames, coarse)
-        values = read.values_at(target, prop, curves, path)
+        values = read.values_at(native, target, prop, curves, path)
     return path, values, quats, reading
 
 
@@ -93,7 +93,7 @@ def blender_timing(native, target, prop, curves, frames, samples, path, values, 
         at = np.union1d(have, new)
         v = np.empty((len(at), have_values.shape[1]))
         v[np.searchsorted(at, have)] = have_values
-        v[np.searchsorted(at, new)] = read.values_at(target, prop, curves, new)
+        v[np.searchsorted(at, new)] = read.values_at(native, target, prop, curves, new)
         return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
@@ -169,7 +169,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
                 else None for fc in curves]
     path = segments.inside_every_segment(samples, frames, segments.curve_governed(frames, channels))
-    first = read.values_at(target, prop, curves, path)  # every key frame among them
+    first = read.values_at(native, target, prop, curves, path)  # every key frame among them
     values = first[np.searchsorted(path, frames)]
     check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
@@ -400,9 +400,11 @@ def write_plan(native, plan, action, output, options):
             every_step += len(write.rebuilt_keys(*args, pin_ends=pin)["co"])
     if fit is None:
         return written, baked_away, None
-    # Blender's own playback of what was written, at every sample, against the rebake
+    # Blender's own playback of what was written, at every sample, against the rebake: fcurve.evaluate,
+    # not the native model the fit chose the keys with, so that the bound is checked independently
     curves = read.rotation_curves(target, action, plan.user, output.prop)[1]
-    played = channel_quats(native, output.mode, read.values_at(target, output.prop, curves, plan.samples[inside]))
+    values = read.values_at(None, target, output.prop, curves, plan.samples[inside])
+    played = channel_quats(native, output.mode, values)
     wanted = channel_quats(native, output.mode, output.values[inside])
     measured = float(np.degrees(native.rotation_angles(played, wanted).max()))
     return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written),

@@ -129,7 +129,7 @@ def key_rotations(native, targets):
         keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
         if keyed:
             frames = np.unique(np.concatenate(keyed))
-            values = read.values_at(t, prop, curves, frames)
+            values = read.values_at(native, t, prop, curves, frames)
             out[t.name] = (frames, bake.channel_quats(native, t.rotation_mode, values))
     return out
 

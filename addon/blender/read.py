@@ -2,6 +2,7 @@
 rotation channels there, as arrays."""
 import numpy as np
 
+from ..core.segments import BEZIER
 from . import fcurves
 from .targets import CHANNELS
 
@@ -20,14 +21,47 @@ def key_frames(fcurve):
     return co[0::2]
 
 
-def values_at(target, prop, curves, frames):
+def values_at(native, target, prop, curves, frames):
     """(len(frames), channels) values as Blender evaluates them; a channel with no F-curve keeps the
-    property's own value."""
+    property's own value. A curve the native model plays as Blender does (modelled_keys), read at
+    least at as many frames as it has keys, is read in bulk and evaluated natively, bit for bit
+    Blender's (reading its keys costs about what evaluating one frame in Python does); any other
+    one frame at a time, as all are with native None (Blender's own evaluation alone)."""
     static = list(getattr(target.holder, prop))
+    frames = np.asarray(frames, dtype=float)
     out = np.empty((len(frames), len(curves)))
     for c, fc in enumerate(curves):
+        keys = None
+        if native is not None and fc is not None and len(frames) >= len(fc.keyframe_points):
+            keys = modelled_keys(fc)
+        if keys is not None:
+            try:
+                out[:, c] = native.evaluate_fcurve(*keys, frames, fc.extrapolation)
+                continue
+            except ValueError:  # beyond what the model takes (values past 1e30): Blender's own, below
+                pass
         out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else static[c]
     return out
+
+
+def modelled_keys(fcurve):
+    """(co, handle_left, handle_right, interpolation) arrays of an F-curve that rotblend.evaluate_fcurve
+    plays as Blender does: CONSTANT, LINEAR and BEZIER keys, constant or linear extrapolation, no
+    modifiers; None for any other (easing, modifiers, no keys). Without a BEZIER key the handles are
+    not read (nothing plays them: co stands in)."""
+    n = len(fcurve.keyframe_points)
+    if n == 0 or len(fcurve.modifiers) or fcurve.extrapolation not in ("CONSTANT", "LINEAR"):
+        return None
+    codes = interpolations(fcurve)
+    if not ((codes >= 0) & (codes <= BEZIER)).all():
+        return None
+    arrays = []
+    for name in ("co", "handle_left", "handle_right") if (codes == BEZIER).any() else ("co",):
+        a = np.empty(2 * n)
+        fcurve.keyframe_points.foreach_get(name, a)
+        arrays.append(a.reshape(n, 2))
+    co, left, right = arrays if len(arrays) == 3 else arrays * 3
+    return co, left, right, codes
 
 
 def interpolations(fcurve):

@@ -6,12 +6,21 @@ class Refusal(Exception):
     """A bake that must not happen; nothing has been changed. The message says what and where."""
 
 
+# what the native core takes as rotation channel values (radians, quaternion or axis-angle units)
+LARGEST_VALUE = 1e6
+
+
 def check_key_values(target_name, data_path, frames, values, is_quaternion):
     """values: (K, channels) as read at the key frames."""
     bad = ~np.isfinite(values)
     if bad.any():
         k, c = np.argwhere(bad)[0]
         raise Refusal(f"{target_name}: {data_path}[{c}] is {values[k, c]} at frame {frames[k]:g}: not a finite number")
+    huge = np.abs(values) > LARGEST_VALUE
+    if huge.any():
+        k, c = np.argwhere(huge)[0]
+        raise Refusal(f"{target_name}: {data_path}[{c}] is {values[k, c]:g} at frame {frames[k]:g}: beyond "
+                      f"{LARGEST_VALUE:g}, no rotation survives the arithmetic")
     if is_quaternion:
         zero = ~(np.sum(values * values, axis=1) > 0)
         if zero.any():

@@ -3,7 +3,7 @@
 # A fixed seed and count, from the seeds alone: the same executions on every run, so a test never
 # fails by chance (a long run explores further: README).
 set(ROTBLEND_FUZZ_RUNS 100000 CACHE STRING "Executions of each harness in the test suite")
-foreach(name resample resample_many playback fit)
+foreach(name resample resample_many playback fit compare fcurve to_channels)
   add_executable(fuzz_${name} ${name}_fuzz.cpp)
   target_link_libraries(fuzz_${name} PRIVATE rotblend_core)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -24,6 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (unsigned char& f : fixed) f = in.byte() % 7 == 0;
     const double tolerance = in.byte() % 3 ? (1 + in.byte()) * 1e-4 : in.number();
     const bool smooth = in.byte() & 1;
+    fuzz::show("mode (quaternion, axis-angle, Euler orders)", {double(mode)}), fuzz::show("times", t), fuzz::show("values", v), fuzz::show("tolerance", {tolerance});
+    fuzz::show("fixed", std::vector<double>(fixed.begin(), fixed.end())), fuzz::show("smooth", {double(smooth)});
     fit::Keys k;
     try {
         k = fit::fit(t.data(), v.data(), N, ch, fixed.data(), tolerance, smooth);
@@ -31,6 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         return 0;
     }
     const std::size_t M = k.at.size();
+    fuzz::show("left", k.left), fuzz::show("right", k.right), fuzz::show("left_x", k.left_x), fuzz::show("right_x", k.right_x);
     if (M < 2 || k.at.front() != 0 || k.at.back() != N - 1) fuzz::fail("the keys do not span the samples", M, 0.0);
     for (std::size_t m = 1; m < M; ++m)
         if (k.at[m] <= k.at[m - 1]) fuzz::fail("key samples do not increase", m, static_cast<double>(k.at[m]));

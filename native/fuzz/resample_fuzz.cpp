@@ -1,4 +1,6 @@
-// rotblend::resample (one track, with or without an Intent): an InputError, or unit quaternions.
+// rotblend::resample (one track, with or without an Intent): an InputError, or unit quaternions; and
+// rotblend::scheme_speeds on the same keys: an InputError, or speeds that are numbers >= 0 (NaN where a
+// key has no curve segment on that side).
 #include "input.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/resample.hpp"
@@ -35,5 +37,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         return 0;
     }
     fuzz::expect_unit_quats(out.data(), S);
+    std::vector<double> speeds(2 * K);
+    try {
+        scheme_speeds(kt.data(), kq.data(), K, o, Intent{intent.turns, intent.kinds, nullptr, intent.cyclic}, speeds.data());
+    } catch (const InputError&) {
+        return 0;
+    }
+    for (std::size_t k = 0; k < 2 * K; ++k)
+        if (std::isinf(speeds[k]) || speeds[k] < 0.0) fuzz::fail("a scheme speed is not a number >= 0", k, speeds[k]);
     return 0;
 }

@@ -295,14 +295,10 @@ void check_increasing(const Array& a, const char* name) {
 
 // (N, 4) rows as unit quaternions; a zero row is an error naming it.
 Array unit_quats(const py::handle& obj, const char* name, py::ssize_t rows) {
-    Array a = as_array(obj, name, {rows, 4});
-    check_finite(a, name);
+    const Array a = as_array(obj, name, {rows, 4});
+    const std::vector<double> q = rotblend::tracks::unit_quats(a.data(), static_cast<std::size_t>(a.shape(0)), name);
     Array out({a.shape(0), py::ssize_t{4}});
-    for (py::ssize_t n = 0; n < a.shape(0); ++n) {
-        const Quat q = Eigen::Map<const Quat>(a.data() + 4 * n);
-        if (!(q.squaredNorm() > 0.0)) throw InputError(std::string(name) + "[" + std::to_string(n) + "] is a zero quaternion");
-        Eigen::Map<Quat>(out.mutable_data() + 4 * n) = q.normalized();
-    }
+    std::copy(q.begin(), q.end(), out.mutable_data());
     return out;
 }
 
@@ -328,72 +324,56 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
                  const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
                  const py::object& raw_eulers) {
     namespace mt = rotblend::metrics;
-    const Array f = as_array(frames, "frames", {-1});
-    const Array kf = as_array(key_frames, "key_frames", {-1});
-    check_increasing(f, "frames");
-    check_increasing(kf, "key_frames");
+    const Array f = as_array(frames, "frames", {-1}), kf = as_array(key_frames, "key_frames", {-1});
     const py::ssize_t S = f.shape(0), K = kf.shape(0);
-    const Array b = unit_quats(blender_quats, "blender_quats", S), r = unit_quats(rebaked_quats, "rebaked_quats", S);
-    py::dict out;
-    const mt::Deviation dev = mt::deviation(b.data(), r.data(), static_cast<std::size_t>(S));
-    py::dict d;
-    d["per_frame"] = to_numpy(dev.degrees);
-    d["max"] = dev.max;
-    d["mean"] = dev.mean;
-    d["frame_of_max"] = S ? f.data()[dev.argmax] : 0.0;
+    const Array b = as_array(blender_quats, "blender_quats", {S, 4}), r = as_array(rebaked_quats, "rebaked_quats", {S, 4});
+    // the optional arrays, shape-checked; their values are checked by the core
+    std::vector<Array> held;
+    auto optional = [&](const py::object& obj, const char* name, py::ssize_t rows, py::ssize_t cols) -> const double* {
+        if (obj.is_none()) return nullptr;
+        held.push_back(as_array(obj, name, {rows, cols}));
+        return held.back().data();
+    };
+    held.reserve(6);
+    mt::CompareInput in;
+    in.frames = f.data(), in.blender = b.data(), in.rebaked = r.data(), in.S = static_cast<std::size_t>(S);
+    in.key_frames = kf.data(), in.K = static_cast<std::size_t>(K);
+    in.key_quats = optional(key_quats, "key_quats", K, 4);
+    in.blender_at_keys = optional(blender_at_keys, "blender_at_keys", K, 4);
+    in.rebaked_at_keys = optional(rebaked_at_keys, "rebaked_at_keys", K, 4);
+    in.raw_quats = optional(raw_quats, "raw_quats", S, 4);
+    in.raw_key_quats = optional(raw_key_quats, "raw_key_quats", K, 4);
+    in.raw_eulers = optional(raw_eulers, "raw_eulers", S, 3);
+    const mt::Comparison c = mt::compare(in);
+
+    py::dict out, d;
+    d["per_frame"] = to_numpy(c.deviation.degrees);
+    d["max"] = c.deviation.max;
+    d["mean"] = c.deviation.mean;
+    d["frame_of_max"] = f.data()[c.deviation.argmax];
     out["deviation"] = d;
-    out["speed_blender"] = speed_dict(mt::speed(f.data(), b.data(), S, kf.data(), K), kf.data());
-    out["speed_rebaked"] = speed_dict(mt::speed(f.data(), r.data(), S, kf.data(), K), kf.data());
-    out["corners_blender"] = to_numpy(mt::corners(f.data(), b.data(), S, kf.data(), K));
-    out["corners_rebaked"] = to_numpy(mt::corners(f.data(), r.data(), S, kf.data(), K));
-    // each segment's turn along each curve (degrees), where every key is one of the frames
-    bool keys_on_frames = true;
-    for (py::ssize_t k = 0, s = 0; k < K && keys_on_frames; ++k) {
-        while (s < S && f.data()[s] < kf.data()[k]) ++s;
-        keys_on_frames = s < S && f.data()[s] == kf.data()[k];
+    out["speed_blender"] = speed_dict(c.speed_blender, kf.data());
+    out["speed_rebaked"] = speed_dict(c.speed_rebaked, kf.data());
+    out["corners_blender"] = to_numpy(c.corners_blender);
+    out["corners_rebaked"] = to_numpy(c.corners_rebaked);
+    if (c.keys_on_frames) {
+        out["turns_blender"] = to_numpy(c.turns_blender);
+        out["turns_rebaked"] = to_numpy(c.turns_rebaked);
     }
-    if (keys_on_frames && K >= 1) {
-        for (const auto& [name, q] : {std::pair<const char*, const Array*>{"turns_blender", &b}, {"turns_rebaked", &r}}) {
-            const rotblend::playback::Reading rd = rotblend::playback::read(
-                kf.data(), static_cast<std::size_t>(K), f.data(), q->data(), q->data(), 4, static_cast<std::size_t>(S), false);
-            std::vector<double> deg(static_cast<std::size_t>(K - 1));
-            for (std::size_t k = 0; k < deg.size(); ++k)
-                deg[k] = 180.0 / rotblend::so3::pi * Eigen::Map<const Vec3>(rd.turns.data() + 3 * k).norm();
-            out[name] = to_numpy(deg);
-        }
+    auto frames_of = [&](const std::vector<std::size_t>& idx, const double* at) {
+        std::vector<double> v;
+        for (std::size_t i : idx) v.push_back(at[i]);
+        return to_numpy(v);
+    };
+    if (in.key_quats) {
+        if (in.blender_at_keys) out["key_fidelity_blender"] = to_numpy(c.key_fidelity_blender);
+        if (in.rebaked_at_keys) out["key_fidelity_rebaked"] = to_numpy(c.key_fidelity_rebaked);
+        out["hold_drift_blender"] = to_numpy(c.hold_drift_blender);
+        out["hold_drift_rebaked"] = to_numpy(c.hold_drift_rebaked);
     }
-    if (!key_quats.is_none()) {
-        const Array kq = unit_quats(key_quats, "key_quats", K);
-        // degrees between each curve at the key frames and the keys
-        auto fidelity = [&](const py::object& at_keys, const char* name, const char* key) {
-            if (at_keys.is_none()) return;
-            const Array at = unit_quats(at_keys, name, K);
-            std::vector<double> deg(static_cast<std::size_t>(K));
-            for (py::ssize_t k = 0; k < K; ++k)
-                deg[k] = 180.0 / rotblend::so3::pi * mt::rotation_angle(at.data() + 4 * k, kq.data() + 4 * k);
-            out[key] = to_numpy(deg);
-        };
-        fidelity(blender_at_keys, "blender_at_keys", "key_fidelity_blender");
-        fidelity(rebaked_at_keys, "rebaked_at_keys", "key_fidelity_rebaked");
-        out["hold_drift_blender"] = to_numpy(mt::hold_drift(f.data(), b.data(), S, kf.data(), kq.data(), K));
-        out["hold_drift_rebaked"] = to_numpy(mt::hold_drift(f.data(), r.data(), S, kf.data(), kq.data(), K));
-    }
-    if (!raw_quats.is_none()) {
-        const Array a = as_array(raw_quats, "raw_quats", {S, 4});
-        out["min_norm"] = mt::min_norm(a.data(), static_cast<std::size_t>(S));
-    }
-    if (!raw_key_quats.is_none()) {
-        const Array a = as_array(raw_key_quats, "raw_key_quats", {K, 4});
-        std::vector<double> at;
-        for (std::size_t k : mt::long_way_segments(a.data(), static_cast<std::size_t>(K))) at.push_back(kf.data()[k]);
-        out["long_way_segments"] = to_numpy(at);
-    }
-    if (!raw_eulers.is_none()) {
-        const Array a = as_array(raw_eulers, "raw_eulers", {S, 3});
-        std::vector<double> at;
-        for (std::size_t s : mt::euler_jumps(a.data(), static_cast<std::size_t>(S))) at.push_back(f.data()[s]);
-        out["euler_jumps"] = to_numpy(at);
-    }
+    if (c.min_norm) out["min_norm"] = *c.min_norm;
+    if (in.raw_key_quats) out["long_way_segments"] = frames_of(c.long_way_segments, kf.data());
+    if (in.raw_eulers) out["euler_jumps"] = frames_of(c.euler_jumps, f.data());
     return out;
 }
 
@@ -497,32 +477,15 @@ py::array_t<double> evaluate_fcurve(const py::handle& co, const py::handle& hand
                                     const std::string& extrapolation) {
     const Array c = as_array(co, "co", {-1, 2});
     const py::ssize_t K = c.shape(0);
-    if (K == 0) throw InputError("co: an F-curve needs a key");
     const Array hl = as_array(handle_left, "handle_left", {K, 2}), hr = as_array(handle_right, "handle_right", {K, 2});
     const auto ip = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(interpolation);
     if (!ip || ip.ndim() != 1 || ip.shape(0) != K) throw InputError("interpolation: expected (" + std::to_string(K) + ",) codes");
     const Array f = as_array(frames, "frames", {-1});
-    for (const Array* a : {&c, &hl, &hr, &f}) check_finite(*a, a == &c ? "co" : a == &hl ? "handle_left" : a == &hr ? "handle_right" : "frames");
     if (extrapolation != "CONSTANT" && extrapolation != "LINEAR")
         throw InputError("extrapolation: expected 'CONSTANT' or 'LINEAR' (got '" + extrapolation + "')");
-    std::vector<rotblend::fcurve::Key> keys(static_cast<std::size_t>(K));
-    for (py::ssize_t k = 0; k < K; ++k) {
-        const int code = ip.data()[k];
-        if (code < 0 || code > 2)
-            throw InputError("interpolation[" + std::to_string(k) + "] = " + std::to_string(code) +
-                             ": only CONSTANT (0), LINEAR (1) and BEZIER (2) are modelled");
-        if (k && !(c.data()[2 * k] >= c.data()[2 * (k - 1)])) throw InputError("co[" + std::to_string(k) + "]: keys must be sorted by frame");
-        auto& key = keys[static_cast<std::size_t>(k)];
-        key.x = static_cast<float>(c.data()[2 * k]), key.y = static_cast<float>(c.data()[2 * k + 1]);
-        key.left_x = static_cast<float>(hl.data()[2 * k]), key.left_y = static_cast<float>(hl.data()[2 * k + 1]);
-        key.right_x = static_cast<float>(hr.data()[2 * k]), key.right_y = static_cast<float>(hr.data()[2 * k + 1]);
-        key.interpolation = static_cast<rotblend::fcurve::Interpolation>(code);
-    }
-    py::array_t<double> out(f.shape(0));
-    for (py::ssize_t n = 0; n < f.shape(0); ++n)
-        out.mutable_data()[n] = rotblend::fcurve::evaluate(keys.data(), keys.size(), static_cast<float>(f.data()[n]),
-                                                            extrapolation == "LINEAR");
-    return out;
+    const std::vector<rotblend::fcurve::Key> keys =
+        rotblend::fcurve::stored_keys(c.data(), hl.data(), hr.data(), ip.data(), static_cast<std::size_t>(K));
+    return to_numpy(rotblend::fcurve::evaluate(keys, f.data(), static_cast<std::size_t>(f.shape(0)), extrapolation == "LINEAR"));
 }
 
 py::array_t<double> rotation_angles(const py::handle& a, const py::handle& b) {
@@ -678,33 +641,23 @@ PYBIND11_MODULE(rotblend, m) {
               const py::ssize_t C = ch.count();
               const Array a = unit_quats(qs, "quats", -1);
               const auto S = static_cast<std::size_t>(a.shape(0));
-              Array keep;
-              const double* c = optional_row(compatible, "compatible", static_cast<int>(C), keep);
-              std::vector<std::size_t> at;
-              Array kv;
+              // shapes here; values in the core (check_to_channels)
+              const Array c = compatible.is_none() ? Array() : as_array(compatible, "compatible", {C});
+              py::array_t<long long, py::array::c_style | py::array::forcecast> idx;
               if (!key_at.is_none()) {
-                  const auto idx = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(key_at);
+                  idx = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(key_at);
                   if (!idx || idx.ndim() != 1) throw InputError("key_at: expected a (J,) array of sample indices");
-                  for (py::ssize_t j = 0; j < idx.shape(0); ++j) {
-                      const long long v = idx.data()[j];
-                      if (v < 0 || v >= static_cast<long long>(S) || (j && v <= idx.data()[j - 1]))
-                          throw InputError("key_at[" + std::to_string(j) + "] = " + std::to_string(v) +
-                                           ": sample indices must increase and lie in [0, " + std::to_string(S) + ")");
-                      at.push_back(static_cast<std::size_t>(v));
-                  }
-                  kv = as_array(key_values, "key_values", {static_cast<py::ssize_t>(at.size()), C});
-                  check_finite(kv, "key_values");
               }
-              Array ref;
-              if (!reference.is_none()) {
-                  if (ch.kind != rotblend::tracks::Channels::euler)
-                      throw InputError("reference: only Euler channels take a reference (got mode '" + mode + "')");
-                  ref = as_array(reference, "reference", {static_cast<py::ssize_t>(S), C});
-                  check_finite(ref, "reference");
-              }
+              const auto J = key_at.is_none() ? py::ssize_t{0} : idx.shape(0);
+              const Array kv = key_at.is_none() ? Array() : as_array(key_values, "key_values", {J, C});
+              const Array ref = reference.is_none() ? Array() : as_array(reference, "reference", {static_cast<py::ssize_t>(S), C});
+              const std::vector<std::size_t> at = rotblend::tracks::check_to_channels(
+                  S, ch, compatible.is_none() ? nullptr : c.data(), J ? idx.data() : nullptr, J ? kv.data() : nullptr,
+                  static_cast<std::size_t>(J), reference.is_none() ? nullptr : ref.data());
               py::array_t<double> out({static_cast<py::ssize_t>(S), C});
               py::array_t<double> signs(static_cast<py::ssize_t>(at.size()));
-              rotblend::tracks::to_channels(a.data(), S, ch, c, at.data(), at.empty() ? nullptr : kv.data(), at.size(),
+              rotblend::tracks::to_channels(a.data(), S, ch, compatible.is_none() ? nullptr : c.data(), at.data(),
+                                            at.empty() ? nullptr : kv.data(), at.size(),
                                             out.mutable_data(), signs.mutable_data(),
                                             reference.is_none() ? nullptr : ref.data());
               return py::make_tuple(out, signs);

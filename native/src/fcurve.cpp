@@ -3,6 +3,9 @@
 #include <cfloat>
 #include <cmath>
 #include <initializer_list>
+#include <string>
+
+#include "rotblend/errors.hpp"
 
 namespace rotblend::fcurve {
 
@@ -127,6 +130,49 @@ float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolatio
     if (a.interpolation == Interpolation::constant || duration == 0.0f) return a.y;
     if (a.interpolation == Interpolation::linear) return (b.y - a.y) * (x - a.x) / duration + a.y;
     return bezier(a, b, x);
+}
+
+namespace {
+constexpr double largest = 1e30;
+
+float stored(double v, const char* name, std::size_t k, int column) {
+    if (!std::isfinite(v) || std::abs(v) > largest)
+        throw InputError(std::string(name) + "[" + std::to_string(k) + ", " + std::to_string(column) +
+                         "] is not finite and within 1e30 (as Blender stores keys in single precision)");
+    return static_cast<float>(v);
+}
+}  // namespace
+
+std::vector<Key> stored_keys(const double* co, const double* left, const double* right, const int* interpolation,
+                             std::size_t n) {
+    if (n == 0) throw InputError("co: an F-curve needs a key");
+    std::vector<Key> keys(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        Key& key = keys[k];
+        key.x = stored(co[2 * k], "co", k, 0), key.y = stored(co[2 * k + 1], "co", k, 1);
+        key.left_x = stored(left[2 * k], "handle_left", k, 0), key.left_y = stored(left[2 * k + 1], "handle_left", k, 1);
+        key.right_x = stored(right[2 * k], "handle_right", k, 0), key.right_y = stored(right[2 * k + 1], "handle_right", k, 1);
+        if (k && !(key.x >= keys[k - 1].x)) throw InputError("co[" + std::to_string(k) + "]: keys must be sorted by frame");
+        const int code = interpolation[k];
+        if (code < 0 || code > 2)
+            throw InputError("interpolation[" + std::to_string(k) + "] = " + std::to_string(code) +
+                             ": only CONSTANT (0), LINEAR (1) and BEZIER (2) are modelled");
+        key.interpolation = static_cast<Interpolation>(code);
+    }
+    return keys;
+}
+
+std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames, std::size_t n, bool linear) {
+    std::vector<double> out(n);
+    const auto at = [](std::size_t f) { return "frames[" + std::to_string(f) + "]"; };
+    for (std::size_t f = 0; f < n; ++f) {
+        if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest) throw InputError(at(f) + " is not finite and within 1e30");
+        out[f] = evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear);
+        if (!std::isfinite(out[f]))
+            throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
+                             "segment's cubic overflows single precision)");
+    }
+    return out;
 }
 
 }  // namespace rotblend::fcurve

@@ -19,8 +19,11 @@ using quat::Quat;
 using so3::Vec3;
 using tracks::Channels;
 
-// The rotation Blender plays for these channel values (a quaternion is normalized first).
+// The rotation Blender plays for these channel values (a quaternion is normalized first); NaN where a
+// value is not finite (Blender's evaluation overflowed), never a rotation that would pass for one.
 Quat rotation(const double* v, const Channels& ch) {
+    for (int c = 0; c < ch.count(); ++c)
+        if (!std::isfinite(v[c])) return Quat::Constant(std::numeric_limits<double>::quiet_NaN());
     switch (ch.kind) {
         case Channels::quaternion: {
             const Quat q(v[0], v[1], v[2], v[3]);
@@ -37,9 +40,12 @@ Quat rotation(const double* v, const Channels& ch) {
 // How far apart two rotations are, as tan(angle / 4): |a - b| / |a + b| for the sign of b nearer a.
 // It grows with the angle (4 atan of it is the angle, accurate for tiny ones), so the fit compares it
 // with the tolerance's own, and needs no arctangent per sample.
+// A curve whose values overflow (Blender's single precision: a segment's cubic beyond its range)
+// plays no rotation: infinitely far, so that the segment is rejected rather than passed by a NaN.
 double apart(const Quat& a, const Quat& b) {
     const Quat c = quat::aligned(b, a);
-    return (a - c).norm() / (a + c).norm();
+    const double x = (a - c).norm() / (a + c).norm();
+    return std::isnan(x) ? std::numeric_limits<double>::infinity() : x;
 }
 
 // A segment's handles, each as its value offset times 3 (h times the slope, per channel): u at its

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
+#include "rotblend/errors.hpp"
+#include "rotblend/playback.hpp"
 #include "rotblend/quaternion.hpp"
+#include "rotblend/tracks.hpp"
 
 namespace rotblend::metrics {
 namespace {
@@ -120,6 +124,79 @@ std::vector<double> hold_drift(const double* frames, const double* quats, std::s
             worst = std::max(worst, degrees_per_radian * rotation_angle(quats + 4 * n, key_quats + 4 * k));
         out[k] = worst;
     }
+    return out;
+}
+
+namespace {
+
+std::string at(const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+
+// Frames a speed can be measured over: finite, each at least 1e-9 after the one before (a finite
+// angle over a smaller gap overflows the speed), and a span whose differences stay finite.
+void check_frames(const double* f, std::size_t n, const char* name) {
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(f[i])) throw InputError(at(name, i) + " is not finite");
+        if (i && !(f[i] > f[i - 1])) throw InputError(at(name, i) + " is not greater than " + at(name, i - 1));
+        if (i && !(f[i] - f[i - 1] >= 1e-9)) throw InputError(at(name, i) + " is closer than 1e-9 to " + at(name, i - 1));
+    }
+    if (n && !std::isfinite(f[n - 1] - f[0])) throw InputError(std::string(name) + ": the frames span more than a double holds");
+}
+
+// Blender's raw channel values, as playback::read takes them: beyond 1e6 they hold no rotation, and
+// their norms would overflow
+void check_channels(const double* v, std::size_t rows, std::size_t cols, const char* name) {
+    for (std::size_t i = 0; i < rows * cols; ++i)
+        if (!std::isfinite(v[i]) || std::abs(v[i]) > 1e6)
+            throw InputError(at(name, i / cols) + " has a component that is not finite and within 1e6");
+}
+
+}  // namespace
+
+Comparison compare(const CompareInput& in) {
+    const std::size_t S = in.S, K = in.K;
+    if (S == 0) throw InputError("frames: no frames");
+    check_frames(in.frames, S, "frames");
+    check_frames(in.key_frames, K, "key_frames");
+    const std::vector<double> b = tracks::unit_quats(in.blender, S, "blender_quats"), r = tracks::unit_quats(in.rebaked, S, "rebaked_quats");
+    std::vector<double> kq, bk, rk;
+    if (in.key_quats) kq = tracks::unit_quats(in.key_quats, K, "key_quats");
+    if (in.key_quats && in.blender_at_keys) bk = tracks::unit_quats(in.blender_at_keys, K, "blender_at_keys");
+    if (in.key_quats && in.rebaked_at_keys) rk = tracks::unit_quats(in.rebaked_at_keys, K, "rebaked_at_keys");
+    if (in.raw_quats) check_channels(in.raw_quats, S, 4, "raw_quats");
+    if (in.raw_key_quats) check_channels(in.raw_key_quats, K, 4, "raw_key_quats");
+    if (in.raw_eulers) check_channels(in.raw_eulers, S, 3, "raw_eulers");
+
+    Comparison out;
+    out.deviation = deviation(b.data(), r.data(), S);
+    out.speed_blender = speed(in.frames, b.data(), S, in.key_frames, K);
+    out.speed_rebaked = speed(in.frames, r.data(), S, in.key_frames, K);
+    out.corners_blender = corners(in.frames, b.data(), S, in.key_frames, K);
+    out.corners_rebaked = corners(in.frames, r.data(), S, in.key_frames, K);
+    out.keys_on_frames = K >= 1;
+    for (std::size_t k = 0, s = 0; k < K && out.keys_on_frames; ++k) {
+        while (s < S && in.frames[s] < in.key_frames[k]) ++s;
+        out.keys_on_frames = s < S && in.frames[s] == in.key_frames[k];
+    }
+    if (out.keys_on_frames)
+        for (auto [q, turns] : {std::pair{&b, &out.turns_blender}, std::pair{&r, &out.turns_rebaked}}) {
+            const playback::Reading rd = playback::read(in.key_frames, K, in.frames, q->data(), q->data(), 4, S, false);
+            for (std::size_t k = 0; k + 1 < K; ++k)
+                turns->push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(rd.turns.data() + 3 * k).norm());
+        }
+    auto fidelity = [&](const std::vector<double>& q) {
+        std::vector<double> deg(q.empty() ? 0 : K);
+        for (std::size_t k = 0; k < deg.size(); ++k) deg[k] = degrees_per_radian * rotation_angle(q.data() + 4 * k, kq.data() + 4 * k);
+        return deg;
+    };
+    out.key_fidelity_blender = fidelity(bk);
+    out.key_fidelity_rebaked = fidelity(rk);
+    if (in.key_quats) {
+        out.hold_drift_blender = hold_drift(in.frames, b.data(), S, in.key_frames, kq.data(), K);
+        out.hold_drift_rebaked = hold_drift(in.frames, r.data(), S, in.key_frames, kq.data(), K);
+    }
+    if (in.raw_quats) out.min_norm = min_norm(in.raw_quats, S);
+    if (in.raw_key_quats) out.long_way_segments = long_way_segments(in.raw_key_quats, K);
+    if (in.raw_eulers) out.euler_jumps = euler_jumps(in.raw_eulers, S);
     return out;
 }
 

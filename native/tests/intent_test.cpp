@@ -362,3 +362,12 @@ TEST(Intent, PathsTooCloseOrChannelsTooLargeAreRefused) {
     EXPECT_THROW(playback::read(kt, 1, pt, pq, big, 1, 2, false), InputError);
     EXPECT_NO_THROW(playback::read(kt, 1, pt, pq, pc, 1, 2, false));
 }
+
+TEST(Tracks, UnitQuatsNormalizeAnyFiniteNonZeroRow) {
+    const std::vector<double> q = {4, -1e308, 3.25, -1.75e308, 1e-310, 0, 0, -1e-320, 0, 0, 0, 0};
+    const std::vector<double> u = tracks::unit_quats(q.data(), 2, "quats");
+    EXPECT_NEAR(u[1], -1.0 / std::hypot(1.0, 1.75), 1e-15);  // the other two are 1e-308 of these
+    EXPECT_NEAR(u[3], -1.75 / std::hypot(1.0, 1.75), 1e-15);
+    EXPECT_NEAR(Eigen::Map<const Quat>(u.data() + 4).norm(), 1.0, 1e-15);
+    EXPECT_THROW(tracks::unit_quats(q.data(), 3, "quats"), InputError);
+}

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "rotblend/errors.hpp"
 #include "test_util.hpp"
 
 using namespace rotblend;
@@ -66,4 +67,57 @@ TEST(Metrics, DeviationLongWayAndEulerJumps) {
     EXPECT_EQ(metrics::euler_jumps(e.data(), 3), std::vector<std::size_t>{0});
     const std::vector<double> raw = {1, 0, 0, 0, 0.5, 0.5, 0, 0};
     EXPECT_NEAR(metrics::min_norm(raw.data(), 2), std::sqrt(0.5), 1e-15);
+}
+
+TEST(Metrics, CompareNormalizesAndReadsTurns) {
+    const std::vector<double> frames = {0, 1, 2, 3}, keys = {0, 3};
+    std::vector<double> a = about_z({0.0, 0.5, 1.0, 1.5}), b = about_z({0.0, 0.6, 1.1, 1.5});
+    for (double& x : a) x *= 3.0;  // any norm
+    for (double& x : b) x = -x;    // and sign
+    metrics::CompareInput in;
+    in.frames = frames.data(), in.blender = a.data(), in.rebaked = b.data(), in.S = 4;
+    in.key_frames = keys.data(), in.K = 2;
+    const metrics::Comparison c = metrics::compare(in);
+    EXPECT_NEAR(c.deviation.max, 0.1 * 180 / so3::pi, 1e-9);
+    ASSERT_TRUE(c.keys_on_frames);
+    ASSERT_EQ(c.turns_blender.size(), 1u);
+    EXPECT_NEAR(c.turns_blender[0], 1.5 * 180 / so3::pi, 1e-9);
+    EXPECT_FALSE(c.min_norm);
+    EXPECT_TRUE(c.hold_drift_blender.empty());
+}
+
+TEST(Metrics, CompareRefusesWhatNoSpeedCanBeMeasuredOver) {
+    const std::vector<double> q = about_z({0.0, 0.5, 1.0}), keys = {0, 2};
+    auto message = [&](std::vector<double> frames, std::vector<double> blender, const double* raw = nullptr) {
+        metrics::CompareInput in;
+        in.frames = frames.data(), in.blender = blender.data(), in.rebaked = q.data(), in.S = frames.size();
+        in.key_frames = keys.data(), in.K = 2, in.raw_quats = raw;
+        try {
+            metrics::compare(in);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    EXPECT_EQ(message({0, 1, 1}, q), "frames[2] is not greater than frames[1]");
+    EXPECT_EQ(message({0, 1e-10, 2}, q), "frames[1] is closer than 1e-9 to frames[0]");
+    EXPECT_EQ(message({-1e308, 0, 1e308}, q), "frames: the frames span more than a double holds");
+    EXPECT_EQ(message({0, 1, NAN}, q), "frames[2] is not finite");
+    EXPECT_EQ(message({}, {}), "frames: no frames");
+    std::vector<double> zero = q;
+    zero[4] = zero[5] = zero[6] = zero[7] = 0.0;
+    EXPECT_EQ(message({0, 1, 2}, zero), "blender_quats[1] is a zero quaternion");
+    std::vector<double> raw = q;
+    raw[9] = INFINITY;
+    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[2] has a component that is not finite and within 1e6");
+    raw[9] = 0.0, raw[2] = -2e6;
+    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[0] has a component that is not finite and within 1e6");
+    // a quaternion whose squared norm is denormal still normalizes to unit
+    std::vector<double> tiny = q;
+    for (int c = 0; c < 4; ++c) tiny[4 + c] *= 1e-160;
+    metrics::CompareInput in;
+    const std::vector<double> frames = {0, 1, 2};
+    in.frames = frames.data(), in.blender = tiny.data(), in.rebaked = q.data(), in.S = 3;
+    in.key_frames = keys.data(), in.K = 2;
+    EXPECT_LT(metrics::compare(in).deviation.max, 1e-6);
 }

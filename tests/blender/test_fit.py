@@ -76,7 +76,64 @@ def test_bezier_model_refuses_what_it_does_not_model(native):
     with pytest.raises(ValueError, match="extrapolation"):
         native.evaluate_fcurve(co, co, co, [2, 2], [2.0], "CYCLIC")
     with pytest.raises(ValueError, match="sorted"):
-        native.evaluate_fcurve(co[::-1].copy(), co, co, [2, 2], [2.0])
+        native.evaluate_fcurve(co[::-1].copy(), co[::-1].copy(), co[::-1].copy(), [2, 2], [2.0])
+
+
+def test_read_evaluates_modelled_curves_natively_and_others_in_blender(native):
+    """read.values_at: F-curves of CONSTANT, LINEAR and BEZIER keys are read in bulk and played by the
+    native model (handles crossing their keys too); one with an easing key, one with a modifier, one
+    with cyclic extrapolation by fcurve.evaluate. Every channel must be Blender's own value, bit for bit, at frames between keys,
+    beyond them and at sub-frames."""
+    from rotblend_addon.blender import read
+    rng = np.random.default_rng(5)
+    ob = bpy.data.objects.new("reader", None)
+    bpy.context.scene.collection.objects.link(ob)
+    ob.rotation_mode = "QUATERNION"
+    ob.animation_data_create()
+    ob.animation_data.action = action = channels.new_action("reader")
+    fcs = []
+    for c in range(4):
+        fc = random_curve(rng, action, ("CONSTANT", "LINEAR")[c % 2])
+        fc.data_path, fc.array_index = "rotation_quaternion", c
+        fcs.append(fc)
+    # handles that cross their keys, as importers leave them (Blender corrects them only on an update)
+    n = len(fcs[0].keyframe_points)
+    left = np.empty(2 * n)
+    fcs[0].keyframe_points.foreach_get("handle_left", left)
+    left[0::2] += rng.uniform(0, 6, n)
+    fcs[0].keyframe_points.foreach_set("handle_left", left)
+    fcs[1].keyframe_points[0].interpolation = "SINE"
+    fcs[2].modifiers.new("NOISE")
+    fcs[3].modifiers.new("CYCLES")
+    target = targets.from_names(objects=["reader"])[0]
+    prop, curves = read.rotation_curves(target, action, ob.animation_data)
+    assert [fc.array_index for fc in curves] == [0, 1, 2, 3]
+    assert read.modelled_keys(curves[0]) is not None and read.modelled_keys(curves[1]) is None
+    frames = np.concatenate([rng.uniform(-30, 50, 400), np.arange(-25.0, 45.0, 0.25)])
+    ours = read.values_at(native, target, prop, curves, frames)
+    theirs = np.array([[fc.evaluate(f) for fc in curves] for f in frames])
+    assert np.array_equal(ours, theirs)
+    assert np.array_equal(read.values_at(None, target, prop, curves, frames), theirs)
+
+
+def test_bezier_model_refuses_where_blender_plays_no_number(native):
+    """A left handle 1e-30 frames before its key and 1e15 above it, the curve extrapolated
+    linearly: Blender's own slope overflows single precision, and so the model refuses to give a
+    number there (found by the fuzzer)."""
+    action = channels.new_action("overflow")
+    fc = channels.of(action).new("location", index=0)
+    co = np.array([[-5e-30, 768.0], [8.625, 6.25]])
+    fc.keyframe_points.add(2)
+    fc.keyframe_points.foreach_set("co", co.ravel())
+    for kp in fc.keyframe_points:
+        kp.handle_left_type = kp.handle_right_type = "FREE"
+    fc.keyframe_points.foreach_set("handle_left", np.array([[-6e-30, 1e15], [6.6875, 6.25]]).ravel())
+    fc.keyframe_points.foreach_set("handle_right", (co + [[1.0, 0.0], [1.0, 0.0]]).ravel())
+    fc.extrapolation = "LINEAR"
+    assert not math.isfinite(fc.evaluate(-1e-4))
+    k = keys_of(fc)
+    with pytest.raises(ValueError, match=r"frames\[0\]: Blender's evaluation of these keys is not finite there"):
+        native.evaluate_fcurve(k["co"], k["handle_left"], k["handle_right"], k["interpolation"], [-1e-4], "LINEAR")
 
 
 def hand_keyed():

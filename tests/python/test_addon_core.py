@@ -61,6 +61,9 @@ def test_checks_name_target_channel_and_frame():
     v[0, 2] = np.inf
     with pytest.raises(checks.Refusal, match=r"Cube: rotation_euler\[2\] is inf at frame 3"):
         checks.check_key_values("Cube", "rotation_euler", np.array([3.0, 7.0]), v[:, :3], False)
+    v[0, 2] = -2e6
+    with pytest.raises(checks.Refusal, match=r"Cube: rotation_euler\[2\] is -2e\+06 at frame 3: beyond 1e\+06"):
+        checks.check_key_values("Cube", "rotation_euler", np.array([3.0, 7.0]), v[:, :3], False)
 
 
 def fake_report():

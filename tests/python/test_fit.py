@@ -128,6 +128,23 @@ def test_bad_input_is_refused_by_name():
         rotblend.fit_keys(t, q, "QUATERNIONS", None, 0.01)
 
 
+def test_evaluate_fcurve_refuses_what_single_precision_cannot_hold():
+    co = np.array([[1.0, 0.0], [5.0, 1.0]])
+    with pytest.raises(ValueError, match=r"co\[1, 1\] is not finite and within 1e30"):
+        rotblend.evaluate_fcurve([[1.0, 0.0], [5.0, 1e31]], co, co, [2, 2], [2.0])
+    with pytest.raises(ValueError, match=r"handle_left\[0, 0\] is not finite"):
+        rotblend.evaluate_fcurve(co, [[np.inf, 0.0], [5.0, 1.0]], co, [2, 2], [2.0])
+    with pytest.raises(ValueError, match=r"frames\[1\] is not finite and within 1e30"):
+        rotblend.evaluate_fcurve(co, co, co, [2, 2], [2.0, 1e31])
+    with pytest.raises(ValueError, match="co: an F-curve needs a key"):
+        rotblend.evaluate_fcurve(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, int), [2.0])
+    # found by the fuzzer: a left handle 1e-30 frames before its key, 1e15 above it, extrapolated
+    # linearly: Blender's slope overflows single precision (tests/blender/test_fit.py plays it)
+    co, left = np.array([[-5e-30, 768.0], [8.625, 6.25]]), np.array([[-6e-30, 1e15], [6.6875, 6.25]])
+    with pytest.raises(ValueError, match=r"frames\[0\]: Blender's evaluation of these keys is not finite there"):
+        rotblend.evaluate_fcurve(co, left, co + [[1, 0], [1, 0]], [2, 2], [-1e-4], "LINEAR")
+
+
 def test_evaluate_fcurve_against_a_double_precision_bezier():
     rng = np.random.default_rng(2)
     for _ in range(50):

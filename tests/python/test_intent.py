@@ -99,6 +99,12 @@ def test_bad_playback_and_channels_input_is_a_value_error():
         rotblend.to_channels(q, "XYZ", key_at=[2, 1], key_values=np.zeros((2, 3)))
     with pytest.raises(ValueError, match="mode: unknown"):
         rotblend.to_channels(q, "QXZ")
+    with pytest.raises(ValueError, match=r"key_values\[1\] has a value that is not finite and within 1e6"):
+        rotblend.to_channels(q, "XYZ", key_at=[0, 3], key_values=[[0, 0, 0], [0, 2e6, 0]])
+    with pytest.raises(ValueError, match=r"reference: only Euler channels take a reference"):
+        rotblend.to_channels(q, "QUATERNION", reference=np.zeros((5, 4)))
+    with pytest.raises(ValueError, match=r"quats\[2\] is a zero quaternion"):
+        rotblend.to_channels(np.vstack([q[:2], [[0, 0, 0, 0]]]), "XYZ")
 
 
 @pytest.mark.parametrize("key_times,method,scheme", [([-142.9, -99.98, -79.54, -64.27, 1e308], "expmap", "bspline"),

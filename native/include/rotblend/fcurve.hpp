@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 namespace rotblend::fcurve {
 
@@ -26,5 +27,18 @@ float bezier(const Key& a, const Key& b, float x);
 // The curve of n keys (sorted by frame, n >= 1) at frame x. Outside the keys the end value is held,
 // or with linear_extrapolation continued along the end segment (a line) or the end handle (a Bezier).
 float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolation = false);
+
+// Keys from arrays in double precision (co, handle_left, handle_right: n x 2; interpolation: n codes),
+// as Blender stores them: in single precision. Throws InputError naming the array and the key where
+// there is no key (n = 0), a number is not finite or beyond 1e30 (single precision's range, with room
+// for the cubic's sums), the keys are not sorted by frame, or a code is not modelled.
+std::vector<Key> stored_keys(const double* co, const double* handle_left, const double* handle_right,
+                             const int* interpolation, std::size_t n);
+
+// The curve at each of n frames (as Blender takes them: single precision). InputError naming the frame
+// where one is not finite or beyond 1e30, or where Blender's own evaluation is not finite (a handle
+// whose slope overflows single precision): Blender would play no number there.
+std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames, std::size_t n,
+                             bool linear_extrapolation = false);
 
 }  // namespace rotblend::fcurve

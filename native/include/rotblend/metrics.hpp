@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace rotblend::metrics {
@@ -55,5 +56,42 @@ std::vector<double> hold_drift(const double* frames, const double* quats, std::s
 
 // Indexes s of consecutive Euler samples (S x 3) where an angle changes by more than 180 degrees.
 std::vector<std::size_t> euler_jumps(const double* eulers, std::size_t S);
+
+// What `rotblend compare` sets side by side: Blender's curve and the rebake at the same frames (S,
+// finite, each at least 1e-9 after the one before, spanning a finite number), as quaternions of
+// any non-zero norm and sign; key_frames (K) likewise. Each optional part may be null: key_quats,
+// blender_at_keys, rebaked_at_keys (K x 4, non-zero); raw_quats (S x 4) and raw_key_quats (K x 4),
+// Blender's channel values as they are, and raw_eulers (S x 3), each component finite and within 1e6.
+struct CompareInput {
+    const double* frames = nullptr;
+    const double* blender = nullptr;
+    const double* rebaked = nullptr;
+    std::size_t S = 0;
+    const double* key_frames = nullptr;
+    std::size_t K = 0;
+    const double* key_quats = nullptr;
+    const double* blender_at_keys = nullptr;
+    const double* rebaked_at_keys = nullptr;
+    const double* raw_quats = nullptr;
+    const double* raw_key_quats = nullptr;
+    const double* raw_eulers = nullptr;
+};
+
+struct Comparison {
+    Deviation deviation;
+    Speed speed_blender, speed_rebaked;
+    std::vector<double> corners_blender, corners_rebaked;
+    // each key segment's turn (degrees) along each curve, read where every key is one of the frames
+    bool keys_on_frames = false;
+    std::vector<double> turns_blender, turns_rebaked;
+    // degrees between each curve at the key frames and key_quats (empty without both)
+    std::vector<double> key_fidelity_blender, key_fidelity_rebaked;
+    std::vector<double> hold_drift_blender, hold_drift_rebaked;  // empty without key_quats
+    std::optional<double> min_norm;                              // with raw_quats
+    std::vector<std::size_t> long_way_segments, euler_jumps;     // indexes, with raw_key_quats, raw_eulers
+};
+
+// Throws InputError naming the argument and the first offending index.
+Comparison compare(const CompareInput& in);
 
 }  // namespace rotblend::metrics

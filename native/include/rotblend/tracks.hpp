@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "rotblend/euler.hpp"
 #include "rotblend/quaternion.hpp"
@@ -108,5 +109,17 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
         if (at_key && key_signs && ch.kind != Channels::quaternion) key_signs[j] = 1.0;
     }
 }
+
+// n quaternions (any non-zero norm, finite) from a caller, normalized; InputError naming the first row
+// that is not (`name`[row]).
+std::vector<double> unit_quats(const double* q, std::size_t n, const char* name);
+
+// The arguments of to_channels from a caller, checked (InputError naming the argument): q as
+// unit_quats; compatible (count() values), key_values (J x count()) and reference (n x count(), Euler
+// only) finite and within 1e6 (channel values beyond hold no rotation that survives the arithmetic);
+// key_at (J) sample indexes, increasing, below n. Returns key_at as indexes.
+std::vector<std::size_t> check_to_channels(std::size_t n, const Channels& ch, const double* compatible,
+                                           const long long* key_at, const double* key_values, std::size_t J,
+                                           const double* reference);
 
 }  // namespace rotblend::tracks
