@@ -38,7 +38,7 @@ def values_at(native, target, prop, curves, frames):
             try:
                 out[:, c] = native.evaluate_fcurve(*keys, frames, fc.extrapolation)
                 continue
-            except ValueError:  # beyond what the model takes (values past 1e30): Blender's own, below
+            except ValueError:  # beyond the model (values past 1e30, its arithmetic overflowing): Blender's own
                 pass
         out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else static[c]
     return out

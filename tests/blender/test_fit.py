@@ -118,8 +118,10 @@ def test_read_evaluates_modelled_curves_natively_and_others_in_blender(native):
 
 def test_bezier_model_refuses_where_blender_plays_no_number(native):
     """A left handle 1e-30 frames before its key and 1e15 above it, the curve extrapolated
-    linearly: Blender's own slope overflows single precision, and so the model refuses to give a
-    number there (found by the fuzzer)."""
+    linearly: Blender's own slope overflows single precision up to 4.3 (it plays inf), and so the
+    model, which follows that arithmetic, refuses to give a number there (found by the fuzzer).
+    Blender 5.x extrapolates such a handle otherwise (1e14 here): the model refuses there too, and
+    a bake's read falls back to fcurve.evaluate (read.values_at)."""
     action = channels.new_action("overflow")
     fc = channels.of(action).new("location", index=0)
     co = np.array([[-5e-30, 768.0], [8.625, 6.25]])
@@ -130,7 +132,8 @@ def test_bezier_model_refuses_where_blender_plays_no_number(native):
     fc.keyframe_points.foreach_set("handle_left", np.array([[-6e-30, 1e15], [6.6875, 6.25]]).ravel())
     fc.keyframe_points.foreach_set("handle_right", (co + [[1.0, 0.0], [1.0, 0.0]]).ravel())
     fc.extrapolation = "LINEAR"
-    assert not math.isfinite(fc.evaluate(-1e-4))
+    if bpy.app.version < (5, 0, 0):
+        assert not math.isfinite(fc.evaluate(-1e-4))
     k = keys_of(fc)
     with pytest.raises(ValueError, match=r"frames\[0\]: Blender's evaluation of these keys is not finite there"):
         native.evaluate_fcurve(k["co"], k["handle_left"], k["handle_right"], k["interpolation"], [-1e-4], "LINEAR")
