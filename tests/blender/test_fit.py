@@ -118,10 +118,10 @@ def test_read_evaluates_modelled_curves_natively_and_others_in_blender(native):
 
 def test_bezier_model_refuses_where_blender_plays_no_number(native):
     """A left handle 1e-30 frames before its key and 1e15 above it, the curve extrapolated
-    linearly: Blender's own slope overflows single precision up to 4.3 (it plays inf), and so the
-    model, which follows that arithmetic, refuses to give a number there (found by the fuzzer).
-    Blender 5.x extrapolates such a handle otherwise (1e14 here): the model refuses there too, and
-    a bake's read falls back to fcurve.evaluate (read.values_at)."""
+    linearly (found by the fuzzer). Blender 3.4 and 4.3 keep that handle, and their slope overflows
+    single precision: they play inf, and the model, which follows that arithmetic, refuses to give a
+    number there. Blender 5.x moves the handle when the curve updates: the stored keys play a
+    number, and the model plays the same."""
     action = channels.new_action("overflow")
     fc = channels.of(action).new("location", index=0)
     co = np.array([[-5e-30, 768.0], [8.625, 6.25]])
@@ -132,11 +132,14 @@ def test_bezier_model_refuses_where_blender_plays_no_number(native):
     fc.keyframe_points.foreach_set("handle_left", np.array([[-6e-30, 1e15], [6.6875, 6.25]]).ravel())
     fc.keyframe_points.foreach_set("handle_right", (co + [[1.0, 0.0], [1.0, 0.0]]).ravel())
     fc.extrapolation = "LINEAR"
-    if bpy.app.version < (5, 0, 0):
-        assert not math.isfinite(fc.evaluate(-1e-4))
-    k = keys_of(fc)
-    with pytest.raises(ValueError, match=r"frames\[0\]: Blender's evaluation of these keys is not finite there"):
-        native.evaluate_fcurve(k["co"], k["handle_left"], k["handle_right"], k["interpolation"], [-1e-4], "LINEAR")
+    theirs, k = fc.evaluate(-1e-4), keys_of(fc)
+    assert math.isfinite(theirs) == (bpy.app.version >= (5, 0, 0)), theirs
+    args = (k["co"], k["handle_left"], k["handle_right"], k["interpolation"], [-1e-4], "LINEAR")
+    if math.isfinite(theirs):
+        assert native.evaluate_fcurve(*args)[0] == theirs
+    else:
+        with pytest.raises(ValueError, match=r"frames\[0\]: Blender's evaluation of these keys is not finite there"):
+            native.evaluate_fcurve(*args)
 
 
 def hand_keyed():

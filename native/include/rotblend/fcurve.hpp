@@ -3,9 +3,7 @@
 // correction (a handle reaching past the other key is shortened, so that x stays monotone). A fit
 // checked against this model is checked against what Blender will play (fcurve.evaluate agrees to
 // the last bit, tested in Blender 3.4, 4.3 and 5.2). Only what a bake writes is modelled: CONSTANT,
-// LINEAR and BEZIER segments, constant or linear extrapolation; no easing, no modifiers. Where a
-// handle lies within 1e-30 frames of its key, 3.4 and 4.3 extrapolate to infinity as this model
-// does (it refuses, see evaluate below); 5.x gives a number there.
+// LINEAR and BEZIER segments, constant or linear extrapolation; no easing, no modifiers.
 #pragma once
 
 #include <cstddef>
