@@ -637,8 +637,17 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
     }
     const bool all_curve = std::all_of(tr.kind.begin(), tr.kind.end(), [](Kind k) { return k == Kind::curve; });
     const bool cyclic = intent.cyclic && *intent.cyclic;
-    if (all_curve && !tr.split && !intent.progress && !cyclic) return resample_plain(tr, st, S, o, out);
-    resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
+    if (all_curve && !tr.split && !intent.progress && !cyclic)
+        resample_plain(tr, st, S, o, out);
+    else
+        resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
+    // A cubic pyramid over very uneven knots extrapolates its slerps far past their arcs, and their
+    // rounding leaves the norm up to ~1e-11 off (found by the fuzzer): such samples are normalized,
+    // the others (off by rounding alone) left bit for bit as they are.
+    for (std::size_t s = 0; s < S; ++s) {
+        Eigen::Map<Quat> q(out + 4 * s);
+        if (std::abs(q.squaredNorm() - 1.0) > 1e-14) q.normalize();
+    }
 }
 
 }  // namespace

@@ -163,6 +163,22 @@ TEST(Resample, AntipodalKeysAndOneKeyAreDefined) {
     }
 }
 
+// Found by the fuzzer (resample_many): keys 2.06 and 14.4 frames apart, large turns; the pyramid's
+// slerps extrapolate far past their arcs and left the first sample's norm 7.5e-12 off unit.
+TEST(Resample, VeryUnevenKnotsStillGiveUnitQuaternions) {
+    const double kt[] = {2.25, 4.3125, 18.75};
+    const double kq[] = {7.25, 7.25, 7.25, 465.8125, 7.25, -29.0, -29.0, -3.189956675896514e-248,
+                         1.9378765246883106e-168, 7.25, 8.25, 8.25};
+    const double st[] = {8.25, 10.5625, 12.875, 15.1875, 17.5};
+    for (bool simd : {true, false}) {
+        Options o;
+        o.simd = simd;
+        double out[20];
+        resample(kt, kq, 3, st, 5, o, out);
+        for (int s = 0; s < 5; ++s) EXPECT_NEAR(Quat(out + 4 * s).norm(), 1.0, 1e-13) << "sample " << s << ", simd " << simd;
+    }
+}
+
 TEST(Resample, BadInputIsAnInputErrorNamingTheIndex) {
     const double t[] = {0, 1, 1, 2}, q[16] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
     const double st[] = {0.5};
