@@ -133,10 +133,8 @@ float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolatio
 }
 
 namespace {
-constexpr double largest = 1e30;
-
 float stored(double v, const char* name, std::size_t k, int column) {
-    if (!std::isfinite(v) || std::abs(v) > largest)
+    if (!std::isfinite(v) || std::abs(v) > largest_stored)
         throw InputError(std::string(name) + "[" + std::to_string(k) + ", " + std::to_string(column) +
                          "] is not finite and within 1e30 (as Blender stores keys in single precision)");
     return static_cast<float>(v);
@@ -166,7 +164,7 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
     std::vector<double> out(n);
     const auto at = [](std::size_t f) { return "frames[" + std::to_string(f) + "]"; };
     for (std::size_t f = 0; f < n; ++f) {
-        if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest) throw InputError(at(f) + " is not finite and within 1e30");
+        if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
         out[f] = evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear);
         if (!std::isfinite(out[f]))
             throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "

@@ -1,10 +1,13 @@
 #include "rotblend/fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
+
+#include <Eigen/Dense>
 
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
@@ -27,7 +30,10 @@ Quat rotation(const double* v, const Channels& ch) {
     switch (ch.kind) {
         case Channels::quaternion: {
             const Quat q(v[0], v[1], v[2], v[3]);
-            return q.stableNorm() > 0.0 ? Quat(q.stableNormalized()) : quat::identity();
+            // the plain norm where it cannot overflow or underflow (the fit's hot path), else the stable one
+            double n = q.norm();
+            if (!(n > 1e-150 && n < 1e150)) n = q.stableNorm();
+            return n > 0.0 ? Quat(q / n) : quat::identity();
         }
         case Channels::axis_angle:
             return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
@@ -48,9 +54,42 @@ double apart(const Quat& a, const Quat& b) {
     return std::isnan(x) ? std::numeric_limits<double>::infinity() : x;
 }
 
-// A segment's handles, each as its value offset times 3 (h times the slope, per channel): u at its
-// first key, v at its last; and how far the samples inside it are off at most (as `apart`).
+// Where a segment with its handles' starting frames strays past the tolerance by at most this factor,
+// those frames are searched (farther off, a search rarely brings it within); a handle stays at least
+// this fraction of its segment from its key.
+constexpr double search_within = 8.0, shortest_handle = 0.05;
+
+// A compass search from x (its error e): a step of `step` along each of the 3^n - 1 directions of
+// {-1, 0, 1}^n, moving to the one where error(y) is smallest if that is below e (error keeps the best
+// it evaluated, and is infinite where y is not allowed), else halving the step, until the step is
+// below `finest` or the error within `enough`.
+template <std::size_t n, class Error>
+void compass(std::array<double, n> x, double e, double step, double finest, double enough, Error error) {
+    std::size_t directions = 1;
+    for (std::size_t i = 0; i < n; ++i) directions *= 3;
+    while (step > finest && e > enough) {
+        std::array<double, n> best = x;
+        double least = e;
+        for (std::size_t d = 1; d < directions; ++d) {
+            std::array<double, n> y = x;
+            for (std::size_t i = 0, code = d; i < n; ++i, code /= 3)
+                if (code % 3) y[i] += code % 3 == 1 ? step : -step;
+            const double f = error(y);
+            if (f < least) best = y, least = f;
+        }
+        if (least < e)
+            x = best, e = least;
+        else
+            step /= 2.0;
+    }
+}
+
+// A segment's handles: their frames as fractions of its length h (ax after its first key, bx before
+// its last: a third each makes Blender's x(t) a line and the segment a cubic Hermite in the frame);
+// their values as offsets times 3 per channel, u at the first key, v at the last (at thirds, h times
+// the slope); and how far the samples inside it are off at most (as `apart`).
 struct Segment {
+    double ax = 1.0 / 3.0, bx = 1.0 / 3.0;
     std::vector<double> u, v;
     double error = 0.0;
 };
@@ -70,57 +109,102 @@ public:
     std::size_t channels() const { return C_; }
     double slope(std::size_t i, std::size_t c) const { return slope_[C_ * i + c]; }
 
-    // The Hermite basis of sample i in the segment a..b: the parts of its value that the handles (u at
-    // a, v at b) scale, and the rest, from the keys' values.
+    // The Bezier parameters of the samples inside a..b (Blender's x(u) = their frame) for handle frames
+    // ax, bx: at thirds x(u) is a line and u the fraction of the segment; otherwise Newton's method on
+    // the monotone cubic, kept inside a bracket.
+    std::vector<double> params(std::size_t a, std::size_t b, double ax, double bx) const {
+        const double h = t_[b] - t_[a];
+        std::vector<double> u(b - a - 1);
+        const bool line = ax == 1.0 / 3.0 && bx == 1.0 / 3.0;
+        for (std::size_t i = a + 1; i < b; ++i) {
+            const double x = (t_[i] - t_[a]) / h;
+            double p = x, lo = 0.0, hi = 1.0;
+            for (int step = 0; !line && step < 40; ++step) {
+                const double q = 1.0 - p, f = 3.0 * ax * p * q * q + 3.0 * (1.0 - bx) * p * p * q + p * p * p - x;
+                if (std::abs(f) < 1e-15) break;
+                (f < 0.0 ? lo : hi) = p;
+                const double df = 3.0 * ax * q * q + 6.0 * (1.0 - ax - bx) * p * q + 3.0 * bx * p * p, next = p - f / df;
+                p = next > lo && next < hi ? next : 0.5 * (lo + hi);
+            }
+            u[i - a - 1] = p;
+        }
+        return u;
+    }
+
+    // The Bezier basis of sample i at parameter p in the segment a..b: the parts of its value that the
+    // handles (u at a, v at b) scale, and the rest, from the keys' values.
     struct Basis {
         double hu, hv, rest;
     };
-    Basis basis(std::size_t a, std::size_t b, std::size_t i, std::size_t c) const {
-        const double x = (t_[i] - t_[a]) / (t_[b] - t_[a]), x2 = x * x, x3 = x2 * x;
-        return {x3 - 2.0 * x2 + x, x3 - x2, (2.0 * x3 - 3.0 * x2 + 1.0) * f_[C_ * a + c] + (3.0 * x2 - 2.0 * x3) * f_[C_ * b + c]};
+    Basis basis(std::size_t a, std::size_t b, double p, std::size_t c) const {
+        const double p2 = p * p, p3 = p2 * p;
+        return {p3 - 2.0 * p2 + p, p3 - p2, (2.0 * p3 - 3.0 * p2 + 1.0) * f_[C_ * a + c] + (3.0 * p2 - 2.0 * p3) * f_[C_ * b + c]};
     }
     double value(std::size_t i, std::size_t c) const { return f_[C_ * i + c]; }
 
-    // The segment a..b with both handles solved by least squares on the samples inside it, reweighted
-    // towards the largest angles while the curve strays past the tolerance (Lawson's iteration, which
-    // tends to the minimax handles). Its error is that of the double-precision curve; with `exact`,
-    // once that is within the tolerance, Blender's own evaluation of the stored keys. An error above
-    // the tolerance rejects the segment.
-    Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true) const {
-        constexpr int rounds = 8;
-        const std::size_t n = b > a + 1 ? b - a - 1 : 0;
+    // The segment a..b with both handles solved by least squares on the samples inside it, their frames
+    // at ax, bx, reweighted towards the largest angles while the curve strays past the tolerance
+    // (Lawson's iteration, which tends to the minimax handles). Its error is that of the curve in
+    // double precision.
+    Segment handles(std::size_t a, std::size_t b, double ax, double bx, double tolerance, int rounds = 8) const {
+        const std::size_t n = b - a - 1;
+        const std::vector<double> p = params(a, b, ax, bx);
         std::vector<double> w(n, 1.0), e(n);
         Segment s;
+        s.ax = ax, s.bx = bx;
         for (int round = 0;; ++round) {
-            solve(a, b, w, s);
-            double worst = 0.0, sum = 0.0;
-            for (std::size_t j = 0; j < n; ++j) worst = std::max(worst, e[j] = hermite_error(a, b, a + 1 + j, s));
-            if (worst <= tolerance) {
-                if (exact)
-                    measure(a, b, s, tolerance);
-                else
-                    s.error = worst;
-                return s;
-            }
+            solve(a, b, p, w, s);
+            double sum = 0.0;
+            s.error = 0.0;
+            for (std::size_t j = 0; j < n; ++j) s.error = std::max(s.error, e[j] = curve_error(a, b, a + 1 + j, p[j], s));
             // reweighting gains a fraction of the error, not a multiple: far off, it is no use
-            if (round == rounds || worst > 2.0 * tolerance) {
-                s.error = worst;
-                return s;
-            }
+            if (s.error <= tolerance || round == rounds || s.error > 2.0 * tolerance) return s;
             for (std::size_t j = 0; j < n; ++j) sum += w[j] *= e[j];
             for (double& x : w) x *= static_cast<double>(n) / sum;
         }
     }
 
-    // Weighted least squares for both handles of a..b, per channel.
-    void solve(std::size_t a, std::size_t b, const std::vector<double>& w, Segment& s) const {
+    // The largest angle off the samples inside a..b of the segment's curve in double precision.
+    double curve_error(std::size_t a, std::size_t b, const Segment& s) const {
+        const std::vector<double> p = params(a, b, s.ax, s.bx);
+        double worst = 0.0;
+        for (std::size_t i = a + 1; i < b; ++i) worst = std::max(worst, curve_error(a, b, i, p[i - a - 1], s));
+        return worst;
+    }
+
+    // The segment a..b, its handle frames at thirds, or, given `from`, from that segment's and, where
+    // that strays past the tolerance but not far, where a compass search on them finds it nearest (the
+    // handles' frames shape the timing inside the segment, which their values alone cannot: Blender's
+    // speed dips at keys where one channel turns back). With `exact`, once within the tolerance, its
+    // error is Blender's own evaluation of the keys it will store. An error above the tolerance
+    // rejects the segment.
+    Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true, const Segment* from = nullptr) const {
+        Segment s = from ? handles(a, b, from->ax, from->bx, tolerance) : handles(a, b, 1.0 / 3.0, 1.0 / 3.0, tolerance);
+        if (from && s.error > tolerance && s.error <= search_within * tolerance && b > a + 2) {
+            // plain least squares while searching (reweighting costs rounds), reweighted at the end
+            compass<2>({s.ax, s.bx}, s.error, 0.1, 0.002, tolerance, [&](const std::array<double, 2>& x) {
+                if (x[0] < shortest_handle || x[1] < shortest_handle || x[0] + x[1] > 1.0)  // beyond 1: Blender shortens them
+                    return std::numeric_limits<double>::infinity();
+                Segment t = handles(a, b, x[0], x[1], tolerance, 0);
+                const double e = t.error;
+                if (e < s.error) s = std::move(t);
+                return e;
+            });
+            if (s.error > tolerance) s = handles(a, b, s.ax, s.bx, tolerance);
+        }
+        if (exact && s.error <= tolerance) measure(a, b, s, tolerance);
+        return s;
+    }
+
+    // Weighted least squares for both handles of a..b (the samples at parameters p), per channel.
+    void solve(std::size_t a, std::size_t b, const std::vector<double>& p, const std::vector<double>& w, Segment& s) const {
         const double h = t_[b] - t_[a];
         s.u.resize(C_), s.v.resize(C_);
         for (std::size_t c = 0; c < C_; ++c) {
             const double pull = 1e-6;  // relative to a sample's weight: decides only what the samples do not
-            double A = pull, B = 0.0, D = pull, g1 = pull * h * slope(a, c), g2 = pull * h * slope(b, c);
+            double A = pull, B = 0.0, D = pull, g1 = pull * 3.0 * s.ax * h * slope(a, c), g2 = pull * 3.0 * s.bx * h * slope(b, c);
             for (std::size_t i = a + 1; i < b; ++i) {
-                const Basis e = basis(a, b, i, c);
+                const Basis e = basis(a, b, p[i - a - 1], c);
                 const double r = value(i, c) - e.rest, wi = w[i - a - 1];
                 A += wi * e.hu * e.hu, B += wi * e.hu * e.hv, D += wi * e.hv * e.hv, g1 += wi * e.hu * r, g2 += wi * e.hv * r;
             }
@@ -129,12 +213,12 @@ public:
         }
     }
 
-    // The angle off sample i of the segment's curve in double precision (the cubic Hermite its keys
-    // stand for): the search's quick check, before Blender's own evaluation.
-    double hermite_error(std::size_t a, std::size_t b, std::size_t i, const Segment& s) const {
+    // The angle off sample i (at parameter p) of the segment's curve in double precision: the search's
+    // quick check, before Blender's own evaluation.
+    double curve_error(std::size_t a, std::size_t b, std::size_t i, double p, const Segment& s) const {
         double v[4];
         for (std::size_t c = 0; c < C_; ++c) {
-            const Basis e = basis(a, b, i, c);
+            const Basis e = basis(a, b, p, c);
             v[c] = e.rest + e.hu * s.u[c] + e.hv * s.v[c];
         }
         return apart(rotation(v, ch_), ref_[i]);
@@ -145,7 +229,8 @@ public:
     void measure(std::size_t a, std::size_t b, Segment& s, double stop) const {
         const double h = t_[b] - t_[a];
         std::vector<fcurve::Key> keys(2 * C_);
-        for (std::size_t c = 0; c < C_; ++c) keys[2 * c] = key(a, c, h, 0.0, s.u[c]), keys[2 * c + 1] = key(b, c, h, s.v[c], 0.0);
+        for (std::size_t c = 0; c < C_; ++c)
+            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx * h, s.v[c], 0.0, 0.0);
         std::vector<double> played(C_);
         s.error = 0.0;
         for (std::size_t i = a + 1; i < b; ++i) {
@@ -156,14 +241,14 @@ public:
         }
     }
 
-    // Sample i's key in channel c, with handles a third of h away: the left one v / 3 below it, the
-    // right one u / 3 above.
-    fcurve::Key key(std::size_t i, std::size_t c, double h, double v, double u) const {
+    // Sample i's key in channel c: its left handle `left` frames before it and v / 3 below, its right
+    // one `right` frames after it and u / 3 above.
+    fcurve::Key key(std::size_t i, std::size_t c, double left, double v, double right, double u) const {
         fcurve::Key k;
         k.x = static_cast<float>(t_[i]);
         k.y = static_cast<float>(f_[C_ * i + c]);
-        k.left_x = static_cast<float>(t_[i] - h / 3.0), k.left_y = static_cast<float>(f_[C_ * i + c] - v / 3.0);
-        k.right_x = static_cast<float>(t_[i] + h / 3.0), k.right_y = static_cast<float>(f_[C_ * i + c] + u / 3.0);
+        k.left_x = static_cast<float>(t_[i] - left), k.left_y = static_cast<float>(f_[C_ * i + c] - v / 3.0);
+        k.right_x = static_cast<float>(t_[i] + right), k.right_y = static_cast<float>(f_[C_ * i + c] + u / 3.0);
         return k;
     }
     double time(std::size_t i) const { return t_[i]; }
@@ -187,8 +272,10 @@ std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::func
     for (std::size_t i = N - 1; i-- > 0;) next_fixed[i] = is_fixed(i + 1) ? i + 1 : next_fixed[i + 1];
     for (std::size_t a = 0; a + 1 < N;) {
         const std::size_t limit = next_fixed[a];
-        // the reach is searched on the double-precision curve; the one chosen is then checked by
-        // Blender's evaluation, and shortened where single precision tips it over
+        // the reach is searched on the double-precision curve with handle frames at thirds, doubling
+        // and halving back; then on from there one sample at a time with them free, each search starting
+        // where the last one passed (it is the costly part: it runs only near the reach); the one chosen
+        // is then checked by Blender's evaluation, and shortened where single precision tips it over
         auto reaches = [&](std::size_t b) { return fitter.free_segment(a, b, tolerance, false).error <= tolerance; };
         std::size_t good = a + 1, bad = 0;
         for (std::size_t span = 1; good < limit;) {
@@ -204,8 +291,14 @@ std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::func
             const std::size_t b = good + (bad - good) / 2;
             (reaches(b) ? good : bad) = b;
         }
-        Segment best = fitter.free_segment(a, good, tolerance);
-        while (best.error > tolerance) best = fitter.free_segment(a, --good, tolerance);  // a + 1 always passes
+        Segment best = fitter.free_segment(a, good, tolerance, false);
+        for (Segment next; good < limit; best = std::move(next), ++good)
+            if ((next = fitter.free_segment(a, good + 1, tolerance, false, &best)).error > tolerance) break;
+        fitter.measure(a, good, best, tolerance);
+        while (best.error > tolerance) {  // a + 1 always passes
+            const Segment last = best;
+            best = fitter.free_segment(a, --good, tolerance, true, &last);
+        }
         at.push_back(good);
         segs.push_back(std::move(best));
         a = good;
@@ -213,34 +306,70 @@ std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::func
     return segs;
 }
 
-// Makes the inner key j smooth where the tolerance allows: one slope for both its handles, the
-// least-squares one for the samples of its two segments (their other ends as they are). True where
-// both segments then stay within the tolerance (and are changed), false where not (left as they were).
-bool align(const Fitter& fitter, const std::vector<std::size_t>& at, std::size_t j, std::vector<Segment>& segs,
-           double tolerance) {
+// The handles of key j's two segments (their frames as they are) with one slope at key j: least
+// squares on the samples of both, together with their far handles (the one at key j - 1 only where
+// that key is not smooth itself: its slope is then shared already). Their errors are those of the
+// curves in double precision.
+void smooth_pair(const Fitter& fitter, const std::vector<std::size_t>& at, std::size_t j, bool after_smooth,
+                 Segment& left, Segment& right) {
     const std::size_t a = at[j - 1], k = at[j], b = at[j + 1], C = fitter.channels();
     const double h1 = fitter.time(k) - fitter.time(a), h2 = fitter.time(b) - fitter.time(k);
-    Segment left = segs[j - 1], right = segs[j];
+    // the slope s (per frame) enters the left segment as v = 3 bx h1 s, the right one as u = 3 ax h2 s
+    const double in = 3.0 * left.bx * h1, out = 3.0 * right.ax * h2;
+    const std::vector<double> pl = fitter.params(a, k, left.ax, left.bx), pr = fitter.params(k, b, right.ax, right.bx);
     for (std::size_t c = 0; c < C; ++c) {
-        // the slope s enters the left segment as v = h1 s, the right one as u = h2 s
-        double num = 0.0, den = 0.0;
+        // unknowns: the left segment's u, s, the right segment's v; each pulled weakly to where it is
+        // (the mean of the two slopes for s), which decides only what the samples do not
+        const Eigen::Vector3d now(left.u[c], 0.5 * (left.v[c] / in + right.u[c] / out), right.v[c]);
+        constexpr double pull = 1e-6;
+        Eigen::Matrix3d A = pull * Eigen::Matrix3d::Identity();
+        Eigen::Vector3d g = pull * now;
+        auto add = [&](const Eigen::Vector3d& row, double r) { A += row * row.transpose(), g += row * r; };
         for (std::size_t i = a + 1; i < k; ++i) {
-            const Fitter::Basis x = fitter.basis(a, k, i, c);
-            const double w = h1 * x.hv, r = fitter.value(i, c) - x.rest - x.hu * left.u[c];
-            num += w * r, den += w * w;
+            const Fitter::Basis x = fitter.basis(a, k, pl[i - a - 1], c);
+            add(Eigen::Vector3d(x.hu, in * x.hv, 0.0), fitter.value(i, c) - x.rest);
         }
         for (std::size_t i = k + 1; i < b; ++i) {
-            const Fitter::Basis x = fitter.basis(k, b, i, c);
-            const double w = h2 * x.hu, r = fitter.value(i, c) - x.rest - x.hv * right.v[c];
-            num += w * r, den += w * w;
+            const Fitter::Basis x = fitter.basis(k, b, pr[i - k - 1], c);
+            add(Eigen::Vector3d(0.0, out * x.hu, x.hv), fitter.value(i, c) - x.rest);
         }
-        // no sample inside either: the mean of the two slopes
-        const double s = den > 0.0 ? num / den : 0.5 * (left.v[c] / h1 + right.u[c] / h2);
-        left.v[c] = h1 * s, right.u[c] = h2 * s;
+        if (after_smooth) {  // the left segment's u stays
+            g -= A.col(0) * now[0];
+            A.row(0).setZero(), A.col(0).setZero(), A(0, 0) = 1.0, g[0] = now[0];
+        }
+        const Eigen::Vector3d z = A.ldlt().solve(g);
+        left.u[c] = z[0], left.v[c] = in * z[1], right.u[c] = out * z[1], right.v[c] = z[2];
     }
+    left.error = fitter.curve_error(a, k, left), right.error = fitter.curve_error(k, b, right);
+}
+
+// Makes the inner key j smooth where the tolerance allows (smooth_pair), its segments' handle frames
+// searched where that strays past the tolerance but not far. True where both segments then stay
+// within the tolerance as Blender plays them (and are changed), false where not (left as they were).
+bool align(const Fitter& fitter, const std::vector<std::size_t>& at, std::size_t j, bool after_smooth,
+           std::vector<Segment>& segs, double tolerance) {
+    const std::size_t a = at[j - 1], k = at[j], b = at[j + 1];
+    Segment left = segs[j - 1], right = segs[j];
+    smooth_pair(fitter, at, j, after_smooth, left, right);
+    auto worst = [](const Segment& l, const Segment& r) { return std::max(l.error, r.error); };
+    // the handle frames at key j decide how its one slope meets both segments: searched coarsely, and
+    // only close to the tolerance (on densely sampled motion a smooth key rarely fits, and the search
+    // would double the fit's time)
+    if (worst(left, right) > tolerance && worst(left, right) <= 2.0 * tolerance)
+        compass<2>({left.bx, right.ax}, worst(left, right), 0.05, 0.02, tolerance, [&](const std::array<double, 2>& x) {
+            Segment l = left, r = right;
+            l.bx = x[0], r.ax = x[1];
+            if (x[0] < shortest_handle || x[1] < shortest_handle || l.ax + l.bx > 1.0 || r.ax + r.bx > 1.0)
+                return std::numeric_limits<double>::infinity();
+            smooth_pair(fitter, at, j, after_smooth, l, r);
+            const double e = worst(l, r);
+            if (e < worst(left, right)) left = std::move(l), right = std::move(r);
+            return e;
+        });
+    if (worst(left, right) > tolerance) return false;
     fitter.measure(a, k, left, tolerance);
     fitter.measure(k, b, right, tolerance);
-    if (left.error > tolerance || right.error > tolerance) return false;
+    if (worst(left, right) > tolerance) return false;
     segs[j - 1] = std::move(left), segs[j] = std::move(right);
     return true;
 }
@@ -249,14 +378,13 @@ void check(const double* t, const double* f, std::size_t N, std::size_t C, doubl
     if (N < 2) throw InputError("times: a fit needs 2 samples or more (got " + std::to_string(N) + ")");
     // Blender stores keys in single precision: frames it cannot tell apart, or values beyond its range,
     // cannot be keys
-    constexpr double largest = 1e30;
     for (std::size_t i = 0; i < N; ++i) {
-        if (!std::isfinite(t[i]) || std::abs(t[i]) > largest ||
+        if (!std::isfinite(t[i]) || std::abs(t[i]) > fcurve::largest_stored ||
             (i && !(static_cast<float>(t[i]) > static_cast<float>(t[i - 1]))))
             throw InputError("times[" + std::to_string(i) + "] is not finite, within 1e30 and greater than the one "
                              "before in single precision (as Blender stores frames)");
         for (std::size_t c = 0; c < C; ++c)
-            if (!std::isfinite(f[C * i + c]) || std::abs(f[C * i + c]) > largest)
+            if (!std::isfinite(f[C * i + c]) || std::abs(f[C * i + c]) > fcurve::largest_stored)
                 throw InputError("values[" + std::to_string(i) + ", " + std::to_string(c) + "] is not finite and "
                                  "within 1e30 (as Blender stores values in single precision)");
     }
@@ -279,7 +407,7 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
     std::vector<Segment> segs = greedy(fitter, N, is_fixed, tolerance, at);
     std::vector<char> aligned(at.size(), 0);
     if (smooth)
-        for (std::size_t j = 1; j + 1 < at.size(); ++j) aligned[j] = !is_fixed(at[j]) && align(fitter, at, j, segs, tolerance);
+        for (std::size_t j = 1; j + 1 < at.size(); ++j) aligned[j] = !is_fixed(at[j]) && align(fitter, at, j, aligned[j - 1], segs, tolerance);
 
     Keys k;
     const std::size_t M = at.size();
@@ -291,12 +419,12 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
         const std::size_t i = at[m];
         if (m > 0) {
             const double h = t[i] - t[at[m - 1]];
-            k.left_x[m] = t[i] - h / 3.0;
+            k.left_x[m] = t[i] - segs[m - 1].bx * h;
             for (std::size_t c = 0; c < C; ++c) k.left[C * m + c] = f[C * i + c] - segs[m - 1].v[c] / 3.0;
         }
         if (m + 1 < M) {
             const double h = t[at[m + 1]] - t[i];
-            k.right_x[m] = t[i] + h / 3.0;
+            k.right_x[m] = t[i] + segs[m].ax * h;
             for (std::size_t c = 0; c < C; ++c) k.right[C * m + c] = f[C * i + c] + segs[m].u[c] / 3.0;
             k.max_angle = std::max(k.max_angle, 4.0 * std::atan(segs[m].error));
         }

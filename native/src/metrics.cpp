@@ -142,14 +142,6 @@ void check_frames(const double* f, std::size_t n, const char* name) {
     if (n && !std::isfinite(f[n - 1] - f[0])) throw InputError(std::string(name) + ": the frames span more than a double holds");
 }
 
-// Blender's raw channel values, as playback::read takes them: beyond 1e6 they hold no rotation, and
-// their norms would overflow
-void check_channels(const double* v, std::size_t rows, std::size_t cols, const char* name) {
-    for (std::size_t i = 0; i < rows * cols; ++i)
-        if (!std::isfinite(v[i]) || std::abs(v[i]) > 1e6)
-            throw InputError(at(name, i / cols) + " has a component that is not finite and within 1e6");
-}
-
 }  // namespace
 
 Comparison compare(const CompareInput& in) {
@@ -162,9 +154,9 @@ Comparison compare(const CompareInput& in) {
     if (in.key_quats) kq = tracks::unit_quats(in.key_quats, K, "key_quats");
     if (in.key_quats && in.blender_at_keys) bk = tracks::unit_quats(in.blender_at_keys, K, "blender_at_keys");
     if (in.key_quats && in.rebaked_at_keys) rk = tracks::unit_quats(in.rebaked_at_keys, K, "rebaked_at_keys");
-    if (in.raw_quats) check_channels(in.raw_quats, S, 4, "raw_quats");
-    if (in.raw_key_quats) check_channels(in.raw_key_quats, K, 4, "raw_key_quats");
-    if (in.raw_eulers) check_channels(in.raw_eulers, S, 3, "raw_eulers");
+    if (in.raw_quats) tracks::check_channel_values(in.raw_quats, S, 4, "raw_quats");
+    if (in.raw_key_quats) tracks::check_channel_values(in.raw_key_quats, K, 4, "raw_key_quats");
+    if (in.raw_eulers) tracks::check_channel_values(in.raw_eulers, S, 3, "raw_eulers");
 
     Comparison out;
     out.deviation = deviation(b.data(), r.data(), S);

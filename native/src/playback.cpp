@@ -6,6 +6,7 @@
 
 #include "rotblend/errors.hpp"
 #include "rotblend/quaternion.hpp"
+#include "rotblend/tracks.hpp"
 
 namespace rotblend::playback {
 
@@ -24,13 +25,8 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         const Eigen::Map<const Quat> q(pq + 4 * p);
         if (!q.allFinite() || !(q.squaredNorm() > 0.0))
             throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
-        // rotation channels (radians, quaternion or axis-angle units) beyond this hold no rotation a path
-        // can be read from, and their differences would overflow
-        for (std::size_t c = 0; c < C; ++c)
-            if (!std::isfinite(pc[C * p + c]) || std::abs(pc[C * p + c]) > 1e6)
-                throw InputError("path_channels[" + std::to_string(p) + ", " + std::to_string(c) +
-                                 "] is not finite and within 1e6");
     }
+    tracks::check_channel_values(pc, P, C, "path_channels");
     // the path frame of each key
     std::vector<std::size_t> at(K);
     for (std::size_t k = 0, p = 0; k < K; ++k) {

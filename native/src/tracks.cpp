@@ -9,12 +9,13 @@ namespace rotblend::tracks {
 namespace {
 std::string at(const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
 
-void check_values(const double* v, std::size_t rows, std::size_t cols, const char* name) {
+}  // namespace
+
+void check_channel_values(const double* v, std::size_t rows, std::size_t cols, const char* name) {
     for (std::size_t i = 0; i < rows * cols; ++i)
         if (!std::isfinite(v[i]) || std::abs(v[i]) > 1e6)
             throw InputError(at(name, i / cols) + " has a value that is not finite and within 1e6");
 }
-}  // namespace
 
 std::vector<double> unit_quats(const double* q, std::size_t n, const char* name) {
     std::vector<double> out(4 * n);
@@ -34,7 +35,7 @@ std::vector<std::size_t> check_to_channels(std::size_t n, const Channels& ch, co
                                            const long long* key_at, const double* key_values, std::size_t J,
                                            const double* reference) {
     const auto C = static_cast<std::size_t>(ch.count());
-    if (compatible) check_values(compatible, 1, C, "compatible");
+    if (compatible) check_channel_values(compatible, 1, C, "compatible");
     std::vector<std::size_t> keys(J);
     for (std::size_t j = 0; j < J; ++j) {
         const long long v = key_at[j];
@@ -43,10 +44,10 @@ std::vector<std::size_t> check_to_channels(std::size_t n, const Channels& ch, co
                              std::to_string(n) + ")");
         keys[j] = static_cast<std::size_t>(v);
     }
-    if (J) check_values(key_values, J, C, "key_values");
+    if (J) check_channel_values(key_values, J, C, "key_values");
     if (reference) {
         if (ch.kind != Channels::euler) throw InputError("reference: only Euler channels take a reference");
-        check_values(reference, n, C, "reference");
+        check_channel_values(reference, n, C, "reference");
     }
     return keys;
 }

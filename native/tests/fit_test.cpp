@@ -1,5 +1,5 @@
 // Blender's F-curve evaluation (rotblend::fcurve) at its corner cases, and the key fit (rotblend::fit)
-// against a double-precision cubic Hermite, the curve its keys stand for.
+// against a double-precision Bezier, the curve its keys stand for.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -54,17 +54,22 @@ TEST(FCurve, FlatSegmentsConstantsLinesKeysAndEnds) {
     EXPECT_EQ(evaluate(keys.data(), 1, 7.0f, true), 2.0f);  // one key: its value everywhere
 }
 
-// the Hermite cubic a fit's keys stand for, in double precision
-double hermite(const rotblend::fit::Keys& k, const std::vector<double>& t, const std::vector<double>& v, std::size_t C,
-               std::size_t c, double x) {
+// the Bezier a fit's keys stand for, in double precision: x(u) = x solved by bisection (x is monotone
+// in u while the handles stay within their segment), then y(u)
+double bezier(const rotblend::fit::Keys& k, const std::vector<double>& t, const std::vector<double>& v, std::size_t C,
+              std::size_t c, double x) {
     std::size_t m = 0;
     while (m + 2 < k.at.size() && t[k.at[m + 1]] <= x) ++m;
     const std::size_t a = k.at[m], b = k.at[m + 1];
-    const double h = t[b] - t[a], s = (x - t[a]) / h;
-    const double ya = v[C * a + c], yb = v[C * b + c];
-    const double u = 3.0 * (k.right[C * m + c] - ya), w = 3.0 * (yb - k.left[C * (m + 1) + c]);
-    return (2 * s * s * s - 3 * s * s + 1) * ya + (s * s * s - 2 * s * s + s) * u + (-2 * s * s * s + 3 * s * s) * yb +
-           (s * s * s - s * s) * w;
+    const double xs[4] = {t[a], k.right_x[m], k.left_x[m + 1], t[b]};
+    const double ys[4] = {v[C * a + c], k.right[C * m + c], k.left[C * (m + 1) + c], v[C * b + c]};
+    auto at = [](const double* p, double u) {
+        const double w = 1.0 - u;
+        return w * w * w * p[0] + 3.0 * u * w * w * p[1] + 3.0 * u * u * w * p[2] + u * u * u * p[3];
+    };
+    double lo = 0.0, hi = 1.0;
+    for (int i = 0; i < 100; ++i) (at(xs, 0.5 * (lo + hi)) < x ? lo : hi) = 0.5 * (lo + hi);
+    return at(ys, 0.5 * (lo + hi));
 }
 
 TEST(Fit, EulerKeysPlayWithinTheTolerance) {
@@ -84,11 +89,31 @@ TEST(Fit, EulerKeysPlayWithinTheTolerance) {
     double worst = 0.0;
     for (std::size_t i = 0; i < N; ++i) {
         Eigen::Vector3d e, want(v[C * i], v[C * i + 1], v[C * i + 2]);
-        for (std::size_t c = 0; c < C; ++c) e[c] = hermite(k, t, v, C, c, t[i]);
+        for (std::size_t c = 0; c < C; ++c) e[c] = bezier(k, t, v, C, c, t[i]);
         const auto q = rotblend::euler::to_quat(e, ch.order), p = rotblend::euler::to_quat(want, ch.order);
         worst = std::max(worst, 2.0 * std::acos(std::min(1.0, std::abs(q.dot(p)))));
     }
     EXPECT_LE(worst, tol * (1 + 1e-3));  // the fit checks Blender's single precision; this is double
+}
+
+// Samples Blender plays from two keys whose handles sit off the thirds (a slow start, a quick end):
+// the fit finds handle frames that play them within the tolerance, without a key between, as handles
+// at thirds could not (their x(u) is a line, so y is one cubic in the frame).
+TEST(Fit, HandleFramesOffTheThirdsNeedNoKeyBetween) {
+    const std::size_t N = 41, C = 4;
+    const float ys[4][4] = {{1.0f, 0.9f, 0.3f, 0.2f}, {0.0f, 0.1f, 0.6f, 0.7f}, {0.0f, 0.05f, 0.2f, 0.3f}, {0.0f, -0.1f, -0.4f, -0.5f}};
+    std::vector<double> t(N), v(N * C);
+    for (std::size_t c = 0; c < C; ++c) {
+        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], 20, ys[c][1]), key(40, ys[c][3], 30, ys[c][2], 50, ys[c][3])};
+        for (std::size_t i = 0; i < N; ++i)
+            t[i] = static_cast<double>(i), v[C * i + c] = rotblend::fcurve::evaluate(keys, 2, static_cast<float>(i));
+    }
+    rotblend::tracks::Channels ch;  // quaternion
+    const double tol = 0.05 * M_PI / 180.0;
+    const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, nullptr, tol);
+    EXPECT_EQ(k.at.size(), 2u);
+    EXPECT_LE(k.max_angle, tol);
+    EXPECT_GT(std::abs(k.right_x[0] - 40.0 / 3.0), 1.0);  // not at the thirds
 }
 
 TEST(Fit, RefusesBadInput) {

@@ -109,9 +109,9 @@ TEST(Metrics, CompareRefusesWhatNoSpeedCanBeMeasuredOver) {
     EXPECT_EQ(message({0, 1, 2}, zero), "blender_quats[1] is a zero quaternion");
     std::vector<double> raw = q;
     raw[9] = INFINITY;
-    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[2] has a component that is not finite and within 1e6");
+    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[2] has a value that is not finite and within 1e6");
     raw[9] = 0.0, raw[2] = -2e6;
-    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[0] has a component that is not finite and within 1e6");
+    EXPECT_EQ(message({0, 1, 2}, q, raw.data()), "raw_quats[0] has a value that is not finite and within 1e6");
     // a quaternion whose squared norm is denormal still normalizes to unit
     std::vector<double> tiny = q;
     for (int c = 0; c < 4; ++c) tiny[4 + c] *= 1e-160;

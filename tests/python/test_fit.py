@@ -86,19 +86,19 @@ def test_fewer_keys_for_a_larger_tolerance_and_every_fixed_sample_a_key():
 
 def test_aligned_keys_have_their_handles_on_one_line():
     t, r = curve(n=2001)
-    q = quats(r)
     aligned = 0
-    for tolerance in (0.01, 0.02, 0.1):
-        fit = rotblend.fit_keys(t, q, "QUATERNION", None, math.radians(tolerance))
-        m = np.flatnonzero(fit["aligned"])
-        aligned += len(m)
-        x = t[fit["at"][m]]
-        left = (q[fit["at"][m]] - fit["left"][m]) / (x - fit["left_x"][m])[:, None]
-        right = (fit["right"][m] - q[fit["at"][m]]) / (fit["right_x"][m] - x)[:, None]
-        np.testing.assert_allclose(left, right, rtol=1e-9, atol=1e-12)
-        assert not fit["aligned"][[0, -1]].any()
+    for mode, values in (("QUATERNION", quats(r)), ("XYZ", np.unwrap(r.as_euler("xyz"), axis=0))):
+        for tolerance in (0.01, 0.02, 0.1):
+            fit = rotblend.fit_keys(t, values, mode, None, math.radians(tolerance))
+            m = np.flatnonzero(fit["aligned"])
+            aligned += len(m)
+            x = t[fit["at"][m]]
+            left = (values[fit["at"][m]] - fit["left"][m]) / (x - fit["left_x"][m])[:, None]
+            right = (fit["right"][m] - values[fit["at"][m]]) / (fit["right_x"][m] - x)[:, None]
+            np.testing.assert_allclose(left, right, rtol=1e-9, atol=1e-12)
+            assert not fit["aligned"][[0, -1]].any()
     assert aligned > 0
-    assert not rotblend.fit_keys(t, q, "QUATERNION", None, math.radians(0.01), smooth=False)["aligned"].any()
+    assert not rotblend.fit_keys(t, quats(r), "QUATERNION", None, math.radians(0.01), smooth=False)["aligned"].any()
 
 
 def test_a_still_curve_needs_its_two_ends():

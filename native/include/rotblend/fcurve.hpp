@@ -28,10 +28,14 @@ float bezier(const Key& a, const Key& b, float x);
 // or with linear_extrapolation continued along the end segment (a line) or the end handle (a Bezier).
 float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolation = false);
 
+// The largest number a key or a frame may hold: single precision's range, with room for the cubic's
+// sums.
+constexpr double largest_stored = 1e30;
+
 // Keys from arrays in double precision (co, handle_left, handle_right: n x 2; interpolation: n codes),
 // as Blender stores them: in single precision. Throws InputError naming the array and the key where
-// there is no key (n = 0), a number is not finite or beyond 1e30 (single precision's range, with room
-// for the cubic's sums), the keys are not sorted by frame, or a code is not modelled.
+// there is no key (n = 0), a number is not finite or beyond largest_stored, the keys are not sorted
+// by frame, or a code is not modelled.
 std::vector<Key> stored_keys(const double* co, const double* handle_left, const double* handle_right,
                              const int* interpolation, std::size_t n);
 

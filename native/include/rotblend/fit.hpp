@@ -1,13 +1,15 @@
 // The fewest Bezier keys with which Blender's own per-channel playback stays within a stated angle of a
 // sampled rotation curve: what makes a bake editable. Keys are placed greedily, each segment reaching
 // as far as the tolerance allows, at frames shared by all channels of the rotation; each segment's
-// handles are solved by least squares on the samples inside it, with handle frames a third of the way
-// to the neighbouring key (so Blender's x(t) is a line and the segment a cubic Hermite in the frame).
-// Inserted keys are smooth: their handles are aligned (the slope coming in goes on out), so the
-// curves stay C1 and edit like hand-set ALIGNED keys. Every candidate segment is checked by
-// rotblend::fcurve, Blender's own evaluation, on the keys as Blender stores them (single precision),
-// against the samples' rotations, in rotation angle: the channels together, through their rotation
-// mode (quaternions normalized, Euler angles through their order).
+// handle values are solved by least squares on the samples inside it, their frames (shared by the
+// channels) a third of the way to the neighbouring key, or, near the reach, where a compass search
+// finds the segment within the tolerance: a handle's frame shapes the timing inside its segment,
+// which its value alone cannot. Inserted keys are made smooth where the tolerance allows: their
+// handles aligned (the slope coming in goes on out), so the curves stay C1 there and edit like
+// hand-set ALIGNED keys. Every candidate segment is checked by rotblend::fcurve, Blender's own
+// evaluation, on the keys as Blender stores them (single precision), against the samples' rotations,
+// in rotation angle: the channels together, through their rotation mode (quaternions normalized, Euler
+// angles through their order).
 #pragma once
 
 #include <cstddef>

@@ -110,14 +110,18 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
     }
 }
 
+// Rotation channel values from a caller (rows x cols: radians, quaternion or axis-angle units),
+// checked: finite and within 1e6, beyond which they hold no rotation that survives the arithmetic
+// (norms and differences overflow); InputError naming the first row that is not (`name`[row]).
+void check_channel_values(const double* v, std::size_t rows, std::size_t cols, const char* name);
+
 // n quaternions (any non-zero norm, finite) from a caller, normalized; InputError naming the first row
 // that is not (`name`[row]).
 std::vector<double> unit_quats(const double* q, std::size_t n, const char* name);
 
 // The arguments of to_channels from a caller, checked (InputError naming the argument): q as
 // unit_quats; compatible (count() values), key_values (J x count()) and reference (n x count(), Euler
-// only) finite and within 1e6 (channel values beyond hold no rotation that survives the arithmetic);
-// key_at (J) sample indexes, increasing, below n. Returns key_at as indexes.
+// only) as check_channel_values; key_at (J) sample indexes, increasing, below n. Returns key_at as indexes.
 std::vector<std::size_t> check_to_channels(std::size_t n, const Channels& ch, const double* compatible,
                                            const long long* key_at, const double* key_values, std::size_t J,
                                            const double* reference);
