@@ -716,7 +716,8 @@ times (N,) strictly increasing; values (N, channels) the channels of rotation mo
 must be keys (the first and last always are; the slope may change there). Keys are shared by all
 channels. Returns a dict: at (M,) the sample indices of the keys; left, right (M, channels) their
 handle values and left_x, right_x (M,) the handles' frames (a third of the way to the neighbouring
-key; NaN for the first key's left and the last key's right); aligned (M,) keys whose handles lie on
+key, or where the fit moved them to shape a segment's timing; NaN for the first key's left and the
+last key's right); aligned (M,) keys whose handles lie on
 one line (the inserted ones: write them ALIGNED, the others FREE); max_angle the largest angle
 (radians) between a sample's rotation and Blender's playback of the keys, in Blender's own
 single-precision evaluation of the keys as it stores them.)");

@@ -60,14 +60,16 @@ double apart(const Quat& a, const Quat& b) {
 constexpr double search_within = 8.0, shortest_handle = 0.05;
 
 // A compass search from x (its error e): a step of `step` along each of the 3^n - 1 directions of
-// {-1, 0, 1}^n, moving to the one where error(y) is smallest if that is below e (error keeps the best
-// it evaluated, and is infinite where y is not allowed), else halving the step, until the step is
-// below `finest` or the error within `enough`.
+// {-1, 0, 1}^n, moving to the one where error(y) is smallest if that is clearly below e (error keeps
+// the best it evaluated, and is infinite where y is not allowed), else halving the step, until the
+// step is below `finest`, the error within `enough`, or it has moved 64 times. "Clearly": a
+// move must gain a millionth of the error, else rounding noise in a flat error (frames of 1e7) could
+// keep it moving for ever.
 template <std::size_t n, class Error>
 void compass(std::array<double, n> x, double e, double step, double finest, double enough, Error error) {
     std::size_t directions = 1;
     for (std::size_t i = 0; i < n; ++i) directions *= 3;
-    while (step > finest && e > enough) {
+    for (int moves = 0; step > finest && e > enough && moves < 64;) {
         std::array<double, n> best = x;
         double least = e;
         for (std::size_t d = 1; d < directions; ++d) {
@@ -77,8 +79,8 @@ void compass(std::array<double, n> x, double e, double step, double finest, doub
             const double f = error(y);
             if (f < least) best = y, least = f;
         }
-        if (least < e)
-            x = best, e = least;
+        if (least < e * (1.0 - 1e-6))
+            x = best, e = least, ++moves;
         else
             step /= 2.0;
     }

@@ -142,8 +142,12 @@ inline Q slerp(const Q& a, const Q& b, const V& w) {
 
 bool avx2_available() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
 
-void pyramid8_avx2(const PyramidSegment* const seg[pyramid_lanes], const double tau_in[pyramid_lanes],
-                   double out[4 * pyramid_lanes]) {
+namespace {
+
+// The segments' points at tau: the first level alone (point A0, a slerp) or the whole pyramid.
+template <bool whole>
+void evaluate8(const PyramidSegment* const seg[pyramid_lanes], const double tau_in[pyramid_lanes],
+               double out[4 * pyramid_lanes]) {
     bool one_segment = true;  // the usual case when several samples fall between two keys
     for (int l = 1; l < pyramid_lanes; ++l) one_segment = one_segment && seg[l] == seg[0];
     auto gather = [&](auto field) {  // one value per lane
@@ -157,25 +161,38 @@ void pyramid8_avx2(const PyramidSegment* const seg[pyramid_lanes], const double 
     };
     V tau;
     for (int n = 0; n < G; ++n) tau.g[n] = _mm256_loadu_pd(tau_in + 4 * n);
-    V u[6];
-    for (int m = 0; m < 6; ++m)
+    constexpr int points = whole ? 6 : 1, arcs = whole ? 3 : 1;
+    V u[points];
+    for (int m = 0; m < points; ++m)
         u[m] = mul(sub(tau, gather([m](const PyramidSegment* s) { return s->off[m]; })),
                    gather([m](const PyramidSegment* s) { return s->inv[m]; }));
-    Q a[3];
-    for (int j = 0; j < 3; ++j) {  // the first level: points on the fixed arcs
+    Q a[arcs];
+    for (int j = 0; j < arcs; ++j) {  // the first level: points on the fixed arcs
         V sn, cs;
         sincos(mul(u[j], gather([j](const PyramidSegment* s) { return s->angle[j]; })), sn, cs);
         for (int k = 0; k < 4; ++k)
             a[j].c[k] = fma(cs, gather([j, k](const PyramidSegment* s) { return s->a[j][k]; }),
                             mul(sn, gather([j, k](const PyramidSegment* s) { return s->p[j][k]; })));
     }
-    const Q b0 = slerp(a[0], a[1], u[3]), b1 = slerp(a[1], a[2], u[4]);
-    const Q c = slerp(b0, b1, u[5]);
+    Q c = a[0];
+    if constexpr (whole) c = slerp(slerp(a[0], a[1], u[3]), slerp(a[1], a[2], u[4]), u[5]);
     alignas(32) double comp[4][pyramid_lanes];
     for (int k = 0; k < 4; ++k)
         for (int n = 0; n < G; ++n) _mm256_store_pd(comp[k] + 4 * n, c.c[k].g[n]);
     for (int l = 0; l < pyramid_lanes; ++l)
         for (int k = 0; k < 4; ++k) out[4 * l + k] = comp[k][l];
+}
+
+}  // namespace
+
+void pyramid8_avx2(const PyramidSegment* const seg[pyramid_lanes], const double tau[pyramid_lanes],
+                   double out[4 * pyramid_lanes]) {
+    evaluate8<true>(seg, tau, out);
+}
+
+void arc8_avx2(const PyramidSegment* const seg[pyramid_lanes], const double tau[pyramid_lanes],
+               double out[4 * pyramid_lanes]) {
+    evaluate8<false>(seg, tau, out);
 }
 
 }  // namespace rotblend::detail

@@ -1,6 +1,7 @@
-// The Barry-Goldman pyramid of slerps (geodesic catmull_rom) for four samples at once, with AVX2 and
-// FMA. Internal to the engine: resample.cpp prepares one PyramidSegment per segment and calls
-// pyramid4_avx2 only where the processor has both (avx2_available).
+// The Barry-Goldman pyramid of slerps (geodesic catmull_rom), or its first level alone (a slerp:
+// geodesic linear), for eight samples at once, with AVX2 and FMA. Internal to the engine: resample.cpp
+// prepares one PyramidSegment per segment and calls these only where the processor has both
+// (avx2_available).
 //
 // pyramid_avx2.cpp is compiled with -mavx2 -mfma, so it includes nothing with inline functions that
 // other files also compile (Eigen, rotblend's headers): the linker could otherwise keep its AVX copy.
@@ -25,5 +26,9 @@ constexpr int pyramid_lanes = 8;
 // out[4 l .. 4 l + 3] = segs[l] at tau[l], l = 0 .. 7 (unit quaternions, w x y z).
 void pyramid8_avx2(const PyramidSegment* const segs[pyramid_lanes], const double tau[pyramid_lanes],
                    double out[4 * pyramid_lanes]);
+
+// The same for point A0 alone: a slerp along the segment's first fixed arc (geodesic linear).
+void arc8_avx2(const PyramidSegment* const segs[pyramid_lanes], const double tau[pyramid_lanes],
+               double out[4 * pyramid_lanes]);
 
 }  // namespace rotblend::detail

@@ -232,8 +232,10 @@ void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, 
 #ifdef ROTBLEND_AVX2
 // sample_all for segments that are three levels of great-arc blends (detail::PyramidSegment), eight
 // samples at a time with AVX2; holds stay scalar.
+using Kernel8 = void (*)(const detail::PyramidSegment* const[detail::pyramid_lanes],
+                        const double[detail::pyramid_lanes], double[4 * detail::pyramid_lanes]);
 void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegment>& seg, const double* st,
-                        std::size_t S, double* out) {
+                        std::size_t S, double* out, Kernel8 kernel = detail::pyramid8_avx2) {
     constexpr int L = detail::pyramid_lanes;
     SegmentFinder find(keys.t, keys.K);
     const detail::PyramidSegment* lane_seg[L];
@@ -242,7 +244,7 @@ void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegme
     int lanes = 0;
     auto flush = [&] {
         for (int l = lanes; l < L; ++l) lane_seg[l] = lane_seg[0], lane_tau[l] = lane_tau[0];  // padding
-        detail::pyramid8_avx2(lane_seg, lane_tau, lane_out);
+        kernel(lane_seg, lane_tau, lane_out);
         for (int l = 0; l < lanes; ++l) std::copy(lane_out + 4 * l, lane_out + 4 * l + 4, out + 4 * lane_sample[l]);
         lanes = 0;
     };
@@ -541,10 +543,19 @@ void chain_signs(double* out, std::size_t S, Quat prev) {
 void resample_plain(const Track& tr, const double* st, std::size_t S, const Options& o, double* out) {
     const Keys keys(tr, 0, tr.t.size() - 1, o, End::natural, End::natural);
 #ifdef ROTBLEND_AVX2
-    if (o.method == Method::geodesic && o.scheme == Scheme::catmull_rom && o.simd && simd_available()) {
+    const bool linear = o.scheme == Scheme::linear;
+    if (o.method == Method::geodesic && (linear || o.scheme == Scheme::catmull_rom) && o.simd && simd_available()) {
         std::vector<Arc> arc(keys.K + 1);
         for (long j = -1; j < static_cast<long>(keys.K); ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
-        return sample_levels_avx2(keys, Pyramid(keys, arc).segments(), st, S, out);
+        if (!linear) return sample_levels_avx2(keys, Pyramid(keys, arc).segments(), st, S, out);
+        // a slerp: the arc of each segment, at the sample's fraction of it
+        std::vector<detail::PyramidSegment> seg(keys.K - 1);
+        for (long i = 0; i + 1 < static_cast<long>(keys.K); ++i) {
+            const double* kn = &keys.knot(i);
+            const double t1 = kn[0], h = 1.0 / (kn[1] - kn[0]);
+            seg[i] = levels({arc[i + 1], arc[i + 1], arc[i + 1]}, {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
+        }
+        return sample_levels_avx2(keys, seg, st, S, out, detail::arc8_avx2);
     }
 #endif
     with_evaluator(keys, o, [&](auto&& eval) { sample_all(keys, st, S, out, eval); });

@@ -279,19 +279,20 @@ TEST(Resample, MovingPointsAreNeverFlippedSoNoSchemeJumps) {
 TEST(Resample, VectorKernelMatchesTheScalarPath) {
     if (!simd_available()) GTEST_SKIP() << "no AVX2/FMA here: only the scalar path runs";
     std::mt19937_64 rng(31);
-    for (int n = 0; n < 6; ++n) {  // pyramid and spherical-Bezier segments, smooth and wild keys
+    for (int n = 0; n < 6; ++n) {  // pyramid, spherical-Bezier and slerp segments, smooth and wild keys
         const Track tr = random_track(rng, 12, n % 2 ? 2.9 : 0.6);
         std::vector<double> st;
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.0137) st.push_back(t);
-        for (Knots k : {Knots::uniform, Knots::time}) {
-            Options o{Method::geodesic, Scheme::catmull_rom, k, euler::Order::XYZ};
-            const std::vector<Quat> fast = run(tr, st, o);
-            o.simd = false;
-            const std::vector<Quat> scalar = run(tr, st, o);
-            double worst = 0;
-            for (std::size_t s = 0; s < st.size(); ++s) worst = std::max(worst, (fast[s] - scalar[s]).cwiseAbs().maxCoeff());
-            EXPECT_LT(worst, 1e-14) << "track " << n;
-        }
+        for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear})
+            for (Knots k : {Knots::uniform, Knots::time}) {
+                Options o{Method::geodesic, scheme, k, euler::Order::XYZ};
+                const std::vector<Quat> fast = run(tr, st, o);
+                o.simd = false;
+                const std::vector<Quat> scalar = run(tr, st, o);
+                double worst = 0;
+                for (std::size_t s = 0; s < st.size(); ++s) worst = std::max(worst, (fast[s] - scalar[s]).cwiseAbs().maxCoeff());
+                EXPECT_LT(worst, 1e-14) << name(o) << ", track " << n;
+            }
     }
 }
 
