@@ -230,10 +230,12 @@ void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, 
 }
 
 #ifdef ROTBLEND_AVX2
-// sample_all for segments that are three levels of great-arc blends (detail::PyramidSegment), eight
-// samples at a time with AVX2; holds stay scalar.
 using Kernel8 = void (*)(const detail::PyramidSegment* const[detail::pyramid_lanes],
                         const double[detail::pyramid_lanes], double[4 * detail::pyramid_lanes]);
+
+// sample_all for segments given as levels of great-arc blends (detail::PyramidSegment), eight samples
+// at a time with AVX2: all three levels (pyramid8_avx2) or the first alone (arc8_avx2, a slerp);
+// holds stay scalar.
 void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegment>& seg, const double* st,
                         std::size_t S, double* out, Kernel8 kernel = detail::pyramid8_avx2) {
     constexpr int L = detail::pyramid_lanes;
