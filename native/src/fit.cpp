@@ -166,9 +166,9 @@ public:
         }
     }
 
-    // The largest angle off the samples inside a..b of the segment's curve in double precision.
-    double curve_error(std::size_t a, std::size_t b, const Segment& s) const {
-        const std::vector<double> p = params(a, b, s.ax, s.bx);
+    // The largest angle off the samples inside a..b (at parameters p) of the segment's curve in double
+    // precision.
+    double curve_error(std::size_t a, std::size_t b, const std::vector<double>& p, const Segment& s) const {
         double worst = 0.0;
         for (std::size_t i = a + 1; i < b; ++i) worst = std::max(worst, curve_error(a, b, i, p[i - a - 1], s));
         return worst;
@@ -342,7 +342,7 @@ void smooth_pair(const Fitter& fitter, const std::vector<std::size_t>& at, std::
         const Eigen::Vector3d z = A.ldlt().solve(g);
         left.u[c] = z[0], left.v[c] = in * z[1], right.u[c] = out * z[1], right.v[c] = z[2];
     }
-    left.error = fitter.curve_error(a, k, left), right.error = fitter.curve_error(k, b, right);
+    left.error = fitter.curve_error(a, k, pl, left), right.error = fitter.curve_error(k, b, pr, right);
 }
 
 // Makes the inner key j smooth where the tolerance allows (smooth_pair), its segments' handle frames
