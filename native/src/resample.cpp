@@ -235,7 +235,8 @@ using Kernel8 = void (*)(const detail::PyramidSegment* const[detail::pyramid_lan
 
 // sample_all for segments given as levels of great-arc blends (detail::PyramidSegment), eight samples
 // at a time with AVX2: all three levels (pyramid8_avx2) or the first alone (arc8_avx2, a slerp);
-// holds stay scalar.
+// holds stay scalar. Samples are written in order, each sign following the one before as it is
+// written (a second pass over the output would cost a sixth of a slerp's time in memory traffic).
 void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegment>& seg, const double* st,
                         std::size_t S, double* out, Kernel8 kernel = detail::pyramid8_avx2) {
     constexpr int L = detail::pyramid_lanes;
@@ -244,30 +245,30 @@ void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegme
     double lane_tau[L], lane_out[4 * L];
     std::size_t lane_sample[L];
     int lanes = 0;
+    Quat prev = keys.q(0);
+    auto put = [&](std::size_t s, const Quat& r) {
+        prev = quat::aligned(r, prev);
+        Eigen::Map<Quat>(out + 4 * s) = prev;
+    };
     auto flush = [&] {
+        if (!lanes) return;
         for (int l = lanes; l < L; ++l) lane_seg[l] = lane_seg[0], lane_tau[l] = lane_tau[0];  // padding
         kernel(lane_seg, lane_tau, lane_out);
-        for (int l = 0; l < lanes; ++l) std::copy(lane_out + 4 * l, lane_out + 4 * l + 4, out + 4 * lane_sample[l]);
+        for (int l = 0; l < lanes; ++l) put(lane_sample[l], Eigen::Map<const Quat>(lane_out + 4 * l));
         lanes = 0;
     };
-    Quat first = keys.q(0);
     for (std::size_t s = 0; s < S; ++s) {
         const Place at = locate(keys, find, st[s]);
-        if (s == 0) first = keys.q(at.i);
+        if (s == 0 && at.where == Place::inside) prev = keys.q(at.i);  // as in sample_all
         if (at.where != Place::inside) {
-            Eigen::Map<Quat>(out + 4 * s) = keys.q(at.i);
+            flush();  // the samples before it go first
+            put(s, keys.q(at.i));
         } else {
             lane_seg[lanes] = &seg[at.i], lane_tau[lanes] = at.tau, lane_sample[lanes] = s;
             if (++lanes == L) flush();
         }
     }
-    if (lanes) flush();
-    Quat prev = first;  // signs follow each other, as in sample_all
-    for (std::size_t s = 0; s < S; ++s) {
-        Eigen::Map<Quat> r(out + 4 * s);
-        r = quat::aligned(Quat(r), prev);
-        prev = r;
-    }
+    flush();
 }
 
 detail::PyramidSegment levels(const std::array<Arc, 3>& arcs, const std::array<double, 6>& off,
@@ -691,16 +692,17 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
     const std::string at(where);
     if (K == 0) throw InputError(at + "key_times: no keys (K = 0); at least one key is needed");
     for (std::size_t k = 0; k < K; ++k) {
-        const std::string idx = std::to_string(key_base + k);
-        if (!std::isfinite(kt[k])) throw InputError(at + "key_times[" + idx + "] is not finite (" + number(kt[k]) + ")");
+        const auto idx = [&] { return std::to_string(key_base + k); };  // made only where one fails
+        if (!std::isfinite(kt[k]))
+            throw InputError(at + "key_times[" + idx() + "] is not finite (" + number(kt[k]) + ")");
         if (k > 0 && !(kt[k] > kt[k - 1]))
-            throw InputError(at + "key_times[" + idx + "] = " + number(kt[k]) + " is not greater than key_times[" +
+            throw InputError(at + "key_times[" + idx() + "] = " + number(kt[k]) + " is not greater than key_times[" +
                              std::to_string(key_base + k - 1) + "] = " + number(kt[k - 1]) +
                              " (key times must be strictly increasing)");
         const Eigen::Map<const Quat> q(kq + 4 * k);
-        if (!q.allFinite()) throw InputError(at + "key_quats[" + idx + "] has a non-finite component");
+        if (!q.allFinite()) throw InputError(at + "key_quats[" + idx() + "] has a non-finite component");
         if (!(q.squaredNorm() > 0.0) || !std::isfinite(q.squaredNorm()))
-            throw InputError(at + "key_quats[" + idx + "] is a zero quaternion (or too small or large to normalize)");
+            throw InputError(at + "key_quats[" + idx() + "] is a zero quaternion (or too small or large to normalize)");
     }
     // the phantom keys lie two end intervals past each end: their knots must stay finite
     if (K >= 2 && !std::isfinite(4.0 * (kt[K - 1] - kt[0])))
@@ -716,7 +718,11 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
             throw InputError(at + "key_times[" + std::to_string(key_base + k) + "] = " + number(kt[k]) +
                              " is closer to the key before than 1e-12 of the keys' span (" + number(kt[K - 1] - kt[0]) +
                              " frames)");
-    for (std::size_t s = 0; s < S; ++s)
+    // the samples all at once (one at a time, stopping at the first, costs a tenth of a slerp), then
+    // the first that is not finite
+    bool finite = true;
+    for (std::size_t s = 0; s < S; ++s) finite &= std::abs(st[s]) <= std::numeric_limits<double>::max();
+    for (std::size_t s = 0; !finite && s < S; ++s)
         if (!std::isfinite(st[s]))
             throw InputError(at + "sample_times[" + std::to_string(sample_base + s) + "] is not finite (" +
                              number(st[s]) + ")");

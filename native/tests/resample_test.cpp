@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <vector>
 
 #include "rotblend/weights.hpp"
@@ -283,6 +285,8 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
         const Track tr = random_track(rng, 12, n % 2 ? 2.9 : 0.6);
         std::vector<double> st;
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.0137) st.push_back(t);
+        // in any order, holds among the others (each sample's sign follows the one before in this order)
+        if (n >= 3) std::shuffle(st.begin(), st.end(), rng);
         for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear})
             for (Knots k : {Knots::uniform, Knots::time}) {
                 Options o{Method::geodesic, scheme, k, euler::Order::XYZ};
