@@ -62,8 +62,8 @@ def short_turns(target, options):
     return target.rotation_mode == "QUATERNION" and options.quaternion_turns == "short"
 
 
-def read_path(native, target, prop, curves, frames, path, values, smooth, short):
-    """Blender's playback along the path (its raw channel values there given), finer where it turns
+def read_path(native, target, channel_values, frames, path, values, smooth, short):
+    """Blender's playback (read.ChannelValues) along the path (its raw channel values there given), finer where it turns
     more than 45 degrees between two path frames (so that no turn is missed; only in `smooth`
     segments: a step's jump stays a jump however finely it is read): (path, raw channel values there,
     the same as quaternions, rotblend.read_playback)."""
@@ -75,11 +75,11 @@ def read_path(native, target, prop, curves, frames, path, values, smooth, short)
         if not coarse.any():
             break
         path = segments.refine(path, frames, coarse)
-        values = read.values_at(native, target, prop, curves, path)
+        values = channel_values.at(path)
     return path, values, quats, reading
 
 
-def blender_timing(native, target, prop, curves, frames, samples, path, values, timed, scheme_speeds, cyclic,
+def blender_timing(native, target, channel_values, frames, samples, path, values, timed, scheme_speeds, cyclic,
                    short):
     """Blender's progress through each timed segment at the samples, read at warped times so that the
     rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps). path,
@@ -93,7 +93,7 @@ def blender_timing(native, target, prop, curves, frames, samples, path, values, 
         at = np.union1d(have, new)
         v = np.empty((len(at), have_values.shape[1]))
         v[np.searchsorted(at, have)] = have_values
-        v[np.searchsorted(at, new)] = read.values_at(native, target, prop, curves, new)
+        v[np.searchsorted(at, new)] = channel_values.at(new)
         return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
@@ -147,7 +147,9 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
             raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(others)}); "
                           "turn on 'Bake Modifiers' to bake through them")
     cyclic = cycles(target, prop, curves)
-    keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
+    channel_values = read.ChannelValues(native, target, prop, curves)  # their keys read once
+    keyed = [channel_values.key_frames(c) for c, fc in enumerate(curves)
+             if fc is not None and len(fc.keyframe_points)]
     frames, inside, span = frames_mod.in_range(frames_mod.union_of_key_frames(keyed), options.frame_start,
                                              options.frame_end)
     if span is None:
@@ -166,10 +168,10 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         frames, inside, span = samples, np.ones(len(samples) - 1, bool), (0, len(samples) - 1)
     mode = target.rotation_mode
     order = mode if options.target_order and mode in EULER_MODES else options.order
-    channels = [(read.key_frames(fc), read.interpolations(fc)) if fc is not None and len(fc.keyframe_points)
-                else None for fc in curves]
+    channels = [(channel_values.key_frames(c), channel_values.interpolations(c))
+                if fc is not None and len(fc.keyframe_points) else None for c, fc in enumerate(curves)]
     path = segments.inside_every_segment(samples, frames, segments.curve_governed(frames, channels))
-    first = read.values_at(native, target, prop, curves, path)  # every key frame among them
+    first = channel_values.at(path)  # every key frame among them
     values = first[np.searchsorted(path, frames)]
     check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
@@ -177,8 +179,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     about_one_axis = segments.one_axis(moving, mode)
     smooth = ~np.isin(kinds, ("constant", "mixed"))
     short = short_turns(target, options)
-    path, path_values, path_quats, reading = read_path(native, target, prop, curves, frames, path, first, smooth,
-                                                        short)
+    path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
+                                                        smooth, short)
     at = np.searchsorted(path, samples)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
@@ -190,7 +192,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     key_quats = path_quats[np.searchsorted(path, frames)]
     timing = reading["path_progress"][at]
     if timed_by_blender.any():
-        timing = blender_timing(native, target, prop, curves, frames, samples, path, path_values, timed_by_blender,
+        timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
                                                     kinds=codes, cyclic=cyclic), cyclic, short)

@@ -91,8 +91,12 @@ def summary(plan, m):
 
 def series(plan, m):
     """The per-frame, per-key and per-segment series, for the JSON report and the plot."""
-    def lst(a):
-        return [None if x is None or not np.isfinite(x) else round(float(x), 6) for x in a]
+    def lst(a):  # in bulk (a large rig has millions of them): 6 decimals, None where not finite
+        v = np.round(np.asarray(a, dtype=float).reshape(-1), 6)
+        out = v.tolist()
+        for i in np.flatnonzero(~np.isfinite(v)):
+            out[i] = None
+        return out
     return {
         "frames": lst(plan.samples),
         "key_frames": lst(plan.key_frames),

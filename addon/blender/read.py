@@ -21,27 +21,44 @@ def key_frames(fcurve):
     return co[0::2]
 
 
+class ChannelValues:
+    """Blender's own values of a target's rotation channels (curves: an F-curve or None each), at any
+    frames: a curve the native model plays as Blender does (modelled_keys) is read once, in bulk, and
+    evaluated natively, bit for bit Blender's; any other one frame at a time by Blender, as all are with
+    native None (Blender's own evaluation alone); a channel with no F-curve keeps the property's own
+    value."""
+
+    def __init__(self, native, target, prop, curves):
+        self.native, self.curves = native, curves
+        self.static = list(getattr(target.holder, prop))
+        self.keys = [modelled_keys(fc) if native is not None and fc is not None else None for fc in curves]
+
+    def key_frames(self, c):
+        keys = self.keys[c]
+        return keys[0][:, 0].copy() if keys is not None else key_frames(self.curves[c])
+
+    def interpolations(self, c):
+        keys = self.keys[c]
+        return keys[3] if keys is not None else interpolations(self.curves[c])
+
+    def at(self, frames):
+        """(len(frames), channels) values."""
+        frames = np.asarray(frames, dtype=float)
+        out = np.empty((len(frames), len(self.curves)))
+        for c, (fc, keys) in enumerate(zip(self.curves, self.keys)):
+            if keys is not None:
+                try:
+                    out[:, c] = self.native.evaluate_fcurve(*keys, frames, fc.extrapolation)
+                    continue
+                except ValueError:  # beyond the model (values past 1e30, its arithmetic overflowing):
+                    self.keys[c] = None  # Blender's own evaluation, from here on
+            out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else self.static[c]
+        return out
+
+
 def values_at(native, target, prop, curves, frames):
-    """(len(frames), channels) values as Blender evaluates them; a channel with no F-curve keeps the
-    property's own value. A curve the native model plays as Blender does (modelled_keys), read at
-    least at as many frames as it has keys, is read in bulk and evaluated natively, bit for bit
-    Blender's (reading its keys costs about what evaluating one frame in Python does); any other
-    one frame at a time, as all are with native None (Blender's own evaluation alone)."""
-    static = list(getattr(target.holder, prop))
-    frames = np.asarray(frames, dtype=float)
-    out = np.empty((len(frames), len(curves)))
-    for c, fc in enumerate(curves):
-        keys = None
-        if native is not None and fc is not None and len(frames) >= len(fc.keyframe_points):
-            keys = modelled_keys(fc)
-        if keys is not None:
-            try:
-                out[:, c] = native.evaluate_fcurve(*keys, frames, fc.extrapolation)
-                continue
-            except ValueError:  # beyond the model (values past 1e30, its arithmetic overflowing): Blender's own
-                pass
-        out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else static[c]
-    return out
+    """ChannelValues at frames, read once."""
+    return ChannelValues(native, target, prop, curves).at(frames)
 
 
 def modelled_keys(fcurve):

@@ -1,6 +1,6 @@
 """Bake speed, in one run of headless Blender: rotblend's bake against Blender's own bpy.ops.nla.bake on
-the CMU clip (31 bones, 994 frames), and rotblend on a synthetic 100-bone rig at 2,500 / 5,000 / 10,000
-frames to show that its time grows linearly. Medians; nothing is asserted (speed is not a test).
+the CMU clip (31 bones, 994 frames), and rotblend on a synthetic 100-bone rig at 2,500 / 5,000 / 10,000 /
+20,000 frames to show that its time grows linearly. Medians; nothing is asserted (speed is not a test).
 
     blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- [--repeat N] [--nla-repeat N]
 (scripts/bench.sh runs it with the add-on built in build/addon.)"""
@@ -109,7 +109,7 @@ def main():
     print(f"  ratio: {t_nla / t_ours:.0f}x faster; per key written: {(t_nla / keys_nla) / (t_ours / keys_ours):.0f}x")
     print(f"synthetic rig, 100 quaternion bones keyed every 10 frames, median of {a.repeat} runs:")
     base = None
-    for frames in (2500, 5000, 10000):
+    for frames in (2500, 5000, 10000, 20000):
         t, keys = median_time(lambda: synthetic(frames), rotblend_bake, a.repeat)
         per_frame = t / frames
         base = base or per_frame
@@ -117,4 +117,5 @@ def main():
               f"time per frame x{per_frame / base:.2f} of the 2,500-frame run")
 
 
-main()
+if __name__ == "__main__":
+    main()
