@@ -63,10 +63,10 @@ def short_turns(target, options):
 
 
 def read_path(native, target, channel_values, frames, path, values, smooth, short):
-    """Blender's playback (read.ChannelValues) along the path (its raw channel values there given), finer where it turns
-    more than 45 degrees between two path frames (so that no turn is missed; only in `smooth`
-    segments: a step's jump stays a jump however finely it is read): (path, raw channel values there,
-    the same as quaternions, rotblend.read_playback)."""
+    """Blender's playback (read.ChannelValues) along the path (its raw channel values there given),
+    finer where it turns more than 45 degrees between two path frames (so that no turn is missed;
+    only in `smooth` segments: a step's jump stays a jump however finely it is read): (path, raw
+    channel values there, the same as quaternions, rotblend.read_playback)."""
     mode = target.rotation_mode
     for _ in range(8):
         quats = channel_quats(native, mode, values)

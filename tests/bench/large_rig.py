@@ -11,14 +11,11 @@ import cProfile
 import io
 import os
 import pstats
-import statistics
 import sys
 import tempfile
-import time
 
 import bpy
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.dirname(__file__))
 import bake_vs_nla  # noqa: E402  the synthetic rig, the add-on on the path
 
@@ -28,13 +25,7 @@ from rotblend_addon.core.options import BakeOptions  # noqa: E402
 
 
 def timed(setup, run, repeat):
-    times = []
-    for _ in range(repeat):
-        setup()
-        t = time.perf_counter()
-        run()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    return bake_vs_nla.median_time(setup, run, repeat)[0]
 
 
 def profiled(setup, run, top=12):
@@ -70,7 +61,7 @@ def main():
             report = compare.compare(bake_vs_nla.rb, targets.from_names(), BakeOptions())
             plot.write_plot(report, png)
 
-        t_open = timed(load, lambda: load(), a.repeat)
+        t_open = timed(lambda: None, load, a.repeat)
         t_bake = timed(load, do_bake, a.repeat)
         t_compare = timed(load, do_compare, a.repeat)
         print(f"{a.bones} bones x {a.frames} frames keyed every frame ({4 * a.bones * a.frames:,} rotation keys), "
