@@ -225,6 +225,7 @@ class Output:
     prop: str
     mode: str
     values: np.ndarray  # (S, channels)
+    continued: np.ndarray  # (S, channels): where values jump to another branch, the sample continued (to_channels)
     signs: np.ndarray  # (K,) -1 where a quaternion key's sign is flipped to continue the samples before it
     modes: np.ndarray  # (K-1,) per segment: write.KEEP, STEP, STEPS or SAMPLES
     channels: list  # the channels written (none where Blender already plays every segment right)
@@ -247,18 +248,19 @@ def output_of(native, plan, quats, options):
                       "to quaternion rotation would silence; keep the rotation mode (output mode KEEP)")
     key_at = np.searchsorted(plan.samples, plan.key_frames)
     if same:  # the keys as keyed (720 degrees stays 720), the rebake between them continuing from each
-        values, signs = native.to_channels(quats, mode, compatible=plan.sample_values[0], key_at=key_at,
-                                           key_values=plan.key_values,
-                                           reference=plan.sample_values if mode in EULER_MODES else None)
+        values, signs, continued = native.to_channels(quats, mode, compatible=plan.sample_values[0], key_at=key_at,
+                                                      key_values=plan.key_values,
+                                                      reference=plan.sample_values if mode in EULER_MODES else None)
     else:
-        values, _ = native.to_channels(quats, mode)
+        values, _, continued = native.to_channels(quats, mode)
         signs = np.ones(len(plan.key_frames))
     modes = segment_modes(plan, same, options)
     a, b = plan.span
     if same and (modes[a:b] == write.KEEP).all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
-        return Output(prop, mode, values, signs, modes, [], [])  # Blender already plays it right: nothing changes
+        # Blender already plays it right: nothing changes
+        return Output(prop, mode, values, continued, signs, modes, [], [])
     if not same:
-        return Output(prop, mode, values, signs, modes, list(range(values.shape[1])), [])
+        return Output(prop, mode, values, continued, signs, modes, list(range(values.shape[1])), [])
     span = (plan.samples >= plan.key_frames[a]) & (plan.samples <= plan.key_frames[b])
     if options.bake_modifiers and (a, b) != (0, len(plan.key_frames) - 1):
         for c, fc in enumerate(plan.curves):
@@ -281,7 +283,7 @@ def output_of(native, plan, quats, options):
                           f"'{plan.beneath[c][0]}' beneath; the rebake turns it, and a key there would mask the track")
         channels.append(c)
         new.append(c)
-    return Output(prop, mode, values, signs, modes, channels, new)
+    return Output(prop, mode, values, continued, signs, modes, channels, new)
 
 
 def _signature(outputs):
@@ -355,17 +357,26 @@ def segment_modes(plan, same_channels, options):
                     np.where(plan.kinds == segments.STILL, step, write.SAMPLES)).astype(object)
 
 
-def fit_of(native, plan, output, options):
-    """With a tolerance, the keys the plan's Output is written with (write.fitted_keys, over the
-    samples of its range) and the largest angle the fit measured; else (None, None)."""
-    if not (options.tolerance > 0 and output.channels):
-        return None, None
+def written_samples(plan, output):
+    """The samples of the plan's range that its Output is written at, with their values and the holds
+    before jumps (write.with_holds)."""
     a, b = plan.span
     frames = plan.key_frames[a:b + 1]
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
+    return write.with_holds(plan.samples[inside], output.values[inside], output.continued[inside], frames,
+                            output.modes[a:b])
+
+
+def fit_of(native, plan, output, options, written=None):
+    """With a tolerance, the keys the plan's Output is written with (write.fitted_keys, over the
+    written samples) and the largest angle the fit measured; else (None, None)."""
+    if not (options.tolerance > 0 and output.channels):
+        return None, None
+    a, b = plan.span
+    samples, values, held = written or written_samples(plan, output)
     # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision
-    return write.fitted_keys(native, plan.samples[inside], output.values[inside], output.modes[a:b], frames,
-                             output.mode, math.radians(options.tolerance) * (1 - 1e-3), options.step)
+    return write.fitted_keys(native, samples, values, output.modes[a:b], plan.key_frames[a:b + 1], output.mode,
+                             math.radians(options.tolerance) * (1 - 1e-3), options.step, held)
 
 
 def write_plan(native, plan, action, output, options):
@@ -382,7 +393,8 @@ def write_plan(native, plan, action, output, options):
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
     written, baked_away, every_step = 0, [], 0
-    fit, fit_angle = fit_of(native, plan, output, options)
+    samples, values, held = written_samples(plan, output)
+    fit, fit_angle = fit_of(native, plan, output, options, (samples, values, held))
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
         if fc is None:
@@ -395,11 +407,12 @@ def write_plan(native, plan, action, output, options):
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
         old = write.read_keys(fc if output.prop == plan.prop else None)
-        args = (old, frames, output.signs[a:b + 1], output.modes[a:b], plan.samples[inside], output.values[inside, c])
+        args = (old, frames, output.signs[a:b + 1], output.modes[a:b], samples, values[:, c])
         pin = plan.span != (0, len(plan.key_frames) - 1)
-        written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c)))
+        written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c),
+                                                           held=held))
         if fit is not None:
-            every_step += len(write.rebuilt_keys(*args, pin_ends=pin)["co"])
+            every_step += len(write.rebuilt_keys(*args, pin_ends=pin, held=held)["co"])
     if fit is None:
         return written, baked_away, None
     # Blender's own playback of what was written, at every sample, against the rebake: fcurve.evaluate,

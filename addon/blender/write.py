@@ -4,7 +4,7 @@ get LINEAR keys at the samples (a step gets one CONSTANT key), or, with a tolera
 the native fit chose (rotblend.fit_keys)."""
 import numpy as np
 
-from ..core.segments import BEZIER, CONSTANT, LINEAR, segment_of
+from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes,
 # except the handle types, which foreach_get does not read (it returns garbage for them in 3.4)
@@ -54,7 +54,30 @@ def _new_keys(frames, values, interpolation, template):
     return keys
 
 
-def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False, fit=None):
+def with_holds(samples, values, continued, key_frames, modes):
+    """The samples with a hold before each jump of the channels inside a SAMPLES segment (where
+    `continued`, from rotblend.to_channels, differs from `values`: the next sample is the same rotation
+    on another branch, and Blender, interpolating each channel, would play neither between the two):
+    a sample KEY_GAP before the jump, at the continued value, written as a CONSTANT key, so that Blender
+    plays the path up to it and holds until the jump. Returns (samples, values, held: (S,) bool)."""
+    jump = np.flatnonzero((continued[1:] != values[1:]).any(axis=1)) + 1
+    if len(jump) and len(key_frames) > 1:
+        seg = np.clip(segment_of(key_frames, samples[jump - 1]), 0, len(key_frames) - 2)
+        jump = jump[(np.asarray(modes, dtype=object)[seg] == SAMPLES) & (samples[jump - 1] >= key_frames[0])
+                    & (samples[jump] <= key_frames[-1])]
+    else:
+        jump = jump[:0]
+    jump = jump[samples[jump] - samples[jump - 1] >= 2 * KEY_GAP]  # else Blender 4.0+ would merge the keys
+    if not len(jump):
+        return samples, values, np.zeros(len(samples), bool)
+    samples = np.insert(samples, jump, samples[jump] - KEY_GAP)
+    values = np.insert(values, jump, continued[jump], axis=0)
+    held = np.zeros(len(samples), bool)
+    held[jump + np.arange(len(jump))] = True
+    return samples, values, held
+
+
+def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False, fit=None, held=None):
     """The channel's new keys: old keys outside [key_frames[0], key_frames[-1]] as they were; at each key
     frame its old key where a neighbouring segment is kept (its value and handles times key_signs), or
     where the curve beyond the rebaked frames still uses it (moved to the new value, handles with it),
@@ -64,8 +87,8 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     values: the channel at `samples`, which hold every key frame. An old key next to a changed
     segment gets FREE handles, so that Blender, recomputing automatic handles from its new
     neighbours, does not move them. fit (see fitted_keys): inside SAMPLES segments only the fit's keys,
-    BEZIER, with its handles, and key frames it left out are no keys. All in arrays: no Python step per
-    key."""
+    BEZIER, with its handles, and key frames it left out are no keys. held (see with_holds): samples
+    that are CONSTANT keys, fit or no fit. All in arrays: no Python step per key."""
     eps = 1e-6
     f_old = old["co"][:, 0]
     K = len(key_frames)
@@ -109,12 +132,15 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
         inner &= np.isin(modes[seg], (SAMPLES, STEPS))
         if fit is not None:
             inner &= (modes[seg] == STEPS) | fit["key"]
-    inside = _new_keys(samples[inner], values[inner], np.where(modes[seg[inner]] == STEPS, CONSTANT, LINEAR)
-                       if K > 1 else LINEAR, old)
+    hold = held if held is not None else np.zeros(len(samples), bool)
+    inside = _new_keys(samples[inner], values[inner], np.where((modes[seg[inner]] == STEPS) | hold[inner], CONSTANT,
+                                                               LINEAR) if K > 1 else LINEAR, old)
 
     middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old}
     if fit is not None:
         _fitted_handles(middle, samples, fit)
+        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]) + len(at_keys["co"]), bool),
+                                                hold[inner]]), 0] = CONSTANT
     order = np.argsort(middle["co"][:, 0], kind="stable")
     parts = [{n: v[f_old < key_frames[0] - eps] for n, v in old.items()}, {n: v[order] for n, v in middle.items()},
              {n: v[f_old > key_frames[-1] + eps] for n, v in old.items()}]
@@ -135,14 +161,15 @@ def _fitted_handles(keys, samples, fit):
             keys["interpolation"][has, 0] = BEZIER
 
 
-def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step):
+def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step, held=None):
     """The fewest BEZIER keys with which Blender plays `values` (S, channels) at `samples` within
     `tolerance` (radians) in each run of SAMPLES segments (rotblend.fit_keys; one fit for all channels
     of a target, so they share their key frames). Key frames are kept as keys, except where the keys
     are themselves samples of motion: a key at most a step (or a frame) from its neighbours on both
     sides, as motion capture and earlier bakes have, is fitted within the tolerance like any sample.
-    Returns ({"key", "left_x", "right_x", "aligned"}: (S,) arrays, "left", "right": (S, channels);
-    the largest angle the fit measured), for rebuilt_keys, one channel's column each."""
+    held (see with_holds): samples that end a fit, CONSTANT up to the jump after them, where the next
+    fit starts. Returns ({"key", "left_x", "right_x", "aligned"}: (S,) arrays, "left", "right":
+    (S, channels); the largest angle the fit measured), for rebuilt_keys, one channel's column each."""
     S, C = values.shape
     nan = np.full(S, np.nan)
     fit = {"key": np.zeros(S, bool), "left_x": nan, "right_x": nan.copy(), "aligned": np.zeros(S, bool),
@@ -171,15 +198,19 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
         keys = np.arange(k, end + 1)
         inner = keys[1:-1]
         fixed[at[inner] - a] = ~(sampled[inner - 1] & sampled[inner])
-        r = native.fit_keys(samples[a:b + 1], values[a:b + 1], mode, fixed, tolerance)
         fit["key"][a + 1:b] = False
-        idx = a + r["at"]
-        fit["key"][idx] = True
-        for name in ("left_x", "right_x", "aligned"):
-            fit[name][idx] = r[name]
-        for name in ("left", "right"):
-            fit[name][idx] = r[name]
-        worst = max(worst, r["max_angle"])
+        hold = np.flatnonzero(held[a + 1:b]) + a + 1 if held is not None else []
+        for p, q in zip([a, *(h + 1 for h in hold)], [*hold, b]):  # one fit up to each hold, one from the jump on
+            if q == p:
+                continue  # a jump onto the run's last key: nothing between them to fit
+            r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance)
+            idx = p + r["at"]
+            fit["key"][idx] = True
+            for name in ("left_x", "right_x", "aligned"):
+                fit[name][idx] = r[name]
+            for name in ("left", "right"):
+                fit[name][idx] = r[name]
+            worst = max(worst, r["max_angle"])
         k = end
     return fit, worst
 

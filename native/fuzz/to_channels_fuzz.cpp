@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::show("key_at", std::vector<double>(key_at.begin(), key_at.end())), fuzz::show("mode parts", {double(mode), double(parts)});
     const double* c = parts & 2 ? compatible.data() : nullptr;
     const double* ref = parts & 4 ? reference.data() : nullptr;
-    std::vector<double> unit, out(C * S), signs(J);
+    std::vector<double> unit, out(C * S), signs(J), continued(C * S);
     std::vector<std::size_t> at;
     try {
         unit = tracks::unit_quats(q.data(), S, "quats");
@@ -38,12 +38,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const InputError&) {
         return 0;
     }
-    tracks::to_channels(unit.data(), S, ch, c, at.data(), key_values.data(), J, out.data(), signs.data(), ref);
+    tracks::to_channels(unit.data(), S, ch, c, at.data(), key_values.data(), J, out.data(), signs.data(), ref,
+                        continued.data());
     fuzz::expect_finite(out.data(), out.size(), "a channel value is not finite");
+    fuzz::expect_finite(continued.data(), continued.size(), "a continued value is not finite");
     for (std::size_t s = 0; s < S; ++s) {
         const quat::Quat want = Eigen::Map<const quat::Quat>(unit.data() + 4 * s), got = rotation_of(out.data() + C * s, ch);
         const double angle = 2.0 * std::atan2((want - quat::aligned(got, want)).norm(), (want + quat::aligned(got, want)).norm());
         if (!(angle <= 1e-8)) fuzz::fail("the channels are not the sample's rotation", s, angle);
+        const quat::Quat held = rotation_of(continued.data() + C * s, ch);
+        const double off = 2.0 * std::atan2((want - quat::aligned(held, want)).norm(), (want + quat::aligned(held, want)).norm());
+        if (!(off <= 1e-8)) fuzz::fail("a continued value is not the sample's rotation", s, off);
     }
     for (std::size_t j = 0; j < J; ++j)
         if (signs[j] != 1.0 && signs[j] != -1.0) fuzz::fail("a key sign is not +-1", j, signs[j]);

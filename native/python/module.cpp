@@ -656,11 +656,12 @@ PYBIND11_MODULE(rotblend, m) {
                   static_cast<std::size_t>(J), reference.is_none() ? nullptr : ref.data());
               py::array_t<double> out({static_cast<py::ssize_t>(S), C});
               py::array_t<double> signs(static_cast<py::ssize_t>(at.size()));
+              py::array_t<double> continued({static_cast<py::ssize_t>(S), C});
               rotblend::tracks::to_channels(a.data(), S, ch, compatible.is_none() ? nullptr : c.data(), at.data(),
                                             at.empty() ? nullptr : kv.data(), at.size(),
                                             out.mutable_data(), signs.mutable_data(),
-                                            reference.is_none() ? nullptr : ref.data());
-              return py::make_tuple(out, signs);
+                                            reference.is_none() ? nullptr : ref.data(), continued.mutable_data());
+              return py::make_tuple(out, signs, continued);
           },
           py::arg("quats"), py::arg("mode"), py::arg("compatible") = py::none(), py::arg("key_at") = py::none(),
           py::arg("key_values") = py::none(), py::arg("reference") = py::none(),
@@ -669,8 +670,11 @@ Euler order), each sample continuous with the one before, the first with `compat
 indices key_at (J,) the values are instead the equivalent closest to key_values (J, channels): the
 branch each key was keyed on (720 degrees stays 720), and what follows continues from there. Returns
 (values (S, channels), key_signs (J,): -1 where a quaternion key's sign is flipped to continue the
-samples before it, else +1). reference (S, 3), Euler modes only: each sample is instead the equivalent
-closest to its row (the curves being replaced), so that the bake stays on their Euler solution.)");
+samples before it, else +1, continued (S, channels): where the values jump between two samples of the
+path (to a key's branch or the reference's solution), the sample's rotation continued from the sample
+before it; elsewhere the sample's value, bit for bit). reference (S, 3), Euler modes only: each sample
+is instead the equivalent closest to its row (the curves being replaced), so that the bake stays on
+their Euler solution.)");
     m.def("compare", &compare, py::arg("frames"), py::arg("blender_quats"), py::arg("rebaked_quats"),
           py::arg("key_frames"), py::arg("key_quats") = py::none(), py::arg("blender_at_keys") = py::none(),
           py::arg("rebaked_at_keys") = py::none(), py::arg("raw_quats") = py::none(),

@@ -332,6 +332,14 @@ TEST(Tracks, ToChannelsKeepsEachKeysBranchAndContinuesFromIt) {
     EXPECT_NEAR(out[3 * 12 + 2], 6.0 * pi, 1e-12);        // the key's own branch
     EXPECT_NEAR(out[3 * 36 + 2], 6.0 * pi + 4.0 * pi, 1e-9);  // and on from there
     EXPECT_EQ(signs[0], 1.0);
+    // the jump onto the key's branch is where the continued value differs, and only there
+    std::vector<double> continued(3 * 37);
+    tracks::to_channels(q.data(), 37, ch, nullptr, keys, key_values, 1, out.data(), signs, nullptr, continued.data());
+    for (int s = 0; s <= 36; ++s) {
+        if (s == 12) continue;
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(continued[3 * s + c], out[3 * s + c]) << s;
+    }
+    EXPECT_NEAR(continued[3 * 12 + 2], 2.0 * pi, 1e-12);  // 330 degrees continued by 30
     // quaternions: a key stored with the other sign takes the sign that continues the samples
     ch.kind = tracks::Channels::quaternion;
     const double qkey[] = {-q[48], -q[49], -q[50], -q[51]};
@@ -340,6 +348,36 @@ TEST(Tracks, ToChannelsKeepsEachKeysBranchAndContinuesFromIt) {
     EXPECT_EQ(signs[0], -1.0);
     for (int s = 1; s <= 36; ++s)
         EXPECT_GT(Eigen::Map<const Quat>(&qo[4 * s]).dot(Eigen::Map<const Quat>(&qo[4 * (s - 1)])), 0.9);
+}
+
+TEST(Tracks, ToChannelsContinuesAcrossAJumpBetweenAngleSets) {
+    // a path through Y = 90 degrees (XYZ) whose reference passes onto the other solution (x + 180,
+    // 180 - y, z + 180) there, as Blender's own curve may; the values follow the reference and jump
+    const euler::Order xyz = euler::Order::XYZ;
+    std::vector<double> q, ref;
+    for (int s = 0; s <= 20; ++s) {
+        const Vec3 e(0.3, (80.0 + s) * pi / 180.0, -0.2);
+        const Quat x = euler::to_quat(e, xyz);
+        q.insert(q.end(), x.data(), x.data() + 4);
+        const Vec3 r = s <= 10 ? e : Vec3(e[0] + pi, pi - e[1], e[2] + pi);
+        ref.insert(ref.end(), r.data(), r.data() + 3);
+    }
+    tracks::Channels ch;
+    ch.kind = tracks::Channels::euler;
+    std::vector<double> out(3 * 21), continued(3 * 21);
+    tracks::to_channels(q.data(), 21, ch, nullptr, nullptr, nullptr, 0, out.data(), nullptr, ref.data(),
+                        continued.data());
+    EXPECT_NEAR(out[3 * 11], 0.3 + pi, 1e-9);  // on the reference's solution
+    for (int s = 0; s <= 20; ++s) {
+        const Eigen::Map<const Vec3> v(&out[3 * s]), c(&continued[3 * s]);
+        if (s != 11) {
+            EXPECT_EQ(c, v) << s;
+            continue;
+        }
+        // the same rotation, a degree on from the sample before: what a bake holds up to the jump
+        EXPECT_LT(test::rotation_angle(euler::to_quat(c, xyz), Eigen::Map<const Quat>(&q[4 * s])), 1e-12);
+        EXPECT_LT((c - Eigen::Map<const Vec3>(&out[3 * (s - 1)])).cwiseAbs().maxCoeff(), pi / 180.0 + 1e-9);
+    }
 }
 
 TEST(So3, UnwrapFollowsARotationVectorAcrossPi) {

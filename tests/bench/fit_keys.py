@@ -16,7 +16,6 @@ import time
 
 import bpy
 import numpy as np
-from mathutils import Quaternion
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "build", "addon")))
@@ -26,6 +25,7 @@ from rotblend_addon.core.options import BakeOptions  # noqa: E402
 
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
 import channels  # noqa: E402  F-curves in every Blender's API
+import scenes  # noqa: E402
 
 rb = native.load()
 
@@ -37,26 +37,9 @@ def demo_rig():
     demo.build_rig()
 
 
-def hand_keyed(objects=5, keys=11, seed=7):
-    """objects each with `keys` Bezier keys 10 to 30 frames apart, turning by up to 150 degrees between
-    keys; alternately Euler XYZ and quaternion."""
+def hand_keyed():
     bpy.ops.wm.read_homefile(use_empty=True)
-    rng = np.random.default_rng(seed)
-    for n in range(objects):
-        ob = bpy.data.objects.new(f"hand_{n}", None)
-        bpy.context.scene.collection.objects.link(ob)
-        ob.rotation_mode = "XYZ" if n % 2 == 0 else "QUATERNION"
-        frame, q = 1.0, Quaternion()
-        for k in range(keys):
-            if ob.rotation_mode == "QUATERNION":
-                ob.rotation_quaternion = q
-                ob.keyframe_insert("rotation_quaternion", frame=frame)
-            else:
-                ob.rotation_euler = q.to_euler("XYZ", ob.rotation_euler)
-                ob.keyframe_insert("rotation_euler", frame=frame)
-            axis = rng.normal(size=3)
-            q = Quaternion(axis / np.linalg.norm(axis), math.radians(rng.uniform(40, 150))) @ q
-            frame += float(rng.integers(10, 31))
+    scenes.hand_keyed_scene()
 
 
 def cmu():

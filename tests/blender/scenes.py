@@ -184,3 +184,29 @@ def deg(x):
 
 
 __all__ = ["Euler", "Quaternion"]
+
+
+def hand_keyed_scene(objects=5, keys=11, seed=7):
+    """Objects each with `keys` Bezier keys 10 to 30 frames apart, turning by 40 to 150 degrees between
+    keys about random axes; alternately Euler XYZ and quaternion (the benchmarks' hand-keyed scene:
+    its Euler curves pass through Y = 90 degrees where rotblend's path passes beside)."""
+    import numpy as np
+    rng = np.random.default_rng(seed)
+    obs = []
+    for n in range(objects):
+        ob = bpy.data.objects.new(f"hand_{n}", None)
+        bpy.context.scene.collection.objects.link(ob)
+        ob.rotation_mode = "XYZ" if n % 2 == 0 else "QUATERNION"
+        frame, q = 1.0, Quaternion()
+        for _ in range(keys):
+            if ob.rotation_mode == "QUATERNION":
+                ob.rotation_quaternion = q
+                ob.keyframe_insert("rotation_quaternion", frame=frame)
+            else:
+                ob.rotation_euler = q.to_euler("XYZ", ob.rotation_euler)
+                ob.keyframe_insert("rotation_euler", frame=frame)
+            axis = rng.normal(size=3)
+            q = Quaternion(axis / np.linalg.norm(axis), math.radians(rng.uniform(40, 150))) @ q
+            frame += float(rng.integers(10, 31))
+        obs.append(ob)
+    return obs

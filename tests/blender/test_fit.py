@@ -8,7 +8,7 @@ import os
 import bpy
 import numpy as np
 import pytest
-from mathutils import Quaternion
+from mathutils import Euler, Quaternion
 
 import channels
 import scenes
@@ -248,3 +248,36 @@ def test_compare_shows_what_a_fit_would_write_and_writes_nothing(native):
     assert report["totals"]["fit"]["key_frames"] == sum(t["fit"]["key_frames"] for t in report["targets"])
     assert {o.name: (o.animation_data.action.name, channels.of(o.animation_data.action)[0].keyframe_points[1].co.y)
             for o in obs} == before
+
+
+@pytest.mark.parametrize("tolerance", [0.0, 0.05])
+def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, tolerance):
+    # where Blender's own Euler curve passes through Y = 90 degrees, rotblend's path beside it passes
+    # from one angle set of its rotations to the other (x + 180, 180 - y, z + 180): the written
+    # channels jump there, and Blender, interpolating each channel, would play neither rotation
+    obs = [o for o in scenes.hand_keyed_scene() if o.rotation_mode == "XYZ"]
+    last = max(kp.co.x for o in obs for fc in channels.of(o.animation_data.action) for kp in fc.keyframe_points)
+    bake_copy(obs, tolerance=tolerance)
+    frames = np.arange(1.0, last + 0.5)
+    whole = scenes.playback(obs, frames)
+    jumps = 0
+    for o, w in zip(obs, whole):
+        curves = sorted((fc for fc in channels.of(o.animation_data.action) if fc.data_path == "rotation_euler"),
+                        key=lambda fc: fc.array_index)
+        values = [Euler([fc.evaluate(f) for fc in curves], "XYZ") for f in frames]
+        for f in range(len(frames) - 1):
+            # a jump: the next frame's angles are not the ones mathutils finds closest to this frame's
+            closest = values[f + 1].to_quaternion().to_euler("XYZ", values[f])
+            if max(abs(a - b) for a, b in zip(closest, values[f + 1])) < 1e-3:
+                continue
+            jumps += 1
+            turn = scenes.angle(w[f], w[f + 1])
+            sub = np.arange(frames[f], frames[f + 1], 1 / 16)
+            played = scenes.playback([o], sub)[0]
+            # near the arc between the two samples, as any step near gimbal lock is (before: 0.6 to 5.5
+            # times the frame's turn off it), and the jump's rotation held just before it
+            off = max(scenes.angle(q, w[f]) + scenes.angle(q, w[f + 1]) - turn for q in played)
+            assert off < 0.25 * turn
+            held = scenes.playback([o], [frames[f + 1] - 0.005])[0][0]
+            assert math.degrees(scenes.angle(held, w[f + 1])) < 1e-3
+    assert jumps >= 5

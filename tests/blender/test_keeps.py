@@ -351,7 +351,7 @@ def test_euler_output_stays_on_the_solution_of_the_curves_it_replaces():
     # through Y = 90 degrees; the other solution (x + 180, 180 - y, z + 180) is the same rotation
     keys = [(1, (d(60), 0, 0)), (10, (d(60), d(85), d(20))), (20, (d(60), d(95), d(-30))), (30, (d(100), d(60), d(10)))]
     ob = scenes.keyed("g", "XYZ", keys)
-    f = np.arange(1.0, 30.01, 0.25)
+    f = np.arange(1.0, 30.01)  # the samples (between two of them, a jump to it is held: test_fit)
     before = np.array([[fc.evaluate(x) for x in f] for fc in channels.of(ob)])
     run([ob])
     after = np.array([[fc.evaluate(x) for x in f] for fc in channels.of(ob)])
@@ -376,7 +376,9 @@ def test_the_report_counts_f_curve_points_read_and_written():
     r = run([ob], step=0.5)
     t = r["targets"][0]
     points = sum(len(fc.keyframe_points) for fc in channels.of(ob))
+    # a key at each sample, and a CONSTANT one just before each jump between Euler angle sets
+    holds = sum(kp.co.x % 0.5 != 0 for kp in channels.of(ob)[0].keyframe_points)
     assert t["key_frames"] == 5 and t["keys_read"] == 15
-    assert t["keys_written"] == t["keys_after"] == points == 3 * t["samples"]
+    assert t["keys_written"] == t["keys_after"] == points == 3 * (t["samples"] + holds)
     assert r["totals"]["keys_written"] == points
     json.dumps(r)  # the report is JSON as it is

@@ -48,14 +48,34 @@ def test_to_channels_keeps_each_keys_euler_branch():
     q = wxyz(Rotation.from_euler("xyz", np.stack([0.2 + 0 * z, 0 * z, z], 1)))
     key_at = np.array([0, 24, 72])
     key_values = np.array([[0.2, 0, 0], [0.2, 0, np.radians(360)], [0.2, 0, np.radians(1080)]])
-    values, signs = rotblend.to_channels(q, "XYZ", key_at=key_at, key_values=key_values)
+    values, signs, _ = rotblend.to_channels(q, "XYZ", key_at=key_at, key_values=key_values)
     assert np.allclose(values[:, 2], z, atol=1e-9) and np.allclose(values[:, 0], 0.2)
     assert (signs == 1).all()
     # the same rotations in the other Euler branch at the middle key: the samples after it follow it
     other = np.array([[0.2 - np.pi, np.pi, np.radians(360) + np.pi]])
-    values, _ = rotblend.to_channels(q, "XYZ", key_at=key_at[1:2], key_values=other)
+    values, _, continued = rotblend.to_channels(q, "XYZ", key_at=key_at[1:2], key_values=other)
     assert np.allclose(values[24], other[0], atol=1e-9)
     assert (rot(rotblend.eulers_to_quats(values, "XYZ")).inv() * rot(q)).magnitude().max() < 1e-9  # same rotations
+    # the jump onto the key's branch: there, and only there, the sample continued from the one before
+    jumped = np.flatnonzero((continued != values).any(axis=1))
+    assert list(jumped) == [24]
+    assert np.allclose(continued[24], [0.2, 0, np.radians(360)], atol=1e-9)
+    assert (rot(wxyz(Rotation.from_euler("xyz", continued))).inv() * rot(q)).magnitude().max() < 1e-9
+
+
+def test_to_channels_continues_across_a_jump_onto_the_reference_solution():
+    # XYZ through Y = 90 degrees; the reference (the replaced curves) is on the other solution after it
+    t = np.linspace(0, 1, 41)
+    angles = np.stack([0.3 + 0.5 * t, np.radians(70.5 + 40 * t), -0.2 + 0.3 * t], 1)  # never at the lock
+    q = wxyz(Rotation.from_euler("xyz", angles))
+    principal = np.unwrap(Rotation.from_euler("xyz", angles).as_euler("xyz"), axis=0)  # Y within +-90 degrees
+    values, _, continued = rotblend.to_channels(q, "XYZ", reference=principal)
+    jumped = np.flatnonzero((continued != values).any(axis=1))
+    assert len(jumped) == 1 and np.allclose(values, principal, atol=1e-9)
+    s = jumped[0]
+    assert np.degrees(angles[s - 1, 1]) < 90 < np.degrees(angles[s, 1])
+    assert np.allclose(continued[s], angles[s], atol=1e-9)  # the path's own angles, on through 90
+    assert (rot(wxyz(Rotation.from_euler("xyz", continued))).inv() * rot(q)).magnitude().max() < 1e-9
 
 
 def test_a_cycle_is_seamless_in_angular_velocity():

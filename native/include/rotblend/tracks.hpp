@@ -4,6 +4,7 @@
 // (angle x y z, Blender's channel order).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -64,6 +65,10 @@ inline void quats_to_axis_angles(const double* q, std::size_t n, const double* c
     }
 }
 
+// How far apart (radians, or quaternion units) two equivalent channel values of one rotation may be
+// and still count as the same value rather than a jump (to_channels' `continued`).
+inline constexpr double jump_below = 1e-6;
+
 // A target's rotation channels: Blender's rotation modes.
 struct Channels {
     enum Kind { quaternion, axis_angle, euler } kind = quaternion;
@@ -82,9 +87,15 @@ struct Channels {
 // z + 180, is the same rotation, and "closest to the previous sample" drifts onto it there).
 // key_signs[j] (if given): for quaternions, whether the key's sign
 // had to change to continue the samples before it (-1) or not (+1); 1 for the other channels.
+// continued (if given, n x count()): each sample's value continued from the sample before it (the
+// equivalent closest to it), where the channels jump there (to a key's branch or the reference's
+// solution: some channel moves by a half turn or more between two samples of one rotation path), else
+// the sample's own value, bit for bit. Blender interpolates each channel, so across such a jump it
+// plays neither rotation: a bake holds the continued value up to the sample instead.
 inline void to_channels(const double* q, std::size_t n, const Channels& ch, const double* compatible,
                         const std::size_t* keys, const double* key_values, std::size_t J, double* out,
-                        double* key_signs = nullptr, const double* reference = nullptr) {
+                        double* key_signs = nullptr, const double* reference = nullptr,
+                        double* continued = nullptr) {
     const int C = ch.count();
     std::size_t j = 0;
     for (std::size_t s = 0; s < n; ++s) {
@@ -107,6 +118,20 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
             quats_to_axis_angles(q + 4 * s, 1, near, o);
         }
         if (at_key && key_signs && ch.kind != Channels::quaternion) key_signs[j] = 1.0;
+        if (!continued) continue;
+        double* c = continued + C * s;
+        std::copy(o, o + C, c);
+        if (s == 0 || ch.kind == Channels::quaternion || near == out + C * (s - 1)) continue;
+        // equivalents differ by a half turn in some channel (pi - 2 y in the middle Euler angle, pi in
+        // the others, 2 pi for a wrap): anything much smaller is rounding near gimbal lock
+        double* from_prev = c;
+        if (ch.kind == Channels::euler)
+            quats_to_eulers(q + 4 * s, 1, ch.order, out + C * (s - 1), from_prev);
+        else
+            quats_to_axis_angles(q + 4 * s, 1, out + C * (s - 1), from_prev);
+        double moved = 0.0;
+        for (int i = 0; i < C; ++i) moved = std::max(moved, std::abs(from_prev[i] - o[i]));
+        if (moved < jump_below) std::copy(o, o + C, c);
     }
 }
 
