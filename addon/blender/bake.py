@@ -191,7 +191,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     timed_by_blender &= inside
     key_quats = path_quats[np.searchsorted(path, frames)]
     timing = reading["path_progress"][at]
-    if timed_by_blender.any():
+    # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
+    if timed_by_blender.any() and not np.isin(samples, frames).all():
         timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
@@ -395,6 +396,7 @@ def write_plan(native, plan, action, output, options):
     written, baked_away, every_step = 0, [], 0
     samples, values, held = written_samples(plan, output)
     fit, fit_angle = fit_of(native, plan, output, options, (samples, values, held))
+    codes = write.mode_codes(output.modes[a:b])
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
         if fc is None:
@@ -407,7 +409,7 @@ def write_plan(native, plan, action, output, options):
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
         old = write.read_keys(fc if output.prop == plan.prop else None)
-        args = (old, frames, output.signs[a:b + 1], output.modes[a:b], samples, values[:, c])
+        args = (old, frames, output.signs[a:b + 1], codes, samples, values[:, c])
         pin = plan.span != (0, len(plan.key_frames) - 1)
         written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c),
                                                            held=held))

@@ -21,32 +21,53 @@ KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: sample
 REBAKED = (STEP, STEPS, SAMPLES)
 
 
+class OldKeys:
+    """An F-curve's keys before a rebake, {property: (N, n) array} with "source": each key's index, each
+    property read in bulk the first time it is asked for (a whole bake of keys on every frame keeps
+    none of them, and needs their frames alone). The handle types are left None: write_keys reads those
+    of the old keys it keeps, from the same F-curve, before it replaces them."""
+    names = ("source",) + tuple(name for name, _, _ in KEY_PROPS)
+
+    def __init__(self, fcurve):
+        self.kps = fcurve.keyframe_points if fcurve is not None else ()
+        self.arrays = {"source": np.arange(len(self.kps)).reshape(-1, 1)}
+
+    def __getitem__(self, name):
+        if name not in self.arrays:
+            n, dtype = next((n, dtype) for p, n, dtype in KEY_PROPS if p == name)
+            if dtype is object:
+                self.arrays[name] = np.full((len(self.kps), 1), None, dtype=object)
+            else:
+                a = np.empty(len(self.kps) * n, dtype=dtype)
+                if len(self.kps):
+                    self.kps.foreach_get(name, a)
+                self.arrays[name] = a.reshape(len(self.kps), n)
+        return self.arrays[name]
+
+    def rows(self, name, index):
+        """The property at these keys (indexes or a mask); nothing read where there are none."""
+        index = np.flatnonzero(index) if np.asarray(index).dtype == bool else np.asarray(index, dtype=int)
+        if len(index):
+            return self[name][index]
+        n, dtype = next(((n, dtype) for p, n, dtype in KEY_PROPS if p == name), (1, int))
+        return np.empty((0, n), dtype=dtype)
+
+
 def read_keys(fcurve):
-    """{property: (N, n) array} of every key, and "source": each key's index. The handle types are
-    read one key at a time, so they are left None here: write_keys reads those of the old keys it
-    keeps, from the same F-curve, before it replaces them."""
-    kps = fcurve.keyframe_points if fcurve is not None else ()
-    out = {"source": np.arange(len(kps)).reshape(-1, 1)}
-    for name, n, dtype in BULK:
-        a = np.empty(len(kps) * n, dtype=dtype)
-        if len(kps):
-            kps.foreach_get(name, a)
-        out[name] = a.reshape(len(kps), n)
-    for name in HANDLE_TYPES:
-        out[name] = np.full((len(kps), 1), None, dtype=object)
-    return out
+    """The F-curve's keys (None: a new curve, no keys), read as they are needed (OldKeys)."""
+    return OldKeys(fcurve)
 
 
 def _new_keys(frames, values, interpolation, template):
     """Keys at (frames, values) with this interpolation (one, or one per key); other properties as the
-    template's first key (or Blender's defaults)."""
+    template's first key (OldKeys; None, or no keys: Blender's defaults)."""
     n = len(frames)
     co = np.stack([frames, values], axis=1)
     keys = {"co": co, "handle_left": co.copy(), "handle_right": co.copy(),
             "interpolation": np.broadcast_to(np.asarray(interpolation, np.int32), (n,)).reshape(n, 1).copy()}
     for name, m, dtype in BULK:
         if name not in keys:
-            default = template[name][:1] if len(template[name]) else np.zeros((1, m), dtype)
+            default = template.rows(name, [0]) if template is not None and len(template.kps) else np.zeros((1, m), dtype)
             keys[name] = np.repeat(default, n, axis=0).astype(dtype)
     for name in HANDLE_TYPES:
         keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=object)
@@ -77,13 +98,27 @@ def with_holds(samples, values, continued, key_frames, modes):
     return samples, values, held
 
 
+MODE_CODES = {KEEP: 0, STEP: 1, STEPS: 2, SAMPLES: 3}
+
+
+def mode_codes(modes):
+    """Segment modes as small integers (MODE_CODES), for rebuilt_keys: once per target, so that each
+    channel's masks of them cost no Python step per segment."""
+    return np.fromiter((MODE_CODES[m] for m in modes), dtype=np.int8, count=len(modes))
+
+
+def _among(codes, names):
+    """(n,) bool: which of these mode codes (-1: no segment) are one of the modes `names`."""
+    return np.logical_or.reduce([codes == MODE_CODES[n] for n in names])
+
+
 def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False, fit=None, held=None):
     """The channel's new keys: old keys outside [key_frames[0], key_frames[-1]] as they were; at each key
     frame its old key where a neighbouring segment is kept (its value and handles times key_signs), or
     where the curve beyond the rebaked frames still uses it (moved to the new value, handles with it),
     else a new one; inside each SAMPLES (STEPS) segment the samples, LINEAR (CONSTANT). pin_ends: the
     end keys keep their old values (a frame range's: the rebake meets Blender there, and the curve
-    beyond must not move by a rounding). modes: (K-1,) KEEP, STEP, STEPS or SAMPLES;
+    beyond must not move by a rounding). modes: (K-1,) KEEP, STEP, STEPS or SAMPLES, as mode_codes;
     values: the channel at `samples`, which hold every key frame. An old key next to a changed
     segment gets FREE handles, so that Blender, recomputing automatic handles from its new
     neighbours, does not move them. fit (see fitted_keys): inside SAMPLES segments only the fit's keys,
@@ -92,23 +127,25 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
     eps = 1e-6
     f_old = old["co"][:, 0]
     K = len(key_frames)
-    modes = np.asarray(modes, dtype=object)
-    before, after = np.concatenate([[None], modes]), np.concatenate([modes, [None]])
+    before, after = np.concatenate([[-1], modes]), np.concatenate([modes, [-1]])
     at = np.searchsorted(samples, key_frames)
     # the old key at each key frame, where there is one
     j = np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
     match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
-    next_to_kept = (before == KEEP) | (after == KEEP)
+    next_to_kept = (before == MODE_CODES[KEEP]) | (after == MODE_CODES[KEEP])
+    ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
     beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
-    beyond[0] = (f_old < key_frames[0] - eps).any()
-    beyond[-1] |= (f_old > key_frames[-1] + eps).any()
+    beyond[0] = ahead.any()
+    beyond[-1] |= behind.any()
     dropped = np.zeros(K, bool)  # key frames the fit left out (keys of sampled motion)
     if fit is not None:
         dropped = ~fit["key"][at]
     reuse = match & (next_to_kept | beyond) & ~dropped
-    changed = np.isin(before, REBAKED) | np.isin(after, REBAKED)
+    changed = _among(before, REBAKED) | _among(after, REBAKED)
+    # where no old key stays, new keys need no template: their easing is not written (write_keys)
+    template = old if (reuse.any() or ahead.any() or behind.any()) else None
 
-    kept = {n: v[j[reuse]].copy() for n, v in old.items()}
+    kept = {n: old.rows(n, j[reuse]).copy() for n in old.names}
     pinned = np.zeros(K, bool)
     pinned[[0, -1]] = pin_ends
     shift = np.where((next_to_kept | pinned)[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
@@ -116,35 +153,35 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
         kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
     for n in HANDLE_TYPES:
         kept[n][changed[reuse]] = FREE
-    rebaked_after = np.isin(after[reuse], REBAKED)
-    kept["interpolation"][rebaked_after, 0] = np.where(np.isin(after[reuse][rebaked_after], (STEP, STEPS)),
+    rebaked_after = _among(after[reuse], REBAKED)
+    kept["interpolation"][rebaked_after, 0] = np.where(_among(after[reuse][rebaked_after], (STEP, STEPS)),
                                                        CONSTANT, LINEAR)
 
     fresh = ~reuse & ~dropped
-    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(np.isin(after[fresh], (STEP, STEPS)),
-                                                                       CONSTANT, LINEAR), old)
+    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(_among(after[fresh], (STEP, STEPS)),
+                                                                       CONSTANT, LINEAR), template)
     # the samples strictly inside each SAMPLES or STEPS segment
     seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
     inner = np.ones(len(samples), bool)
     inner[at] = False
     inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
     if K > 1:
-        inner &= np.isin(modes[seg], (SAMPLES, STEPS))
+        inner &= _among(modes[seg], (SAMPLES, STEPS))
         if fit is not None:
-            inner &= (modes[seg] == STEPS) | fit["key"]
+            inner &= (modes[seg] == MODE_CODES[STEPS]) | fit["key"]
     hold = held if held is not None else np.zeros(len(samples), bool)
-    inside = _new_keys(samples[inner], values[inner], np.where((modes[seg[inner]] == STEPS) | hold[inner], CONSTANT,
-                                                               LINEAR) if K > 1 else LINEAR, old)
+    held_in = (modes[seg[inner]] == MODE_CODES[STEPS]) | hold[inner] if K > 1 else np.zeros(inner.sum(), bool)
+    inside = _new_keys(samples[inner], values[inner], np.where(held_in, CONSTANT, LINEAR), template)
 
-    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old}
+    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old.names}
     if fit is not None:
         _fitted_handles(middle, samples, fit)
         middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]) + len(at_keys["co"]), bool),
                                                 hold[inner]]), 0] = CONSTANT
     order = np.argsort(middle["co"][:, 0], kind="stable")
-    parts = [{n: v[f_old < key_frames[0] - eps] for n, v in old.items()}, {n: v[order] for n, v in middle.items()},
-             {n: v[f_old > key_frames[-1] + eps] for n, v in old.items()}]
-    return {n: np.concatenate([p[n] for p in parts]) for n in old}
+    parts = [{n: old.rows(n, ahead) for n in old.names}, {n: v[order] for n, v in middle.items()},
+             {n: old.rows(n, behind) for n in old.names}]
+    return {n: np.concatenate([p[n] for p in parts]) for n in old.names}
 
 
 def _fitted_handles(keys, samples, fit):
@@ -237,16 +274,21 @@ def write_keys(fcurve, keys):
         col = keys[name][:, 0]
         for i in np.flatnonzero(np.equal(col, None)):
             col[i] = getattr(kps[int(source[i])], name)
+    # every handle automatic (new keys, or old ones that were): fcurve.update() places them all
+    automatic = all((keys[name][:, 0] == DEFAULT_HANDLE).all() for name in HANDLE_TYPES)
     kps.clear()
     kps.add(len(keys["co"]))
     for name, _, _ in BULK:
         if name in EASING and not (source >= 0).any():
             continue  # all new LINEAR keys: Blender's defaults serve
+        if name in ("handle_left", "handle_right") and automatic:
+            continue
         kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
-    for name in HANDLE_TYPES:
-        for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
-            setattr(kps[int(i)], name, keys[name][i, 0])
-    for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them
-        kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
+    if not automatic:
+        for name in HANDLE_TYPES:
+            for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
+                setattr(kps[int(i)], name, keys[name][i, 0])
+        for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them
+            kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
     fcurve.update()
     return len(keys["co"])

@@ -34,9 +34,11 @@ def write_plot(report, path, count=3):
         ax.plot(mid, s["speed_rebaked_deg_per_frame"], color="#1864ab", lw=1.2,
                 label=f"rebaked ({_corner(c['max_corner_rebaked'])})")
         # the keys' lines in one collection (a line each takes seconds on a rig keyed every frame), full
-        # height whatever the speeds' scale, and left out of it
-        ax.add_collection(LineCollection([[(k, 0), (k, 1)] for k in s["key_frames"]], colors="0.8", linewidths=0.6,
-                                         zorder=0, transform=ax.get_xaxis_transform()), autolim=False)
+        # height whatever the speeds' scale, and left out of it and of the layout (inside the axes anyway)
+        keys = LineCollection([[(k, 0), (k, 1)] for k in s["key_frames"]], colors="0.8", linewidths=0.6, zorder=0,
+                              transform=ax.get_xaxis_transform())
+        keys.set_in_layout(False)
+        ax.add_collection(keys, autolim=False)
         for n, k in enumerate(s["long_way_segments_at"]):
             ax.axvspan(k, s["key_frames"][s["key_frames"].index(k) + 1], color="#fab005", alpha=0.5, zorder=0,
                        label="Blender turns the long way (keys of opposite sign)" if n == 0 else None)

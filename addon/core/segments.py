@@ -65,11 +65,14 @@ def moving_channels(frames, path, values):
     """(K-1, C) bool: whether each channel changes anywhere in each segment [frames[k], frames[k+1]]
     (path (P,) frames holding every key frame, values (P, C) there)."""
     at = np.searchsorted(path, frames)
+    if len(frames) < 2:
+        return np.zeros((0, values.shape[1]), bool)
     seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, len(frames) - 2)
     # a path frame differs from its segment's first key; the next key counts for the segment before it
     differs = values != values[at[seg]]
-    out = np.zeros((len(frames) - 1, values.shape[1]), bool)
-    np.logical_or.at(out, seg, differs)
+    starts = at[:-1].copy()  # path is sorted: each segment's frames are one run (any before the first key in the first)
+    starts[0] = 0
+    out = np.logical_or.reduceat(differs, starts, axis=0)
     ends = at[1:]  # the next key's value against the segment's first
     out |= values[ends] != values[at[:-1]]
     return out

@@ -45,9 +45,12 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
     r.path_progress.assign(P, nan);
-    auto unit = [&](std::size_t p) { return Quat(Eigen::Map<const Quat>(pq + 4 * p).stableNormalized()); };
+    std::vector<Quat> units(P);  // each path quaternion normalized once: a path is read many times over
+    for (std::size_t p = 0; p < P; ++p) units[p] = Eigen::Map<const Quat>(pq + 4 * p).stableNormalized();
+    auto unit = [&](std::size_t p) -> const Quat& { return units[p]; };
     auto between = [&](std::size_t p, std::size_t q) {  // the angle, accurate for tiny ones too, unlike acos of the dot
-        const Quat a = unit(p), b = quat::aligned(unit(q), a);
+        const Quat& a = unit(p);
+        const Quat b = quat::aligned(unit(q), a);
         return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
     };
     r.key_speed.assign(K, 0.0);
@@ -59,14 +62,16 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         if (at[k] + 1 < P) sum += between(at[k], at[k] + 1) / (pt[at[k] + 1] - pt[at[k]]), ++sides;
         r.key_speed[k] = sides ? sum / sides : 0.0;
     }
+    std::vector<Vec3> rv;  // per segment, reused
+    std::vector<double> travelled;
     for (std::size_t k = 0; k < segs; ++k) {
         const std::size_t a = at[k], b = at[k + 1];
         const Quat qa = unit(a), inv = quat::conjugate(qa);
         // the path's rotation vector from key k, followed continuously
-        std::vector<Vec3> rv(b - a + 1, Vec3::Zero());
+        rv.assign(b - a + 1, Vec3::Zero());
         Quat prev = qa;
         for (std::size_t p = a + 1; p <= b; ++p) {
-            const Quat q = unit(p);
+            const Quat& q = unit(p);
             if (std::abs(q.dot(prev)) < std::cos(so3::pi / 8)) r.coarse[k] = 1;  // more than 45 degrees
             prev = q;
             rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, q)), rv[p - a - 1]);
@@ -101,7 +106,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         // the angle travelled, counted back where the channels go back along their chord beyond a key
         // (an overshoot returning, an anticipation): between the keys a path that turns aside while
         // some channels already settle still moves on
-        std::vector<double> travelled(b - a + 1, 0.0);
+        travelled.assign(b - a + 1, 0.0);
         for (std::size_t p = a + 1; p <= b; ++p) {
             const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
             const double now = p == b ? 1.0 : r.chord_progress[p];
