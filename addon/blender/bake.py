@@ -383,7 +383,8 @@ def fit_of(native, plan, output, options, written=None):
 def write_plan(native, plan, action, output, options):
     """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away,
     with a tolerance the report's `fit` for the target: keys, keys with a key every step, the largest
-    angle of Blender's playback of the written curves from the rebake; else None)."""
+    angle of Blender's playback of the written curves from the rebake, else None; the jumps between
+    angle sets held, write.with_holds)."""
     target = plan.target
     if output.prop != plan.prop:
         for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):
@@ -416,7 +417,7 @@ def write_plan(native, plan, action, output, options):
         if fit is not None:
             every_step += len(write.rebuilt_keys(*args, pin_ends=pin, held=held)["co"])
     if fit is None:
-        return written, baked_away, None
+        return written, baked_away, None, int(held.sum())
     # Blender's own playback of what was written, at every sample, against the rebake: fcurve.evaluate,
     # not the native model the fit chose the keys with, so that the bound is checked independently
     curves = read.rotation_curves(target, action, plan.user, output.prop)[1]
@@ -426,7 +427,7 @@ def write_plan(native, plan, action, output, options):
     measured = float(np.degrees(native.rotation_angles(played, wanted).max()))
     return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written),
                                  "keys_every_step": every_step, "max_angle_deg": round(measured, 6),
-                                 "fit_angle_deg": round(math.degrees(fit_angle), 6)}
+                                 "fit_angle_deg": round(math.degrees(fit_angle), 6)}, int(held.sum())
 
 
 def actions_of(owner):
@@ -546,7 +547,7 @@ def bake(native, targets, options, progress=None, truth=None):
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
     into, writes = output_actions(plans, outputs, options.in_place, report)
     for n, (p, o) in enumerate(zip(plans, outputs)):
-        written, baked_away, fitted = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None)
+        written, baked_away, fitted, held = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None, 0)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
             p.target.holder.rotation_mode = o.mode
             p.target.holder[ORIGINAL_MODE] = p.rotation_mode
@@ -558,6 +559,8 @@ def bake(native, targets, options, progress=None, truth=None):
             extra["modifiers_baked"] = baked_away
         if fitted:
             extra["fit"] = fitted
+        if held:
+            extra["jumps_held"] = held
         if o.prop != p.prop:
             extra["original_rotation_mode"] = p.rotation_mode
         if p.partial:
@@ -577,6 +580,9 @@ def bake(native, targets, options, progress=None, truth=None):
             notes.append(f"{t['target']}: now in quaternion rotation; its original action '{t['original_action']}' "
                          f"plays again in rotation mode {t['original_rotation_mode']} (kept in the custom property "
                          f"'{ORIGINAL_MODE}')")
+        if t.get("jumps_held"):
+            notes.append(f"{t['target']}: {t['jumps_held']} jump(s) between Euler angle sets, each held by a CONSTANT "
+                         "key 0.0125 frame before it (with --output-mode QUATERNION there are none)")
         for a, b in t.get("left_as_blender_plays", []):
             notes.append(f"{t['target']}: frames {a:g}-{b:g} of the range lie in a key segment that reaches out of it, "
                          "and stay as Blender plays them")

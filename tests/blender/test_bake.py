@@ -108,14 +108,21 @@ def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
     for path in ("location", "scale"):
         for i in range(3):
             assert after[(path, i)] == before[(path, i)]
+    steps = int(FRAMES[-1] - FRAMES[0]) + 1
     for i in range(3):
         keys = after[("rotation_euler", i)]
-        assert len(keys) == int(FRAMES[-1] - FRAMES[0]) + 1
-        assert all(k[-1] == "LINEAR" for k in keys)
+        on_steps = [k for k in keys if float.fromhex(k[0]).is_integer()]
+        assert len(on_steps) == steps and all(k[-1] == "LINEAR" for k in on_steps)
+        # and where Blender's curve passes Y = 90 degrees (in 4.x here, with its handles), a CONSTANT
+        # key just before the jump between angle sets (test_fit)
+        held = [k for k in keys if k not in on_steps]
+        assert all(k[-1] == "CONSTANT" and abs(float.fromhex(k[0]) - round(float.fromhex(k[0])) + 0.0125) < 1e-5
+                   for k in held)
+        holds = len(held)
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["totals"]["targets"] == 1 and report["targets"][0]["key_frames"] == len(FRAMES)
     assert report["targets"][0]["keys_read"] == 3 * len(FRAMES)  # F-curve points, as those written
-    assert report["targets"][0]["keys_written"] == 3 * (int(FRAMES[-1] - FRAMES[0]) + 1)
+    assert report["targets"][0]["keys_written"] == 3 * (steps + holds)
 
 
 def test_pose_mode_bakes_the_selected_bones_only():

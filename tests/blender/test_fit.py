@@ -257,11 +257,13 @@ def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, toleranc
     # channels jump there, and Blender, interpolating each channel, would play neither rotation
     obs = [o for o in scenes.hand_keyed_scene() if o.rotation_mode == "XYZ"]
     last = max(kp.co.x for o in obs for fc in channels.of(o.animation_data.action) for kp in fc.keyframe_points)
-    bake_copy(obs, tolerance=tolerance)
+    report = bake_copy(obs, tolerance=tolerance)
     frames = np.arange(1.0, last + 0.5)
     whole = scenes.playback(obs, frames)
     jumps = 0
+    held = {t["target"]: t.get("jumps_held", 0) for t in report["targets"]}
     for o, w in zip(obs, whole):
+        before = jumps
         curves = sorted((fc for fc in channels.of(o.animation_data.action) if fc.data_path == "rotation_euler"),
                         key=lambda fc: fc.array_index)
         values = [Euler([fc.evaluate(f) for fc in curves], "XYZ") for f in frames]
@@ -278,6 +280,8 @@ def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, toleranc
             # times the frame's turn off it), and the jump's rotation held just before it
             off = max(scenes.angle(q, w[f]) + scenes.angle(q, w[f + 1]) - turn for q in played)
             assert off < 0.25 * turn
-            held = scenes.playback([o], [frames[f + 1] - 0.005])[0][0]
-            assert math.degrees(scenes.angle(held, w[f + 1])) < 1e-3
+            just_before = scenes.playback([o], [frames[f + 1] - 0.005])[0][0]
+            assert math.degrees(scenes.angle(just_before, w[f + 1])) < 1e-3
+        assert held[o.name] == jumps - before  # the report counts them
     assert jumps >= 5
+    assert any("jump(s) between Euler angle sets" in n for n in report["notes"])
