@@ -15,10 +15,19 @@ def rotation_curves(target, action, user, prop=None):
     return prop, [fcurves.find(action, user, path, i) for i in range(n)]
 
 
+def key_array(keyframe_points, name, width=1, dtype=float):
+    """A key property of every key, (N, width), in bulk. Floats pass through a float32 buffer, as
+    Blender stores them: foreach_get copies a buffer of the property's own type directly, and any
+    other element by element (6x slower measured here); float64 holds each float32 exactly."""
+    n = len(keyframe_points)
+    a = np.empty(n * width, dtype=np.float32 if dtype is float else dtype)
+    if n:
+        keyframe_points.foreach_get(name, a)
+    return a.astype(dtype, copy=False).reshape(n, width)
+
+
 def key_frames(fcurve):
-    co = np.empty(2 * len(fcurve.keyframe_points))
-    fcurve.keyframe_points.foreach_get("co", co)
-    return co[0::2]
+    return key_array(fcurve.keyframe_points, "co", 2)[:, 0]
 
 
 class ChannelValues:
@@ -72,19 +81,14 @@ def modelled_keys(fcurve):
     codes = interpolations(fcurve)
     if not ((codes >= 0) & (codes <= BEZIER)).all():
         return None
-    arrays = []
-    for name in ("co", "handle_left", "handle_right") if (codes == BEZIER).any() else ("co",):
-        a = np.empty(2 * n)
-        fcurve.keyframe_points.foreach_get(name, a)
-        arrays.append(a.reshape(n, 2))
+    arrays = [key_array(fcurve.keyframe_points, name, 2)
+              for name in (("co", "handle_left", "handle_right") if (codes == BEZIER).any() else ("co",))]
     co, left, right = arrays if len(arrays) == 3 else arrays * 3
     return co, left, right, codes
 
 
 def interpolations(fcurve):
-    codes = np.empty(len(fcurve.keyframe_points), dtype=np.int32)
-    fcurve.keyframe_points.foreach_get("interpolation", codes)
-    return codes
+    return key_array(fcurve.keyframe_points, "interpolation", 1, np.int32)[:, 0]
 
 
 def baked_modifiers(fcurve):

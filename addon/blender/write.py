@@ -5,6 +5,7 @@ the native fit chose (rotblend.fit_keys)."""
 import numpy as np
 
 from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
+from .read import key_array
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes,
 # except the handle types, which foreach_get does not read (it returns garbage for them in 3.4)
@@ -38,10 +39,7 @@ class OldKeys:
             if dtype is object:
                 self.arrays[name] = np.full((len(self.kps), 1), None, dtype=object)
             else:
-                a = np.empty(len(self.kps) * n, dtype=dtype)
-                if len(self.kps):
-                    self.kps.foreach_get(name, a)
-                self.arrays[name] = a.reshape(len(self.kps), n)
+                self.arrays[name] = key_array(self.kps, name, n, dtype)
         return self.arrays[name]
 
     def rows(self, name, index):
@@ -265,6 +263,12 @@ def channel_fit(fit, c):
     return {**fit, "left": fit["left"][:, c], "right": fit["right"][:, c]}
 
 
+def _buffer(a):
+    """A key property for foreach_set in the type Blender stores (float32 for floats: copied directly,
+    rounded as Blender would round a float64)."""
+    return np.ascontiguousarray(a, dtype=np.float32 if a.dtype == np.float64 else a.dtype).ravel()
+
+
 def write_keys(fcurve, keys):
     """Replaces every key of fcurve by keys ({property: (N, n) array}, with "source": the index of the
     old key each one keeps, -1 for a new one)."""
@@ -283,12 +287,12 @@ def write_keys(fcurve, keys):
             continue  # all new LINEAR keys: Blender's defaults serve
         if name in ("handle_left", "handle_right") and automatic:
             continue
-        kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
+        kps.foreach_set(name, _buffer(keys[name]))
     if not automatic:
         for name in HANDLE_TYPES:
             for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
                 setattr(kps[int(i)], name, keys[name][i, 0])
         for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them
-            kps.foreach_set(name, np.ascontiguousarray(keys[name]).ravel())
+            kps.foreach_set(name, _buffer(keys[name]))
     fcurve.update()
     return len(keys["co"])
