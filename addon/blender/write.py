@@ -156,26 +156,30 @@ def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=Fa
                                                        CONSTANT, LINEAR)
 
     fresh = ~reuse & ~dropped
-    at_keys = _new_keys(key_frames[fresh], values[at[fresh]], np.where(_among(after[fresh], (STEP, STEPS)),
-                                                                       CONSTANT, LINEAR), template)
-    # the samples strictly inside each SAMPLES or STEPS segment
+    # the new keys, all at samples (which hold every key frame), in their order: at the key frames
+    # where no old key stays, and at the samples strictly inside each SAMPLES or STEPS segment
     seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
     inner = np.ones(len(samples), bool)
     inner[at] = False
     inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
+    hold = held if held is not None else np.zeros(len(samples), bool)
+    constant = np.zeros(len(samples), bool)
     if K > 1:
         inner &= _among(modes[seg], (SAMPLES, STEPS))
         if fit is not None:
             inner &= (modes[seg] == MODE_CODES[STEPS]) | fit["key"]
-    hold = held if held is not None else np.zeros(len(samples), bool)
-    held_in = (modes[seg[inner]] == MODE_CODES[STEPS]) | hold[inner] if K > 1 else np.zeros(inner.sum(), bool)
-    inside = _new_keys(samples[inner], values[inner], np.where(held_in, CONSTANT, LINEAR), template)
+        constant[inner] = (modes[seg[inner]] == MODE_CODES[STEPS]) | hold[inner]
+    constant[at[fresh]] = _among(after[fresh], (STEP, STEPS))
+    new = inner.copy()
+    new[at[fresh]] = True
+    made = _new_keys(samples[new], values[new], np.where(constant[new], CONSTANT, LINEAR), template)
 
-    middle = {n: np.concatenate([kept[n], at_keys[n], inside[n]]) for n in old.names}
+    middle = {n: np.concatenate([kept[n], made[n]]) for n in old.names} if len(kept["co"]) else made
     if fit is not None:
         _fitted_handles(middle, samples, fit)
-        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]) + len(at_keys["co"]), bool),
-                                                hold[inner]]), 0] = CONSTANT
+        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]), bool), hold[new]]), 0] = CONSTANT
+    if middle is made and not ahead.any() and not behind.any():
+        return made  # nothing old stays (a whole bake of keys on every frame): already in order
     order = np.argsort(middle["co"][:, 0], kind="stable")
     parts = [{n: old.rows(n, ahead) for n in old.names}, {n: v[order] for n, v in middle.items()},
              {n: old.rows(n, behind) for n in old.names}]
