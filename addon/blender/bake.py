@@ -409,7 +409,7 @@ def write_plan(native, plan, action, output, options):
                 baked_away.append({"channel": f"{path}[{c}]", "modifier": m.type,
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
-        old = write.read_keys(fc if output.prop == plan.prop else None)
+        old = write.OldKeys(fc if output.prop == plan.prop else None)
         args = (old, frames, output.signs[a:b + 1], codes, samples, values[:, c])
         pin = plan.span != (0, len(plan.key_frames) - 1)
         written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c),

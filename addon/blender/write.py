@@ -1,7 +1,8 @@
 """Writing a rebaked channel into its F-curve in bulk (foreach_get/foreach_set): keys outside the
 rebaked frames stay as they were, kept segments keep their keys and handles, and rebaked segments
 get LINEAR keys at the samples (a step gets one CONSTANT key), or, with a tolerance, the BEZIER keys
-the native fit chose (rotblend.fit_keys)."""
+the native fit chose (rotblend.fit_keys); a CONSTANT key holds before each jump between Euler angle
+sets (with_holds)."""
 import numpy as np
 
 from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
@@ -23,10 +24,11 @@ REBAKED = (STEP, STEPS, SAMPLES)
 
 
 class OldKeys:
-    """An F-curve's keys before a rebake, {property: (N, n) array} with "source": each key's index, each
-    property read in bulk the first time it is asked for (a whole bake of keys on every frame keeps
-    none of them, and needs their frames alone). The handle types are left None: write_keys reads those
-    of the old keys it keeps, from the same F-curve, before it replaces them."""
+    """An F-curve's keys before a rebake (None: a new curve, no keys), {property: (N, n) array} with
+    "source": each key's index, each property read in bulk the first time it is asked for (a whole
+    bake of keys on every frame keeps none of them, and needs their frames alone). The handle types
+    are left None: write_keys reads those of the old keys it keeps, from the same F-curve, before it
+    replaces them."""
     names = ("source",) + tuple(name for name, _, _ in KEY_PROPS)
 
     def __init__(self, fcurve):
@@ -49,11 +51,6 @@ class OldKeys:
             return self[name][index]
         n, dtype = next(((n, dtype) for p, n, dtype in KEY_PROPS if p == name), (1, int))
         return np.empty((0, n), dtype=dtype)
-
-
-def read_keys(fcurve):
-    """The F-curve's keys (None: a new curve, no keys), read as they are needed (OldKeys)."""
-    return OldKeys(fcurve)
 
 
 def _new_keys(frames, values, interpolation, template):
