@@ -368,13 +368,14 @@ def written_samples(plan, output):
                             output.modes[a:b])
 
 
-def fit_of(native, plan, output, options, written=None):
+def fit_of(native, plan, output, options, sampled=None):
     """With a tolerance, the keys the plan's Output is written with (write.fitted_keys, over the
-    written samples) and the largest angle the fit measured; else (None, None)."""
+    written samples: `sampled`, or written_samples) and the largest angle the fit measured; else
+    (None, None)."""
     if not (options.tolerance > 0 and output.channels):
         return None, None
     a, b = plan.span
-    samples, values, held = written or written_samples(plan, output)
+    samples, values, held = sampled or written_samples(plan, output)
     # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision
     return write.fitted_keys(native, samples, values, output.modes[a:b], plan.key_frames[a:b + 1], output.mode,
                              math.radians(options.tolerance) * (1 - 1e-3), options.step, held)

@@ -64,9 +64,9 @@ def channel_kinds(frames, channels, moving):
 def moving_channels(frames, path, values):
     """(K-1, C) bool: whether each channel changes anywhere in each segment [frames[k], frames[k+1]]
     (path (P,) frames holding every key frame, values (P, C) there)."""
-    at = np.searchsorted(path, frames)
     if len(frames) < 2:
         return np.zeros((0, values.shape[1]), bool)
+    at = np.searchsorted(path, frames)
     seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, len(frames) - 2)
     # a path frame differs from its segment's first key; the next key counts for the segment before it
     differs = values != values[at[seg]]
