@@ -32,8 +32,8 @@ target_compile_options(rotblend_core PUBLIC ${ROTBLEND_WARNINGS} -fno-math-errno
 # The AVX2 kernel: its own file and flags, chosen at run time by a processor check.
 option(ROTBLEND_AVX2 "Build the AVX2/FMA kernel (x86-64, chosen at run time)" ON)
 if(ROTBLEND_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_sources(rotblend_core PRIVATE src/pyramid_avx2.cpp)
-  set_source_files_properties(src/pyramid_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  target_sources(rotblend_core PRIVATE src/kernels_avx2.cpp)
+  set_source_files_properties(src/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   target_compile_definitions(rotblend_core PRIVATE ROTBLEND_AVX2)
 endif()
 find_package(Threads REQUIRED)

@@ -1,6 +1,10 @@
-// rotblend::resample (one track, with or without an Intent): an InputError, or unit quaternions; and
+// rotblend::resample (one track, with or without an Intent): an InputError, or unit quaternions, the
+// vector kernels' the scalar path's to 1e-9 (the same rotations: q or -q); and
 // rotblend::scheme_speeds on the same keys: an InputError, or speeds that are numbers >= 0 (NaN where a
 // key has no curve segment on that side).
+#include <algorithm>
+#include <cmath>
+
 #include "input.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/resample.hpp"
@@ -37,6 +41,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         return 0;
     }
     fuzz::expect_unit_quats(out.data(), S);
+    if (o.simd) {
+        Options scalar = o;
+        scalar.simd = false;
+        std::vector<double> ref(4 * S);
+        resample(kt.data(), kq.data(), K, st.data(), S, scalar, ref.data(), intent);
+        for (std::size_t s = 0; s < S; ++s) {
+            double same = 0.0, opposite = 0.0;
+            for (int c = 0; c < 4; ++c) {
+                same = std::max(same, std::abs(out[4 * s + c] - ref[4 * s + c]));
+                opposite = std::max(opposite, std::abs(out[4 * s + c] + ref[4 * s + c]));
+            }
+            if (std::min(same, opposite) > 1e-9) fuzz::fail("the vector kernel differs from the scalar path", s, same);
+        }
+    }
     std::vector<double> speeds(2 * K);
     try {
         scheme_speeds(kt.data(), kq.data(), K, o, Intent{intent.turns, intent.kinds, nullptr, intent.cyclic}, speeds.data());

@@ -20,7 +20,7 @@
 #include "rotblend/weights.hpp"
 
 #ifdef ROTBLEND_AVX2
-#include "pyramid_avx2.hpp"
+#include "kernels_avx2.hpp"
 #endif
 
 namespace rotblend {
@@ -230,50 +230,63 @@ void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, 
 }
 
 #ifdef ROTBLEND_AVX2
-using Kernel8 = void (*)(const detail::PyramidSegment* const[detail::pyramid_lanes],
-                        const double[detail::pyramid_lanes], double[4 * detail::pyramid_lanes]);
+template <class Segment>
+using Kernel8 = void (*)(const Segment* const[detail::kernel_lanes], const double[detail::kernel_lanes], int,
+                         double[4], double*);
 
-// sample_all for segments given as levels of great-arc blends (detail::PyramidSegment), eight samples
-// at a time with AVX2: all three levels (pyramid8_avx2) or the first alone (arc8_avx2, a slerp);
-// holds stay scalar. Samples are written in order, each sign following the one before as it is
-// written (a second pass over the output would cost a sixth of a slerp's time in memory traffic).
-void sample_levels_avx2(const Keys& keys, const std::vector<detail::PyramidSegment>& seg, const double* st,
-                        std::size_t S, double* out, Kernel8 kernel = detail::pyramid8_avx2) {
-    constexpr int L = detail::pyramid_lanes;
-    SegmentFinder find(keys.t, keys.K);
-    const detail::PyramidSegment* lane_seg[L];
-    double lane_tau[L], lane_out[4 * L];
-    std::size_t lane_sample[L];
+// sample_all with a vector kernel over one record per segment, eight samples at a time with AVX2: the
+// pyramid's levels (pyramid8_avx2; its first alone, arc8_avx2, a slerp; squad8_avx2) or the
+// cumulative B-spline (bspline8_avx2). The kernel takes the samples' times and chains the signs itself; only the
+// holds outside the keys stay scalar, and here the samples are made unit as resample_track makes the
+// scalar path's.
+template <class Segment>
+void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double* st, std::size_t S, double* out,
+                 Kernel8<Segment> kernel) {
+    constexpr int L = detail::kernel_lanes;
+    const std::size_t K = keys.K;
+    const double first = keys.t[0], last = keys.t[K - 1];
+    SegmentFinder find(keys.t, K);
+    const Segment* lane_seg[L];
+    double lane_x[L];
+    std::size_t start = 0;  // the batch's first sample: a batch is consecutive samples
     int lanes = 0;
     Quat prev = keys.q(0);
-    auto put = [&](std::size_t s, const Quat& r) {
-        prev = quat::aligned(r, prev);
-        Eigen::Map<Quat>(out + 4 * s) = prev;
-    };
     auto flush = [&] {
         if (!lanes) return;
-        for (int l = lanes; l < L; ++l) lane_seg[l] = lane_seg[0], lane_tau[l] = lane_tau[0];  // padding
-        kernel(lane_seg, lane_tau, lane_out);
-        for (int l = 0; l < lanes; ++l) put(lane_sample[l], Eigen::Map<const Quat>(lane_out + 4 * l));
+        for (int l = lanes; l < L; ++l) lane_seg[l] = lane_seg[0], lane_x[l] = lane_x[0];  // padding
+        kernel(lane_seg, lane_x, lanes, prev.data(), out + 4 * start);
         lanes = 0;
     };
     for (std::size_t s = 0; s < S; ++s) {
-        const Place at = locate(keys, find, st[s]);
-        if (s == 0 && at.where == Place::inside) prev = keys.q(at.i);  // as in sample_all
-        if (at.where != Place::inside) {
-            flush();  // the samples before it go first
-            put(s, keys.q(at.i));
-        } else {
-            lane_seg[lanes] = &seg[at.i], lane_tau[lanes] = at.tau, lane_sample[lanes] = s;
-            if (++lanes == L) flush();
+        const double x = st[s];
+        if (x <= first || x >= last) {  // outside: the end key holds
+            flush();
+            Quat r = quat::aligned(x <= first ? keys.q(0) : keys.q(static_cast<long>(K) - 1), prev);
+            if (std::abs(r.squaredNorm() - 1.0) > 1e-14) r.normalize();
+            Eigen::Map<Quat>(out + 4 * s) = prev = r;
+            continue;
         }
+        const std::size_t i = find(x);
+        if (s == 0) prev = keys.q(static_cast<long>(i));  // as in sample_all
+        if (!lanes) start = s;
+        lane_seg[lanes] = &seg[i], lane_x[lanes] = x;
+        if (++lanes == L) flush();
     }
     flush();
 }
 
-detail::PyramidSegment levels(const std::array<Arc, 3>& arcs, const std::array<double, 6>& off,
-                              const std::array<double, 6>& inv) {
+// Where a sample's time x is on segment i's knots: knot(i) + (x - t[i]) / (t[i+1] - t[i]) (knot(i+1) - knot(i)).
+template <class Segment>
+void place(Segment& g, const Keys& keys, long i) {
+    g.t0 = keys.t[i];
+    g.knot0 = keys.knot(i);
+    g.knot_rate = (keys.knot(i + 1) - keys.knot(i)) / (keys.t[i + 1] - keys.t[i]);
+}
+
+detail::PyramidSegment levels(const Keys& keys, long i, const std::array<Arc, 3>& arcs,
+                              const std::array<double, 6>& off, const std::array<double, 6>& inv) {
     detail::PyramidSegment g;
+    place(g, keys, i);
     for (int j = 0; j < 3; ++j) {
         Eigen::Map<Quat>(g.a[j]) = arcs[j].a;
         Eigen::Map<Quat>(g.p[j]) = arcs[j].p;
@@ -282,6 +295,27 @@ detail::PyramidSegment levels(const std::array<Arc, 3>& arcs, const std::array<d
     std::copy(off.begin(), off.end(), g.off);
     std::copy(inv.begin(), inv.end(), g.inv);
     return g;
+}
+
+// The cumulative B-spline's segments (with_geodesic's bspline), for bspline8_avx2.
+std::vector<detail::BsplineSegment> bspline_segments(const Keys& keys) {
+    std::vector<detail::BsplineSegment> seg(keys.K - 1);
+    for (long i = 0; i + 1 < static_cast<long>(keys.K); ++i) {
+        detail::BsplineSegment& g = seg[i];
+        place(g, keys, i);
+        Eigen::Map<Quat>(g.q) = keys.q(i - 1);
+        for (int j = 0; j < 3; ++j) {
+            const Vec3& w = keys.w(i - 1 + j);
+            g.angle[j] = w.norm();
+            Eigen::Map<Vec3>(g.axis[j]) = g.angle[j] > 0.0 ? Vec3(w / g.angle[j]) : Vec3::Zero();
+        }
+        const double* kn = &keys.knot(i);
+        for (int k = 0; k < 6; ++k) g.knot[k] = kn[k - 2];
+        int d = 0;  // weights::bspline's denominators, in its order: knot(r + 1) - knot(r + 1 - j)
+        for (int j = 1; j <= 3; ++j)
+            for (int r = 0; r < j; ++r) g.inv[d++] = 1.0 / (kn[r + 1] - kn[r + 1 - j]);
+    }
+    return seg;
 }
 #endif
 
@@ -391,9 +425,9 @@ public:
             const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
             if (use_bezier_[i]) {
                 const double h = 1.0 / (t2 - t1);
-                seg[i] = levels(bezier_[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
+                seg[i] = levels(keys_, i, bezier_[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
             } else {
-                seg[i] = levels({arc_[i], arc_[i + 1], arc_[i + 2]}, {t0, t1, t2, t0, t1, t1},
+                seg[i] = levels(keys_, i, {arc_[i], arc_[i + 1], arc_[i + 2]}, {t0, t1, t2, t0, t1, t1},
                                 {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1),
                                  1 / (t2 - t1)});
             }
@@ -408,6 +442,24 @@ private:
     std::vector<std::array<Arc, 3>> bezier_;
     std::vector<char> use_bezier_;
 };
+
+// Squad's inner arcs, one per segment: Shoemake's inner quadrangle points, from the Catmull-Rom
+// tangent at each key: key k leaves towards s_out and arrives from s_in; with uniform knots both are
+// Shoemake's q exp(-(L+ + L-)/4). s_in, s_out carry their key's sign, so like the keys' arcs these need
+// no flip; and the outer slerp, between two moving points, must not flip (see Pyramid).
+std::vector<Arc> squad_inner_arcs(const Keys& keys) {
+    const long K = static_cast<long>(keys.K);
+    const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
+    std::vector<Quat> s_in(keys.K), s_out(keys.K);
+    for (long k = 0; k < K; ++k) {
+        const KeyTangent& t = tangent[k];
+        s_out[k] = quat::mul(keys.q(k), quat::exp(0.5 * (t.v * t.h1 - t.lp)));
+        s_in[k] = quat::mul(keys.q(k), quat::exp(-0.5 * (t.lm + t.v * t.h0)));
+    }
+    std::vector<Arc> inner(keys.K > 0 ? keys.K - 1 : 0);
+    for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1], false);
+    return inner;
+}
 
 // Calls f(eval) with the geodesic evaluator of o.scheme over these keys.
 template <class F>
@@ -459,20 +511,7 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
         }
 
         case Scheme::squad: {
-            // Shoemake's inner quadrangle points, from the Catmull-Rom tangent at each key: key k leaves
-            // towards s_out and arrives from s_in; with uniform knots both are Shoemake's
-            // q exp(-(L+ + L-)/4).
-            const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
-            std::vector<Quat> s_in(keys.K), s_out(keys.K);
-            for (long k = 0; k < K; ++k) {
-                const KeyTangent& t = tangent[k];
-                s_out[k] = quat::mul(keys.q(k), quat::exp(0.5 * (t.v * t.h1 - t.lp)));
-                s_in[k] = quat::mul(keys.q(k), quat::exp(-0.5 * (t.lm + t.v * t.h0)));
-            }
-            // s_in, s_out carry their key's sign, so like the keys' arcs these need no flip; and the outer
-            // slerp, between two moving points, must not flip (see Pyramid).
-            std::vector<Arc> inner(keys.K > 0 ? keys.K - 1 : 0);
-            for (long i = 0; i + 1 < K; ++i) inner[i] = Arc(s_out[i], s_in[i + 1], false);
+            const std::vector<Arc> inner = squad_inner_arcs(keys);
             return f([&](long i, double u, double) {
                 return Arc(arc[i + 1](u), inner[i](u), false)(2.0 * u * (1.0 - u));
             });
@@ -542,26 +581,36 @@ void chain_signs(double* out, std::size_t S, Quat prev) {
 }
 
 // A track that is one run of curve segments, timed by the scheme: the whole-track path, with the
-// vector kernel where there is one.
-void resample_plain(const Track& tr, const double* st, std::size_t S, const Options& o, double* out) {
+// vector kernel where there is one. Returns whether the samples are unit already (the kernel's are).
+bool resample_plain(const Track& tr, const double* st, std::size_t S, const Options& o, double* out) {
     const Keys keys(tr, 0, tr.t.size() - 1, o, End::natural, End::natural);
 #ifdef ROTBLEND_AVX2
-    const bool linear = o.scheme == Scheme::linear;
-    if (o.method == Method::geodesic && (linear || o.scheme == Scheme::catmull_rom) && o.simd && simd_available()) {
+    if (o.method == Method::geodesic && o.scheme != Scheme::c2 && o.simd && simd_available()) {
+        if (o.scheme == Scheme::bspline) {
+            sample_avx2(keys, bspline_segments(keys), st, S, out, detail::bspline8_avx2);
+            return true;
+        }
         std::vector<Arc> arc(keys.K + 1);
         for (long j = -1; j < static_cast<long>(keys.K); ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
-        if (!linear) return sample_levels_avx2(keys, Pyramid(keys, arc).segments(), st, S, out);
-        // a slerp: the arc of each segment, at the sample's fraction of it
+        if (o.scheme == Scheme::catmull_rom) {
+            sample_avx2(keys, Pyramid(keys, arc).segments(), st, S, out, detail::pyramid8_avx2);
+            return true;
+        }
+        // a slerp on the arc of each segment at the sample's fraction of it, and for squad the inner arc
+        const std::vector<Arc> inner = o.scheme == Scheme::squad ? squad_inner_arcs(keys) : std::vector<Arc>();
         std::vector<detail::PyramidSegment> seg(keys.K - 1);
         for (long i = 0; i + 1 < static_cast<long>(keys.K); ++i) {
             const double* kn = &keys.knot(i);
             const double t1 = kn[0], h = 1.0 / (kn[1] - kn[0]);
-            seg[i] = levels({arc[i + 1], arc[i + 1], arc[i + 1]}, {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
+            const Arc& second = inner.empty() ? arc[i + 1] : inner[i];
+            seg[i] = levels(keys, i, {arc[i + 1], second, arc[i + 1]}, {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
         }
-        return sample_levels_avx2(keys, seg, st, S, out, detail::arc8_avx2);
+        sample_avx2(keys, seg, st, S, out, inner.empty() ? detail::arc8_avx2 : detail::squad8_avx2);
+        return true;
     }
 #endif
     with_evaluator(keys, o, [&](auto&& eval) { sample_all(keys, st, S, out, eval); });
+    return false;
 }
 
 // Any track: each sample is placed in its segment, at the fraction of it that its time or the
@@ -651,10 +700,12 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
     }
     const bool all_curve = std::all_of(tr.kind.begin(), tr.kind.end(), [](Kind k) { return k == Kind::curve; });
     const bool cyclic = intent.cyclic && *intent.cyclic;
+    bool unit = false;
     if (all_curve && !tr.split && !intent.progress && !cyclic)
-        resample_plain(tr, st, S, o, out);
+        unit = resample_plain(tr, st, S, o, out);
     else
         resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
+    if (unit) return;
     // A cubic pyramid over very uneven knots extrapolates its slerps far past their arcs, and their
     // rounding leaves the norm up to ~1e-11 off (found by the fuzzer): such samples are normalized,
     // the others (off by rounding alone) left bit for bit as they are.

@@ -281,13 +281,13 @@ TEST(Resample, MovingPointsAreNeverFlippedSoNoSchemeJumps) {
 TEST(Resample, VectorKernelMatchesTheScalarPath) {
     if (!simd_available()) GTEST_SKIP() << "no AVX2/FMA here: only the scalar path runs";
     std::mt19937_64 rng(31);
-    for (int n = 0; n < 6; ++n) {  // pyramid, spherical-Bezier and slerp segments, smooth and wild keys
+    for (int n = 0; n < 6; ++n) {  // pyramid, spherical-Bezier, slerp, B-spline and squad segments, smooth and wild keys
         const Track tr = random_track(rng, 12, n % 2 ? 2.9 : 0.6);
         std::vector<double> st;
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.0137) st.push_back(t);
         // in any order, holds among the others (each sample's sign follows the one before in this order)
         if (n >= 3) std::shuffle(st.begin(), st.end(), rng);
-        for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear})
+        for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad})
             for (Knots k : {Knots::uniform, Knots::time}) {
                 Options o{Method::geodesic, scheme, k, euler::Order::XYZ};
                 const std::vector<Quat> fast = run(tr, st, o);
