@@ -1,5 +1,6 @@
 // rotblend::fcurve (Blender's evaluation of an F-curve's keys, as evaluate_fcurve takes them): an
-// InputError, or a finite value at every frame. (An error where Blender itself would play no number.)
+// InputError, or a finite value at every frame (an error where Blender itself would play no number),
+// the same bits at every frame in any order as the curve at that frame alone.
 #include "input.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/fcurve.hpp"
@@ -34,6 +35,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::vector<fcurve::Key> keys = fcurve::stored_keys(co.data(), left.data(), right.data(), interpolation.data(), K);
         const std::vector<double> y = fcurve::evaluate(keys, frames.data(), F, linear);
         fuzz::expect_finite(y.data(), F, "a value is not finite");
+        for (std::size_t f = 0; f < F; ++f)
+            if (y[f] != fcurve::evaluate(keys.data(), K, static_cast<float>(frames[f]), linear))
+                fuzz::fail("the frames' evaluation differs from one frame's", f, y[f]);
     } catch (const InputError&) {
         return 0;
     }

@@ -111,15 +111,12 @@ float bezier(const Key& a, const Key& b, float x) {
     return d0 + t * d1 + t * t * d2 + t * t * t * d3;
 }
 
-float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolation) {
-    if (x <= keys[0].x) return extrapolate(keys, n, x, linear_extrapolation, true);
-    if (keys[n - 1].x <= x) return extrapolate(keys, n, x, linear_extrapolation, false);
-    // the first key after x; a key within Blender's threshold of x is x's own
-    std::size_t lo = 0, hi = n - 1;
-    while (hi - lo > 1) {
-        const std::size_t mid = lo + (hi - lo) / 2;
-        (keys[mid].x <= x ? lo : hi) = mid;
-    }
+namespace {
+
+// The curve at x inside its keys (keys[0].x < x < keys[n-1].x), lo the last key at or before x.
+float evaluate_inside(const Key* keys, float x, std::size_t lo) {
+    const std::size_t hi = lo + 1;
+    // a key within Blender's threshold of x is x's own
     for (std::size_t k : {lo, hi}) {
         const float d = x > keys[k].x ? x - keys[k].x : keys[k].x - x;
         if (d <= on_key) return keys[k].y;
@@ -130,6 +127,23 @@ float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolatio
     if (a.interpolation == Interpolation::constant || duration == 0.0f) return a.y;
     if (a.interpolation == Interpolation::linear) return (b.y - a.y) * (x - a.x) / duration + a.y;
     return bezier(a, b, x);
+}
+
+// The last key at or before x, keys[0].x < x < keys[n-1].x: a binary search between lo and hi.
+std::size_t last_key_before(const Key* keys, float x, std::size_t lo, std::size_t hi) {
+    while (hi - lo > 1) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        (keys[mid].x <= x ? lo : hi) = mid;
+    }
+    return lo;
+}
+
+}  // namespace
+
+float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolation) {
+    if (x <= keys[0].x) return extrapolate(keys, n, x, linear_extrapolation, true);
+    if (keys[n - 1].x <= x) return extrapolate(keys, n, x, linear_extrapolation, false);
+    return evaluate_inside(keys, x, last_key_before(keys, x, 0, n - 1));
 }
 
 namespace {
@@ -163,9 +177,21 @@ std::vector<Key> stored_keys(const double* co, const double* left, const double*
 std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames, std::size_t n, bool linear) {
     std::vector<double> out(n);
     const auto at = [](std::size_t f) { return "frames[" + std::to_string(f) + "]"; };
+    const Key* k = keys.data();
+    const std::size_t K = keys.size();
+    std::size_t lo = 0;  // the last key at or before the frame before: sorted frames step from it
     for (std::size_t f = 0; f < n; ++f) {
         if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
-        out[f] = evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear);
+        const float x = static_cast<float>(frames[f]);
+        if (x <= k[0].x || k[K - 1].x <= x) {
+            out[f] = evaluate(k, K, x, linear);
+        } else {
+            // the same key as a search from the ends finds (the last at or before x is one key)
+            if (k[lo].x > x) lo = 0;
+            for (int step = 0; step < 4 && k[lo + 1].x <= x; ++step) ++lo;
+            if (k[lo + 1].x <= x) lo = last_key_before(k, x, lo, K - 1);
+            out[f] = evaluate_inside(k, x, lo);
+        }
         if (!std::isfinite(out[f]))
             throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
                              "segment's cubic overflows single precision)");
