@@ -1,5 +1,5 @@
 """rotblend.resample against scipy on the same work, in one run: 1,000 keys, 1,000,000 samples, one
-thread. Prints the median of several runs of each and the ratio. Speed is shown here, never asserted
+thread. Prints the medians of several runs of each, run in turn, and the median ratio. Speed is shown here, never asserted
 in a test.
 
     python3 native/bench/resample_vs_scipy.py [--repeat N] [--samples S]
@@ -17,13 +17,18 @@ sys.path.insert(0, os.environ.get("ROTBLEND_PYTHON_DIR", os.path.join(os.path.di
 import rotblend  # noqa: E402
 
 
-def median_seconds(f, repeat):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+def seconds(f):
+    t = time.perf_counter()
+    f()
+    return time.perf_counter() - t
+
+
+def interleaved(ours, theirs, repeat):
+    """Median times of ours and theirs, run in turn so that both meet the same load on this noisy
+    machine, and the median of the runs' ratios."""
+    pairs = [(seconds(ours), seconds(theirs)) for _ in range(repeat)]
+    return (statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs),
+            statistics.median(p[1] / p[0] for p in pairs))
 
 
 def main():
@@ -53,11 +58,12 @@ def main():
          lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "c2"),
          lambda: RotationSpline(key_times, rots)(samples)),
     ]
-    print(f"{a.keys} keys, {a.samples} samples, one thread, median of {a.repeat} runs")
+    print(f"{a.keys} keys, {a.samples} samples, one thread, medians of {a.repeat} runs, each of ours beside one of "
+          "the peer's (ratio: the median of the runs' ratios)")
     print(f"{'rotblend':22} {'ms':>8}   {'peer':22} {'ms':>8}   {'ratio':>6}")
     for name, peer, ours, theirs in rows:
-        t_ours, t_peer = median_seconds(ours, a.repeat), median_seconds(theirs, a.repeat)
-        print(f"{name:22} {1e3 * t_ours:8.1f}   {peer:22} {1e3 * t_peer:8.1f}   {t_peer / t_ours:5.1f}x")
+        t_ours, t_peer, ratio = interleaved(ours, theirs, a.repeat)
+        print(f"{name:22} {1e3 * t_ours:8.1f}   {peer:22} {1e3 * t_peer:8.1f}   {ratio:5.1f}x")
 
 
 if __name__ == "__main__":
