@@ -1,7 +1,7 @@
 // The vector kernels of the geodesic schemes, eight samples at once with AVX2 and FMA: the
 // Barry-Goldman pyramid of slerps (catmull_rom), its first level alone (a slerp: linear), Shoemake's
-// squad (squad) and the cumulative B-spline (bspline). Internal to the engine: resample.cpp prepares one segment record per
-// segment and calls these only where the processor has both (avx2_available).
+// squad (squad) and the cumulative B-spline (bspline). Internal to the engine: resample.cpp prepares
+// one segment record per segment and calls these only where the processor has both (avx2_available).
 //
 // kernels_avx2.cpp is compiled with -mavx2 -mfma, so it includes nothing with inline functions that
 // other files also compile (Eigen, rotblend's headers): the linker could otherwise keep its AVX copy.
@@ -35,7 +35,8 @@ void pyramid8_avx2(const PyramidSegment* const segs[kernel_lanes], const double 
 void arc8_avx2(const PyramidSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes,
                double prev[4], double* out);
 
-// Shoemake's squad: A0 and A1 at the same u, then the blend of the two at 2 u (1 - u).
+// Shoemake's squad: A0 (the keys' arc) and A1 (the inner arc) at the segment's u, then the blend of
+// the two at 2 u (1 - u).
 void squad8_avx2(const PyramidSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes,
                  double prev[4], double* out);
 
