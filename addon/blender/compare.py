@@ -20,14 +20,12 @@ def analyse(native, plans, options):
 
 def segment_counts(plan):
     """How many key segments the bake kept as Blender plays them, and why, and how many it rebaked."""
-    c = {"kept": int(plan.keep.sum()), "rebaked_linear": 0, "rebaked_curve": 0, "mixed_at": [],
-         "untracked_turn_at": [float(f) for f in plan.key_frames[:-1][~plan.tracked]]}
-    for k, (kind, keep) in enumerate(zip(plan.channel_kinds, plan.keep)):
-        if kind == "mixed":
-            c["mixed_at"].append(float(plan.key_frames[k]))
-        if not keep:
-            c["rebaked_linear" if kind == "linear" else "rebaked_curve"] += 1
-    return c
+    kinds, keep = np.asarray(plan.channel_kinds, dtype=object), np.asarray(plan.keep, dtype=bool)
+    linear = kinds == "linear"
+    starts = plan.key_frames[:-1]
+    return {"kept": int(keep.sum()), "rebaked_linear": int((~keep & linear).sum()),
+            "rebaked_curve": int((~keep & ~linear).sum()), "mixed_at": starts[kinds == "mixed"].tolist(),
+            "untracked_turn_at": starts[~plan.tracked].tolist()}
 
 
 def entry(plan, m, **extra):
@@ -60,9 +58,11 @@ def _worst(values):
 
 
 def linear_only(plan, ratios):
-    """Per-segment max/min speed, kept for LINEAR segments only: there constant speed is what the keys
-    ask for; elsewhere a speed that varies is the animator's easing (or a mocap elbow reversing)."""
-    return [float(r) if kind == "linear" else None for r, kind in zip(ratios, plan.channel_kinds)]
+    """Per-segment max/min speed, kept for LINEAR segments only (NaN elsewhere): there constant speed is
+    what the keys ask for; elsewhere a speed that varies is the animator's easing (or a mocap elbow
+    reversing)."""
+    ratios = np.asarray(ratios, dtype=float)
+    return np.where(np.asarray(plan.channel_kinds, dtype=object)[:len(ratios)] == "linear", ratios, np.nan)
 
 
 def summary(plan, m):

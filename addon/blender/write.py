@@ -99,7 +99,13 @@ MODE_CODES = {KEEP: 0, STEP: 1, STEPS: 2, SAMPLES: 3}
 def mode_codes(modes):
     """Segment modes as small integers (MODE_CODES), for rebuilt_keys: once per target, so that each
     channel's masks of them cost no Python step per segment."""
-    return np.fromiter((MODE_CODES[m] for m in modes), dtype=np.int8, count=len(modes))
+    names = np.asarray(modes, dtype=object)
+    codes = np.full(len(names), -1, dtype=np.int8)
+    for name, code in MODE_CODES.items():
+        codes[names == name] = code
+    if (codes < 0).any():
+        raise ValueError(f"no segment mode {names[codes < 0][0]!r} (expected one of {', '.join(MODE_CODES)})")
+    return codes
 
 
 def _among(codes, names):
