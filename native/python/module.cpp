@@ -491,7 +491,7 @@ py::array_t<double> evaluate_fcurve(const py::handle& co, const py::handle& hand
 py::array_t<double> rotation_angles(const py::handle& a, const py::handle& b) {
     const Array x = unit_quats(a, "a", -1), y = unit_quats(b, "b", x.shape(0));
     py::array_t<double> out(x.shape(0));
-    for (py::ssize_t n = 0; n < x.shape(0); ++n) out.mutable_data()[n] = rotblend::metrics::rotation_angle(x.data() + 4 * n, y.data() + 4 * n);
+    rotblend::metrics::rotation_angles(x.data(), y.data(), static_cast<std::size_t>(x.shape(0)), out.mutable_data());
     return out;
 }
 

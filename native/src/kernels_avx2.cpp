@@ -33,6 +33,7 @@ ROTBLEND_LANEWISE(div, _mm256_div_pd)
 ROTBLEND_LANEWISE(min, _mm256_min_pd)
 ROTBLEND_LANEWISE(max, _mm256_max_pd)
 ROTBLEND_LANEWISE(bit_xor, _mm256_xor_pd)
+ROTBLEND_LANEWISE(bit_and, _mm256_and_pd)
 #undef ROTBLEND_LANEWISE
 
 inline V fma(const V& a, const V& b, const V& c) {  // a b + c
@@ -156,6 +157,18 @@ __attribute__((always_inline)) inline Q slerp(const Q& a, const Q& b, const V& w
 bool avx2_available() { return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"); }
 
 namespace {
+
+// Four quaternions' w x y z rows in memory to component vectors (lanes of group n).
+inline void load_rows(const double* in, int n, Q& c) {
+    const __m256d r0 = _mm256_loadu_pd(in), r1 = _mm256_loadu_pd(in + 4), r2 = _mm256_loadu_pd(in + 8),
+                  r3 = _mm256_loadu_pd(in + 12);
+    const __m256d wx02 = _mm256_permute2f128_pd(r0, r2, 0x20), yz02 = _mm256_permute2f128_pd(r0, r2, 0x31);  // w0 x0 w2 x2, y0 z0 y2 z2
+    const __m256d wx13 = _mm256_permute2f128_pd(r1, r3, 0x20), yz13 = _mm256_permute2f128_pd(r1, r3, 0x31);
+    c.c[0].g[n] = _mm256_unpacklo_pd(wx02, wx13);  // w0 w1 w2 w3
+    c.c[1].g[n] = _mm256_unpackhi_pd(wx02, wx13);
+    c.c[2].g[n] = _mm256_unpacklo_pd(yz02, yz13);
+    c.c[3].g[n] = _mm256_unpackhi_pd(yz02, yz13);
+}
 
 // Four quaternions as component vectors (lanes of group n) to w x y z rows in memory.
 inline void store_rows(const Q& c, int n, double* out) {
@@ -317,7 +330,34 @@ void evaluate_bspline8(const BsplineSegment* const seg[kernel_lanes], const doub
     finish(r, lanes, prev, out);
 }
 
+// The angles between the rotations of eight pairs of unit quaternions (rows).
+inline void angles8(const double* a_rows, const double* b_rows, double* out) {
+    Q a, b;
+    for (int n = 0; n < G; ++n) load_rows(a_rows + 16 * n, n, a), load_rows(b_rows + 16 * n, n, b);
+    V d = mul(a.c[0], b.c[0]);
+    for (int k = 1; k < 4; ++k) d = fma(a.c[k], b.c[k], d);
+    const V flip = bit_and(compare<_CMP_LT_OQ>(d, set1(0.0)), set1(-0.0));  // the sign bit where d < 0
+    V minus = set1(0.0), plus = set1(0.0);  // |a - b|^2 and |a + b|^2, b turned to a's sign
+    for (int k = 0; k < 4; ++k) {
+        const V bk = bit_xor(b.c[k], flip);
+        const V m = sub(a.c[k], bk), p = add(a.c[k], bk);
+        minus = fma(m, m, minus), plus = fma(p, p, plus);
+    }
+    const V angle = mul(set1(4.0), atan2_upper(sqrt(minus), sqrt(plus)));
+    for (int n = 0; n < G; ++n) _mm256_storeu_pd(out + 4 * n, angle.g[n]);
+}
+
 }  // namespace
+
+void rotation_angles_avx2(const double* a, const double* b, std::size_t n, double* out) {
+    std::size_t i = 0;
+    for (; i + kernel_lanes <= n; i += kernel_lanes) angles8(a + 4 * i, b + 4 * i, out + i);
+    if (i == n) return;
+    double a_rest[4 * kernel_lanes] = {}, b_rest[4 * kernel_lanes] = {}, rest[kernel_lanes];
+    for (std::size_t j = 0; j < 4 * (n - i); ++j) a_rest[j] = a[4 * i + j], b_rest[j] = b[4 * i + j];
+    angles8(a_rest, b_rest, rest);
+    for (std::size_t j = 0; j < n - i; ++j) out[i + j] = rest[j];
+}
 
 void pyramid8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes,
                    double prev[4], double* out) {

@@ -7,6 +7,8 @@
 // other files also compile (Eigen, rotblend's headers): the linker could otherwise keep its AVX copy.
 #pragma once
 
+#include <cstddef>
+
 namespace rotblend::detail {
 
 // One segment as three levels of great-arc blends: three fixed arcs q(u) = cos(u angle) a +
@@ -53,5 +55,9 @@ struct BsplineSegment {
 // As pyramid8_avx2, for the cumulative B-spline.
 void bspline8_avx2(const BsplineSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes,
                    double prev[4], double* out);
+
+// out[i] = the angle between the rotations of unit quaternions a + 4 i and b + 4 i, i < n, as
+// metrics::rotation_angle: 4 atan2(|p - q|, |p + q|), q = b's sign turned to a's.
+void rotation_angles_avx2(const double* a, const double* b, std::size_t n, double* out);
 
 }  // namespace rotblend::detail

@@ -10,6 +10,10 @@
 #include "rotblend/quaternion.hpp"
 #include "rotblend/tracks.hpp"
 
+#ifdef ROTBLEND_AVX2
+#include "kernels_avx2.hpp"
+#endif
+
 namespace rotblend::metrics {
 namespace {
 constexpr double degrees_per_radian = 180.0 / so3::pi;
@@ -21,13 +25,20 @@ double rotation_angle(const double* a, const double* b) {
     return 4.0 * std::atan2((p - q).norm(), (p + q).norm());  // twice the angle on the 3-sphere
 }
 
+void rotation_angles(const double* a, const double* b, std::size_t n, double* out) {
+#ifdef ROTBLEND_AVX2
+    if (detail::avx2_available()) return detail::rotation_angles_avx2(a, b, n, out);
+#endif
+    for (std::size_t i = 0; i < n; ++i) out[i] = rotation_angle(a + 4 * i, b + 4 * i);
+}
+
 Speed speed(const double* frames, const double* quats, std::size_t S, const double* key_frames, std::size_t K) {
     Speed out;
     if (S < 2) return out;
     out.per_interval.resize(S - 1);
+    rotation_angles(quats, quats + 4, S - 1, out.per_interval.data());
     for (std::size_t s = 0; s + 1 < S; ++s)
-        out.per_interval[s] = degrees_per_radian * rotation_angle(quats + 4 * s, quats + 4 * (s + 1)) /
-                              (frames[s + 1] - frames[s]);
+        out.per_interval[s] = degrees_per_radian * out.per_interval[s] / (frames[s + 1] - frames[s]);
     for (std::size_t s = 0; s + 2 < S; ++s) {
         const double dt = 0.5 * (frames[s + 2] - frames[s]);
         out.max_acceleration =
@@ -59,9 +70,10 @@ Speed speed(const double* frames, const double* quats, std::size_t S, const doub
 Deviation deviation(const double* a, const double* b, std::size_t S) {
     Deviation d;
     d.degrees.resize(S);
+    rotation_angles(a, b, S, d.degrees.data());
     double sum = 0.0;
     for (std::size_t s = 0; s < S; ++s) {
-        d.degrees[s] = degrees_per_radian * rotation_angle(a + 4 * s, b + 4 * s);
+        d.degrees[s] *= degrees_per_radian;
         sum += d.degrees[s];
         if (d.degrees[s] > d.max) {
             d.max = d.degrees[s];
@@ -171,13 +183,14 @@ Comparison compare(const CompareInput& in) {
     }
     if (out.keys_on_frames)
         for (auto [q, turns] : {std::pair{&b, &out.turns_blender}, std::pair{&r, &out.turns_rebaked}}) {
-            const playback::Reading rd = playback::read(in.key_frames, K, in.frames, q->data(), q->data(), 4, S, false);
+            const std::vector<double> path = playback::path_turns(in.key_frames, K, in.frames, q->data(), S);
             for (std::size_t k = 0; k + 1 < K; ++k)
-                turns->push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(rd.turns.data() + 3 * k).norm());
+                turns->push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(path.data() + 3 * k).norm());
         }
     auto fidelity = [&](const std::vector<double>& q) {
         std::vector<double> deg(q.empty() ? 0 : K);
-        for (std::size_t k = 0; k < deg.size(); ++k) deg[k] = degrees_per_radian * rotation_angle(q.data() + 4 * k, kq.data() + 4 * k);
+        rotation_angles(q.data(), kq.data(), deg.size(), deg.data());
+        for (double& d : deg) d *= degrees_per_radian;
         return deg;
     };
     out.key_fidelity_blender = fidelity(bk);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "rotblend/errors.hpp"
+#include "rotblend/metrics.hpp"
 #include "rotblend/quaternion.hpp"
 #include "rotblend/tracks.hpp"
 
@@ -12,6 +13,61 @@ namespace rotblend::playback {
 
 using quat::Quat;
 using so3::Vec3;
+
+namespace {
+
+// The path frame of each key (every key frame must be one).
+std::vector<std::size_t> key_path_frames(const double* kt, std::size_t K, const double* pt, std::size_t P) {
+    std::vector<std::size_t> at(K);
+    for (std::size_t k = 0, p = 0; k < K; ++k) {
+        while (p < P && pt[p] < kt[k]) ++p;
+        if (p == P || pt[p] != kt[k])
+            throw InputError("key_times[" + std::to_string(k) + "] = " + std::to_string(kt[k]) +
+                             " is not one of path_times (every key frame must be on the path)");
+        at[k] = p;
+    }
+    return at;
+}
+
+// The path's rotation vector from path frame a (rv[0] = 0) to b, followed continuously; coarse where a
+// step turns more than 45 degrees, not tracked where the vector jumps to another branch.
+void follow(const std::vector<Quat>& units, std::size_t a, std::size_t b, std::vector<Vec3>& rv, char& coarse,
+            char& tracked) {
+    const Quat inv = quat::conjugate(units[a]);
+    rv.assign(b - a + 1, Vec3::Zero());
+    const double cos_45 = std::cos(so3::pi / 8);  // of half the angle, on the 3-sphere
+    Quat prev = units[a];
+    for (std::size_t p = a + 1; p <= b; ++p) {
+        const Quat& q = units[p];
+        if (std::abs(q.dot(prev)) < cos_45) coarse = 1;
+        prev = q;
+        rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, q)), rv[p - a - 1]);
+        // a step of at most 45 degrees moves a followed rotation vector by well under pi/2; more is
+        // a jump to another branch
+        if ((rv[p - a] - rv[p - a - 1]).norm() > 0.5 * so3::pi) tracked = 0;
+    }
+}
+
+std::vector<Quat> normalized(const double* pq, std::size_t P) {
+    std::vector<Quat> units(P);  // each path quaternion normalized once: a path is read many times over
+    for (std::size_t p = 0; p < P; ++p) units[p] = Eigen::Map<const Quat>(pq + 4 * p).stableNormalized();
+    return units;
+}
+
+}  // namespace
+
+std::vector<double> path_turns(const double* kt, std::size_t K, const double* pt, const double* pq, std::size_t P) {
+    const std::vector<std::size_t> at = key_path_frames(kt, K, pt, P);
+    const std::vector<Quat> units = normalized(pq, P);
+    std::vector<double> turns(3 * (K ? K - 1 : 0));
+    std::vector<Vec3> rv;
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+        char coarse = 0, tracked = 1;
+        follow(units, at[k], at[k + 1], rv, coarse, tracked);
+        Eigen::Map<Vec3>(turns.data() + 3 * k) = rv.back();
+    }
+    return turns;
+}
 
 Reading read(const double* kt, std::size_t K, const double* pt, const double* pq, const double* pc, std::size_t C,
              std::size_t P, bool short_turns) {
@@ -27,15 +83,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
             throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
     }
     tracks::check_channel_values(pc, P, C, "path_channels");
-    // the path frame of each key
-    std::vector<std::size_t> at(K);
-    for (std::size_t k = 0, p = 0; k < K; ++k) {
-        while (p < P && pt[p] < kt[k]) ++p;
-        if (p == P || pt[p] != kt[k])
-            throw InputError("key_times[" + std::to_string(k) + "] = " + std::to_string(kt[k]) +
-                             " is not one of path_times (every key frame must be on the path)");
-        at[k] = p;
-    }
+    const std::vector<std::size_t> at = key_path_frames(kt, K, pt, P);
     Reading r;
     const std::size_t segs = K - 1;
     r.turns.assign(3 * segs, 0.0);
@@ -45,42 +93,26 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
     r.path_progress.assign(P, nan);
-    std::vector<Quat> units(P);  // each path quaternion normalized once: a path is read many times over
-    for (std::size_t p = 0; p < P; ++p) units[p] = Eigen::Map<const Quat>(pq + 4 * p).stableNormalized();
-    auto unit = [&](std::size_t p) -> const Quat& { return units[p]; };
-    auto between = [&](std::size_t p, std::size_t q) {  // the angle, accurate for tiny ones too, unlike acos of the dot
-        const Quat& a = unit(p);
-        const Quat b = quat::aligned(unit(q), a);
-        return 4.0 * std::atan2((a - b).norm(), (a + b).norm());
-    };
+    const std::vector<Quat> units = normalized(pq, P);
+    // step[p]: the angle from path frame p - 1 to p (metrics::rotation_angles, in bulk)
+    std::vector<double> step(P, 0.0);
+    if (P > 1) metrics::rotation_angles(units[0].data(), units[1].data(), P - 1, step.data() + 1);
     r.key_speed.assign(K, 0.0);
     for (std::size_t k = 0; k < K; ++k) {
         double sum = 0.0;
         int sides = 0;
         if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1]))
-            sum += between(at[k] - 1, at[k]) / (pt[at[k]] - pt[at[k] - 1]), ++sides;
-        if (at[k] + 1 < P) sum += between(at[k], at[k] + 1) / (pt[at[k] + 1] - pt[at[k]]), ++sides;
+            sum += step[at[k]] / (pt[at[k]] - pt[at[k] - 1]), ++sides;
+        if (at[k] + 1 < P) sum += step[at[k] + 1] / (pt[at[k] + 1] - pt[at[k]]), ++sides;
         r.key_speed[k] = sides ? sum / sides : 0.0;
     }
     std::vector<Vec3> rv;  // per segment, reused
     std::vector<double> travelled;
     for (std::size_t k = 0; k < segs; ++k) {
         const std::size_t a = at[k], b = at[k + 1];
-        const Quat qa = unit(a), inv = quat::conjugate(qa);
-        // the path's rotation vector from key k, followed continuously
-        rv.assign(b - a + 1, Vec3::Zero());
-        Quat prev = qa;
-        for (std::size_t p = a + 1; p <= b; ++p) {
-            const Quat& q = unit(p);
-            if (std::abs(q.dot(prev)) < std::cos(so3::pi / 8)) r.coarse[k] = 1;  // more than 45 degrees
-            prev = q;
-            rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, q)), rv[p - a - 1]);
-            // a step of at most 45 degrees moves a followed rotation vector by well under pi/2; more is
-            // a jump to another branch
-            if ((rv[p - a] - rv[p - a - 1]).norm() > 0.5 * so3::pi) r.tracked[k] = 0;
-        }
+        follow(units, a, b, rv, r.coarse[k], r.tracked[k]);
         const Vec3 path_turn = rv.back();
-        const Vec3 turn = short_turns ? quat::to_rotvec(quat::mul(inv, unit(b))) : path_turn;
+        const Vec3 turn = short_turns ? quat::to_rotvec(quat::mul(quat::conjugate(units[a]), units[b])) : path_turn;
         Eigen::Map<Vec3>(r.turns.data() + 3 * k) = turn;
         const double angle = turn.norm();
         if (angle <= 1e-12) {  // a hold: on the arc only where the path stands still
@@ -111,7 +143,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
             const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
             const double now = p == b ? 1.0 : r.chord_progress[p];
             const bool back = now < before && (before > 1.0 || now < 0.0);
-            travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * between(p - 1, p);
+            travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * step[p];
         }
         if (travelled.back() > 0.0)
             for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
 #include <vector>
 
 #include "rotblend/errors.hpp"
@@ -20,6 +22,35 @@ std::vector<double> about_z(const std::vector<double>& angles) {
     return q;
 }
 }  // namespace
+
+// The angles in bulk (eight at a time with AVX2) against the angle one pair at a time, and against the
+// angle of the relative rotation (2 acos |w|, well conditioned away from 0 and 180 degrees); every
+// count of pairs, so that the lanes past the last pair are exercised; pairs near 0, 90 and 180 degrees
+// and pairs of opposite signs.
+TEST(Metrics, RotationAnglesInBulkMatchOneAtATime) {
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> normal;
+    for (std::size_t n = 0; n <= 19; ++n) {
+        std::vector<double> a(4 * n), b(4 * n), bulk(n, -1.0);
+        for (std::size_t i = 0; i < n; ++i) {
+            Quat p(normal(rng), normal(rng), normal(rng), normal(rng)), d(normal(rng), normal(rng), normal(rng), normal(rng));
+            p.normalize();
+            const double scale[] = {1e-9, 1.0, so3::pi / 2, so3::pi - 1e-7};  // near 0, any, 90, near 180 degrees
+            const so3::Vec3 v = d.tail<3>().normalized() * scale[i % 4];
+            Quat q = quat::mul(p, quat::from_rotvec(v));
+            if (i % 3 == 0) q = -q;
+            std::copy(p.data(), p.data() + 4, a.begin() + 4 * i);
+            std::copy(q.data(), q.data() + 4, b.begin() + 4 * i);
+        }
+        metrics::rotation_angles(a.data(), b.data(), n, bulk.data());
+        for (std::size_t i = 0; i < n; ++i) {
+            EXPECT_NEAR(bulk[i], metrics::rotation_angle(a.data() + 4 * i, b.data() + 4 * i), 1e-15) << n << " pairs, " << i;
+            const Quat p(a.data() + 4 * i), q(b.data() + 4 * i);
+            const double w = std::min(1.0, std::abs(quat::mul(quat::conjugate(p), q)[0]));
+            if (i % 4 == 1) EXPECT_NEAR(bulk[i], 2.0 * std::acos(w), 1e-12) << n << " pairs, " << i;
+        }
+    }
+}
 
 TEST(Metrics, ConstantSpeedHasRatioOneAndNoAcceleration) {
     std::vector<double> frames, angles;

@@ -11,6 +11,10 @@ namespace rotblend::metrics {
 // Angle in radians between the rotations of two unit quaternions (q ~ -q), accurate near 0 and pi.
 double rotation_angle(const double* a, const double* b);
 
+// out[i] = rotation_angle(a + 4 i, b + 4 i), i < n: eight at a time where the processor has AVX2 and
+// FMA (to within 1e-15 of rotation_angle, whose arctangent is the C library's).
+void rotation_angles(const double* a, const double* b, std::size_t n, double* out);
+
 struct Speed {
     std::vector<double> per_interval;  // S-1: degrees per frame between consecutive samples
     double max_acceleration = 0.0;      // degrees per frame^2, between consecutive intervals

@@ -39,4 +39,8 @@ struct Reading {
 Reading read(const double* key_times, std::size_t K, const double* path_times, const double* path_quats,
              const double* path_channels, std::size_t C, std::size_t P, bool short_turns);
 
+// The turns of read (short_turns false) alone: (K-1) x 3, each segment's path followed from its key.
+std::vector<double> path_turns(const double* key_times, std::size_t K, const double* path_times,
+                               const double* path_quats, std::size_t P);
+
 }  // namespace rotblend::playback
