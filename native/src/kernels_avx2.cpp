@@ -81,14 +81,19 @@ __attribute__((always_inline)) inline V polynomial(const V& z, const double (&c)
 }
 
 // sin and cos of each lane: reduction by k pi/2 (pi/2 in three parts, exact in k * part for
-// |k| < 2^20), then Taylor series to r^15 and r^16 on |r| <= pi/4, whose first omitted terms are below
-// 5e-17: within an ulp. The angles here stay far below 1e5.
+// |k| < 2^20), then on |r| <= pi/4 sin r = r + r z S(z) and cos r = 1 + z C(z), z = r^2, polynomials
+// from scripts/kernel_polynomials.py (relative errors below 2.1e-17 and 6e-19: within an ulp, from 6
+// and 7 terms where the Taylor series needs 7 and 8). The angles here stay far below 1e5.
 __attribute__((always_inline)) inline void sincos(const V& x, V& s, V& c) {
-    static constexpr double sin_coef[] = {-1.0 / 6,      1.0 / 120,        -1.0 / 5040,          1.0 / 362880,
-                                          -1.0 / 39916800, 1.0 / 6227020800, -1.0 / 1307674368000};
-    static constexpr double cos_coef[] = {1.0,           -0.5,             1.0 / 24,           -1.0 / 720,
-                                          1.0 / 40320,   -1.0 / 3628800,   1.0 / 479001600,    -1.0 / 87178291200,
-                                          1.0 / 20922789888000};
+    static constexpr double sin_coef[] = {-0.16666666666666666,    0.008333333333330948,    -0.00019841269836758574,
+                                          2.755731610255244e-06,   -2.5051131845003624e-08, 1.5918129294866608e-10};
+    static constexpr double cos_coef[] = {-0.5,
+                                          0.04166666666666664,
+                                          -0.0013888888888880775,
+                                          2.480158729369346e-05,
+                                          -2.7557315566341895e-07,
+                                          2.0875886738047052e-09,
+                                          -1.1367998654022494e-11};
     V k;
     for (int n = 0; n < G; ++n)
         k.g[n] = _mm256_round_pd(_mm256_mul_pd(x.g[n], _mm256_set1_pd(0.6366197723675814)),
@@ -97,7 +102,7 @@ __attribute__((always_inline)) inline void sincos(const V& x, V& s, V& c) {
     r = fnma(k, set1(6.077100506303966e-11), r);
     r = fnma(k, set1(2.0222662487959506e-21), r);
     const V r2 = mul(r, r);
-    const V ps = fma(mul(polynomial(r2, sin_coef), r2), r, r), pc = polynomial(r2, cos_coef);
+    const V ps = fma(mul(polynomial(r2, sin_coef), r2), r, r), pc = fma(polynomial(r2, cos_coef), r2, set1(1.0));
     // quadrant q = k mod 4: odd q swaps sin and cos; sin is negative in q = 2, 3 and cos in q = 1, 2
     V odd, sin_sign, cos_sign;
     for (int n = 0; n < G; ++n) {
@@ -113,15 +118,17 @@ __attribute__((always_inline)) inline void sincos(const V& x, V& s, V& c) {
 
 // atan2(y, x) for y >= 0, in [0, pi], with one division: of lo = min(y, |x|) and hi = max(y, |x|),
 // t = lo / hi, or where t > tan(pi/8), t = (lo - hi) / (lo + hi) (atan t + pi/4 the same angle), so
-// |t| <= tan(pi/8); Taylor to t^39 (first omitted term below 1e-17), and the octant put back.
+// |t| <= tan(pi/8); there atan t = t + t z A(z), z = t^2, A from scripts/kernel_polynomials.py
+// (relative error below 7.2e-18, 11 terms where the Taylor series needs 19); the octant put back.
 __attribute__((always_inline)) inline V atan2_upper(const V& y, const V& x) {
     const V ax = abs(x), lo = min(y, ax), hi = max(max(y, ax), set1(1e-300));
     const V far = compare<_CMP_GT_OQ>(lo, mul(set1(0.41421356237309503), hi));
     const V t = div(select(far, lo, sub(lo, hi)), select(far, hi, add(lo, hi)));
     const V z = mul(t, t);
-    static constexpr double atan_coef[] = {-1.0 / 3,  1.0 / 5,   -1.0 / 7,  1.0 / 9,   -1.0 / 11, 1.0 / 13, -1.0 / 15,
-                                           1.0 / 17,  -1.0 / 19, 1.0 / 21,  -1.0 / 23, 1.0 / 25,  -1.0 / 27, 1.0 / 29,
-                                           -1.0 / 31, 1.0 / 33,  -1.0 / 35, 1.0 / 37,  -1.0 / 39};
+    static constexpr double atan_coef[] = {-0.3333333333333333,  0.1999999999999552,   -0.14285714284666542,
+                                           0.11111111015256361,  -0.09090904578123903, 0.07692183190826087,
+                                           -0.06664511447381948, 0.0585814891280221,   -0.0508544973794026,
+                                           0.03923165829558719,  -0.01917688711906226};
     const V p = polynomial(z, atan_coef);
     V r = fma(mul(p, z), t, t);
     r = add(r, select(far, set1(0.0), set1(0.7853981633974483)));
