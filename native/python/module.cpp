@@ -192,15 +192,13 @@ py::array_t<double> resample(const py::handle& key_times, const py::handle& key_
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
-    rotblend::validate_track(kt.data(), kq.data(), K, st.data(), S);
     IntentArrays ia;
     read_intent(ia, turns, kinds, progress, cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0), 1);
-    rotblend::validate_intent(ia.intent, kq.data(), K, S);
     py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
     double* o_ptr = out.mutable_data();
     {
         py::gil_scoped_release release;
-        rotblend::resample(kt.data(), kq.data(), K, st.data(), S, o, o_ptr, ia.intent);
+        rotblend::resample(kt.data(), kq.data(), K, st.data(), S, o, o_ptr, ia.intent);  // validates its input
     }
     return out;
 }
