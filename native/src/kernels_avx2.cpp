@@ -220,7 +220,8 @@ inline V knot_time(const Gather<Segment>& gather, const double x_in[kernel_lanes
 }
 
 // The kernels' ending: the samples made unit where rounding left them more than 1e-14 off (as
-// resample_track leaves the scalar path's), their signs chained, and the first `lanes` written.
+// resample.cpp's keep_unit leaves the scalar path's), their signs chained, and the first `lanes`
+// written.
 inline void finish(Q& c, int lanes, double prev[4], double* out) {
     V n2 = mul(c.c[0], c.c[0]);
     for (int k = 1; k < 4; ++k) n2 = fma(c.c[k], c.c[k], n2);

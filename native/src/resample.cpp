@@ -191,6 +191,14 @@ private:
     std::size_t K_, i_ = 0;
 };
 
+// A cubic pyramid over very uneven knots extrapolates its slerps far past their arcs, and their
+// rounding leaves the norm up to ~1e-11 off (found by the fuzzer): such a sample is normalized, the
+// others (off by rounding alone) are left bit for bit as they are (the vector kernels do the same).
+template <class Q>
+void keep_unit(Q& q) {
+    if (std::abs(q.squaredNorm() - 1.0) > 1e-14) q.normalize();
+}
+
 // Where a sample falls: before the first key, after the last, or inside segment i at u in [0, 1)
 // (tau: the same time on the knots' scale).
 struct Place {
@@ -236,9 +244,8 @@ using Kernel8 = void (*)(const Segment* const[detail::kernel_lanes], const doubl
 
 // sample_all with a vector kernel over one record per segment, eight samples at a time with AVX2: the
 // pyramid's levels (pyramid8_avx2; its first alone, arc8_avx2, a slerp; squad8_avx2) or the
-// cumulative B-spline (bspline8_avx2). The kernel takes the samples' times and chains the signs itself; only the
-// holds outside the keys stay scalar, and here the samples are made unit as resample_track makes the
-// scalar path's.
+// cumulative B-spline (bspline8_avx2). The kernel takes the samples' times, makes them unit
+// (keep_unit) and chains their signs itself; only the holds outside the keys stay scalar.
 template <class Segment>
 void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double* st, std::size_t S, double* out,
                  Kernel8<Segment> kernel) {
@@ -262,7 +269,7 @@ void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double
         if (x <= first || x >= last) {  // outside: the end key holds
             flush();
             Quat r = quat::aligned(x <= first ? keys.q(0) : keys.q(static_cast<long>(K) - 1), prev);
-            if (std::abs(r.squaredNorm() - 1.0) > 1e-14) r.normalize();
+            keep_unit(r);
             Eigen::Map<Quat>(out + 4 * s) = prev = r;
             continue;
         }
@@ -706,12 +713,9 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
     else
         resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
     if (unit) return;
-    // A cubic pyramid over very uneven knots extrapolates its slerps far past their arcs, and their
-    // rounding leaves the norm up to ~1e-11 off (found by the fuzzer): such samples are normalized,
-    // the others (off by rounding alone) left bit for bit as they are.
     for (std::size_t s = 0; s < S; ++s) {
         Eigen::Map<Quat> q(out + 4 * s);
-        if (std::abs(q.squaredNorm() - 1.0) > 1e-14) q.normalize();
+        keep_unit(q);
     }
 }
 
