@@ -74,8 +74,7 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
         coarse = reading["coarse"] & smooth
         if not coarse.any():
             break
-        path = segments.refine(path, frames, coarse)
-        values = channel_values.at(path)
+        path, values = channel_values.also(path, values, segments.refine(path, frames, coarse))
     return path, values, quats, reading
 
 
@@ -88,12 +87,8 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
     mode = target.rotation_mode
 
     def read_also(have, have_values, wanted):
-        """(frames, raw values, rotblend.read_playback) along have and wanted, Blender read at the new ones."""
-        new = np.setdiff1d(wanted, have)
-        at = np.union1d(have, new)
-        v = np.empty((len(at), have_values.shape[1]))
-        v[np.searchsorted(at, have)] = have_values
-        v[np.searchsorted(at, new)] = channel_values.at(new)
+        """(frames, rotblend.read_playback) along have and wanted, Blender read at the new ones."""
+        at, v = channel_values.also(have, have_values, wanted)
         return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
@@ -192,7 +187,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     key_quats = path_quats[np.searchsorted(path, frames)]
     timing = reading["path_progress"][at]
     # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
-    if timed_by_blender.any() and not np.isin(samples, frames).all():
+    if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
         timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
                                native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
                                                     knots=options.knots, order=order, turns=reading["turns"],
@@ -201,7 +196,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # every keyed channel has a key at both its ends, and the keys alone make that playback (no modifier
     # baked through): elsewhere it is baked, sample by sample
     as_blender = keep.copy()
-    shared = np.all([np.isin(frames, kf) for kf, _ in filter(None, channels)], axis=0)
+    shared = np.all([frames_mod.member(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     keep &= (shared[:-1] & shared[1:] & (not options.bake_modifiers)) | ~inside
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
     alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]

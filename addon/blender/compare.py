@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 
+from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core.checks import Refusal
 from . import bake, read
@@ -132,7 +133,7 @@ def key_rotations(native, targets):
         prop, curves = read.rotation_curves(t, ad.action, ad)
         keyed = [read.key_frames(fc) for fc in curves if fc is not None and len(fc.keyframe_points)]
         if keyed:
-            frames = np.unique(np.concatenate(keyed))
+            frames = frames_mod.union_of_key_frames(keyed)
             values = read.values_at(native, t, prop, curves, frames)
             out[t.name] = (frames, bake.channel_quats(native, t.rotation_mode, values))
     return out
@@ -181,7 +182,7 @@ def compare(native, targets, options, truth=None):
         if options.tolerance > 0:
             extra["fit"] = fit_entry(native, p, q, options)
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
-    on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if np.isin(p.samples, p.key_frames).all()]
+    on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]
     if on_keys:
         report["notes"] = [f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both "
                            "curves agree by construction: sample between the keys (step 0.25) to see sub-frame "

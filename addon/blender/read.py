@@ -2,6 +2,7 @@
 rotation channels there, as arrays."""
 import numpy as np
 
+from ..core import frames as frames_mod
 from ..core.segments import BEZIER
 from . import fcurves
 from .targets import CHANNELS
@@ -63,6 +64,20 @@ class ChannelValues:
                     self.keys[c] = None  # Blender's own evaluation, from here on
             out[:, c] = [fc.evaluate(f) for f in frames] if fc is not None else self.static[c]
         return out
+
+    def also(self, have, have_values, wanted):
+        """(frames, values): along the union of the sorted frames `have`, whose values are given, and
+        `wanted`, read at the new ones only (each frame's value is its own: the same as reading all)."""
+        at = frames_mod.union(have, wanted)
+        if len(at) == len(have):
+            return have, have_values
+        old = np.searchsorted(at, have)
+        new = np.ones(len(at), bool)
+        new[old] = False
+        values = np.empty((len(at), have_values.shape[1]))
+        values[old] = have_values
+        values[new] = self.at(at[new])
+        return at, values
 
 
 def values_at(native, target, prop, curves, frames):

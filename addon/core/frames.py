@@ -2,9 +2,26 @@
 import numpy as np
 
 
+def union(*arrays):
+    """The sorted union of arrays, as np.union1d; sorted ones merge in linear time rather than sort
+    (np.union1d's sort, per target and channel, adds up on a large rig)."""
+    out = np.concatenate([np.ravel(a) for a in arrays]) if arrays else np.empty(0)
+    out.sort(kind="stable")  # timsort: sorted runs merge in linear time
+    return out[np.concatenate([[True], out[1:] != out[:-1]])] if len(out) else out
+
+
+def member(frames, of):
+    """(len(frames),) bool: which frames are among the sorted frames `of` (as np.isin, by search)."""
+    frames = np.asarray(frames, float)
+    if not len(of):
+        return np.zeros(len(frames), bool)
+    i = np.minimum(np.searchsorted(of, frames), len(of) - 1)
+    return of[i] == frames
+
+
 def union_of_key_frames(per_channel):
     """Sorted union of the key frames of several channels."""
-    return np.unique(np.concatenate([np.asarray(f, float) for f in per_channel])) if per_channel else np.empty(0)
+    return union(*(np.asarray(f, float) for f in per_channel))
 
 
 def in_range(frames, start=None, end=None):
@@ -31,8 +48,8 @@ def sample_count(origin, start, end, step):
 def grid(origin, start, end, step):
     """origin + n * step for every n that falls in [start, end], and start and end themselves."""
     n0 = int(np.ceil((start - origin) / step - 1e-9))
-    return np.union1d(origin + step * np.arange(n0, n0 + sample_count(origin, start, end, step), dtype=float),
-                      [start, end])
+    return union(origin + step * np.arange(n0, n0 + sample_count(origin, start, end, step), dtype=float),
+                 [start, end])
 
 
 def partial_segments(frames, span, start, end):

@@ -14,6 +14,8 @@ the F-curves'. A segment is
 """
 import numpy as np
 
+from .frames import member, union
+
 # Blender's keyframe interpolation, as foreach_get reads it
 CONSTANT, LINEAR, BEZIER = 0, 1, 2
 # rotblend.resample's segment kinds
@@ -133,12 +135,12 @@ def with_keys(samples, frames):
     """The sample frames with every key frame inside their range added: keys stay keys. A sample
     nearer a key than KEY_GAP is left out, so that Blender never merges it into the key."""
     inside = frames[(frames >= samples[0] - 1e-9) & (frames <= samples[-1] + 1e-9)]
-    out = np.union1d(samples, inside)
+    out = union(samples, inside)
     if not len(inside):
         return out
     i = np.clip(np.searchsorted(inside, out), 1, len(inside) - 1) if len(inside) > 1 else np.zeros(len(out), int)
     near = np.minimum(np.abs(out - inside[i]), np.abs(out - inside[np.maximum(i - 1, 0)])) < KEY_GAP
-    return out[np.isin(out, inside) | ~near]
+    return out[member(out, inside) | ~near]
 
 
 def inside_every_segment(samples, frames, where):
@@ -148,7 +150,7 @@ def inside_every_segment(samples, frames, where):
     k = np.searchsorted(samples, frames)
     sparse = np.flatnonzero((np.diff(k) < 3) & where)  # the keys are samples: fewer than two between them
     h = frames[sparse + 1] - frames[sparse]
-    return np.union1d(samples, np.concatenate([frames[sparse] + h / 3, frames[sparse] + 2 * h / 3]))
+    return union(samples, frames[sparse] + h / 3, frames[sparse] + 2 * h / 3)
 
 
 def near_keys(frames, timed, delta=1e-3):
@@ -156,11 +158,11 @@ def near_keys(frames, timed, delta=1e-3):
     segment), on both sides, whatever the segment on the other side: where Blender's speed at the key is
     read (rotblend.read_playback's key_speed; key_rate_warps)."""
     k = np.flatnonzero(timed)
-    ends = np.union1d(k, k + 1)
+    ends = union(k, k + 1)
     h = np.diff(frames)
     before, after = ends[ends > 0], ends[ends < len(frames) - 1]
-    return np.union1d(frames[before] - np.minimum(delta, 0.1 * h[before - 1]),
-                      frames[after] + np.minimum(delta, 0.1 * h[after]))
+    return union(frames[before] - np.minimum(delta, 0.1 * h[before - 1]),
+                 frames[after] + np.minimum(delta, 0.1 * h[after]))
 
 
 def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, cyclic=False):
@@ -214,5 +216,5 @@ def refine(path, frames, coarse, factor=4):
     """The path with `factor` times as many frames in each coarse segment."""
     extra = [np.linspace(frames[k], frames[k + 1], factor * (np.count_nonzero(
         (path >= frames[k]) & (path <= frames[k + 1])) - 1) + 1) for k in np.flatnonzero(coarse)]
-    return np.union1d(path, np.concatenate(extra)) if extra else path
+    return union(path, *extra) if extra else path
 
