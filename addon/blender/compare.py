@@ -92,33 +92,36 @@ def summary(plan, m):
 
 def series(plan, m):
     """The per-frame, per-key and per-segment series, for the JSON report and the plot."""
-    def lst(a):  # in bulk (a large rig has millions of them): 6 decimals, None where not finite
-        v = np.round(np.asarray(a, dtype=float).reshape(-1), 6)
-        out = v.tolist()
-        for i in np.flatnonzero(~np.isfinite(v)):
-            out[i] = None
-        return out
-    return {
-        "frames": lst(plan.samples),
-        "key_frames": lst(plan.key_frames),
-        "deviation_deg": lst(m["deviation"]["per_frame"]),
-        "speed_blender_deg_per_frame": lst(m["speed_blender"]["per_interval"]),
-        "speed_rebaked_deg_per_frame": lst(m["speed_rebaked"]["per_interval"]),
-        "segment_kinds": list(plan.channel_kinds),
-        "segment_kept": [bool(k) for k in plan.keep],
-        "linear_speed_ratio_blender": lst(linear_only(plan, m["speed_blender"]["segment_ratio"])),
-        "linear_speed_ratio_rebaked": lst(linear_only(plan, m["speed_rebaked"]["segment_ratio"])),
-        "turns_blender_deg": lst(m.get("turns_blender", ())),
-        "turns_rebaked_deg": lst(m.get("turns_rebaked", ())),
-        "hold_drift_blender_deg": lst(m["hold_drift_blender"]),
-        "hold_drift_rebaked_deg": lst(m["hold_drift_rebaked"]),
-        "corners_blender_deg_per_frame": lst(m["corners_blender"]),
-        "corners_rebaked_deg_per_frame": lst(m["corners_rebaked"]),
-        "key_fidelity_blender_deg": lst(m["key_fidelity_blender"]),
-        "key_fidelity_rebaked_deg": lst(m["key_fidelity_rebaked"]),
-        "long_way_segments_at": lst(m.get("long_way_segments", ())),
-        "euler_jumps_at": lst(m.get("euler_jumps", ())),
+    numbers = {
+        "frames": plan.samples,
+        "key_frames": plan.key_frames,
+        "deviation_deg": m["deviation"]["per_frame"],
+        "speed_blender_deg_per_frame": m["speed_blender"]["per_interval"],
+        "speed_rebaked_deg_per_frame": m["speed_rebaked"]["per_interval"],
+        "linear_speed_ratio_blender": linear_only(plan, m["speed_blender"]["segment_ratio"]),
+        "linear_speed_ratio_rebaked": linear_only(plan, m["speed_rebaked"]["segment_ratio"]),
+        "turns_blender_deg": m.get("turns_blender", ()),
+        "turns_rebaked_deg": m.get("turns_rebaked", ()),
+        "hold_drift_blender_deg": m["hold_drift_blender"],
+        "hold_drift_rebaked_deg": m["hold_drift_rebaked"],
+        "corners_blender_deg_per_frame": m["corners_blender"],
+        "corners_rebaked_deg_per_frame": m["corners_rebaked"],
+        "key_fidelity_blender_deg": m["key_fidelity_blender"],
+        "key_fidelity_rebaked_deg": m["key_fidelity_rebaked"],
+        "long_way_segments_at": m.get("long_way_segments", ()),
+        "euler_jumps_at": m.get("euler_jumps", ()),
     }
+    arrays = [np.asarray(a, dtype=float).reshape(-1) for a in numbers.values()]
+    # all in one array (a large rig has millions of numbers): 6 decimals, None where not finite
+    v = np.round(np.concatenate(arrays), 6)
+    flat = v.tolist()
+    for i in np.flatnonzero(~np.isfinite(v)):
+        flat[i] = None
+    ends = np.cumsum([len(a) for a in arrays]).tolist()
+    out = {name: flat[a:b] for name, a, b in zip(numbers, [0] + ends, ends)}
+    out["segment_kinds"] = list(plan.channel_kinds)
+    out["segment_kept"] = [bool(k) for k in plan.keep]
+    return out
 
 
 def key_rotations(native, targets):

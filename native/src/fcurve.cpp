@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <string>
 
+#include "in_chunks.hpp"
 #include "rotblend/errors.hpp"
 
 namespace rotblend::fcurve {
@@ -179,23 +180,25 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
     const auto at = [](std::size_t f) { return "frames[" + std::to_string(f) + "]"; };
     const Key* k = keys.data();
     const std::size_t K = keys.size();
-    std::size_t lo = 0;  // the last key at or before the frame before: sorted frames step from it
-    for (std::size_t f = 0; f < n; ++f) {
-        if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
-        const float x = static_cast<float>(frames[f]);
-        if (x <= k[0].x || k[K - 1].x <= x) {
-            out[f] = evaluate(k, K, x, linear);
-        } else {
-            // the same key as a search from the ends finds (the last at or before x is one key)
-            if (k[lo].x > x) lo = 0;
-            for (int step = 0; step < 4 && k[lo + 1].x <= x; ++step) ++lo;
-            if (k[lo + 1].x <= x) lo = last_key_before(k, x, lo, K - 1);
-            out[f] = evaluate_inside(k, x, lo);
+    detail::in_chunks(n, 2048, [&](std::size_t begin, std::size_t end) {
+        std::size_t lo = 0;  // the last key at or before the frame before: sorted frames step from it
+        for (std::size_t f = begin; f < end; ++f) {
+            if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
+            const float x = static_cast<float>(frames[f]);
+            if (x <= k[0].x || k[K - 1].x <= x) {
+                out[f] = evaluate(k, K, x, linear);
+            } else {
+                // the same key as a search from the ends finds (the last at or before x is one key)
+                if (k[lo].x > x) lo = 0;
+                for (int step = 0; step < 4 && k[lo + 1].x <= x; ++step) ++lo;
+                if (k[lo + 1].x <= x) lo = last_key_before(k, x, lo, K - 1);
+                out[f] = evaluate_inside(k, x, lo);
+            }
+            if (!std::isfinite(out[f]))
+                throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
+                                 "segment's cubic overflows single precision)");
         }
-        if (!std::isfinite(out[f]))
-            throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
-                             "segment's cubic overflows single precision)");
-    }
+    });
     return out;
 }
 

@@ -2,7 +2,11 @@
 // against a double-precision Bezier, the curve its keys stand for.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "rotblend/errors.hpp"
@@ -52,6 +56,42 @@ TEST(FCurve, FlatSegmentsConstantsLinesKeysAndEnds) {
     EXPECT_EQ(evaluate(keys.data(), 4, 12.0f), 3.0f);      // and after the last
     EXPECT_FLOAT_EQ(evaluate(keys.data(), 4, 12.0f, true), 5.0f);  // or continued along the end handle
     EXPECT_EQ(evaluate(keys.data(), 1, 7.0f, true), 2.0f);  // one key: its value everywhere
+}
+
+TEST(FCurve, ManyFramesAtOnceAreEachOneFramesValue) {
+    // long enough to be split over the cores: frames before, between, on and after 300 keys
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> gap(0.5f, 9.0f), value(-3.0f, 3.0f), reach(0.0f, 1.2f);
+    std::vector<Key> keys;
+    float x = 0.0f;
+    for (int k = 0; k < 300; ++k, x += gap(rng)) {
+        const Interpolation i = k % 7 == 3 ? Interpolation::constant : k % 5 == 1 ? Interpolation::linear
+                                                                                     : Interpolation::bezier;
+        const float y = value(rng), l = reach(rng), r = reach(rng);
+        keys.push_back(key(x, y, x - l, y + value(rng) * l, x + r, y + value(rng) * r, i));
+    }
+    std::vector<double> frames;
+    for (double f = -20.0; f < x + 20.0; f += 0.0625) frames.push_back(f);
+    for (const Key& k : keys) frames.push_back(k.x);
+    std::sort(frames.begin(), frames.end());
+    for (bool linear : {false, true}) {
+        const std::vector<double> all = rotblend::fcurve::evaluate(keys, frames.data(), frames.size(), linear);
+        for (std::size_t f = 0; f < frames.size(); ++f)
+            ASSERT_EQ(all[f], rotblend::fcurve::evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear))
+                << frames[f];
+    }
+    // a bad frame is named, and of two the first, wherever they fall
+    for (std::size_t late : {frames.size() - 10, frames.size() / 3}) {
+        std::vector<double> bad = frames;
+        bad[late] = std::numeric_limits<double>::quiet_NaN();
+        bad[frames.size() - 3] = std::numeric_limits<double>::infinity();
+        try {
+            rotblend::fcurve::evaluate(keys, bad.data(), bad.size(), false);
+            ADD_FAILURE() << "no error";
+        } catch (const rotblend::InputError& e) {
+            EXPECT_EQ(std::string(e.what()).rfind("frames[" + std::to_string(late) + "] is not finite", 0), 0u) << e.what();
+        }
+    }
 }
 
 // the Bezier a fit's keys stand for, in double precision: x(u) = x solved by bisection (x is monotone

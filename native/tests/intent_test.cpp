@@ -296,6 +296,41 @@ TEST(Playback, PathProgressIsTheAngleTravelledAndComesBackFromAnOvershoot) {
     EXPECT_LT(b.path_progress[150], 0.95);
 }
 
+TEST(Playback, ALongPathReadsAsEachOfItsSegmentsAlone) {
+    // long enough to be split over the cores: 60 segments of a wandering two-axis path, one with a hold
+    std::vector<double> pt, pq, pc, kt;
+    for (int p = 0; p <= 12000; ++p) {
+        const double t = p * 0.01;
+        if (p % 200 == 0) kt.push_back(t);
+        const double hold = t >= 40.0 && t <= 42.0 ? 40.0 : t;
+        const Vec3 e(0.9 * std::sin(hold / 3.0), 0.3 * hold, 0.7 * std::cos(hold / 5.0));
+        const Quat q = euler::to_quat(e, euler::Order::XYZ);
+        pt.push_back(t);
+        pq.insert(pq.end(), q.data(), q.data() + 4);
+        pc.insert(pc.end(), e.data(), e.data() + 3);
+    }
+    const std::size_t P = pt.size(), K = kt.size();
+    for (bool short_turns : {false, true}) {
+        const playback::Reading all = playback::read(kt.data(), K, pt.data(), pq.data(), pc.data(), 3, P, short_turns);
+        for (std::size_t k = 0; k + 1 < K; ++k) {
+            const std::size_t a = 200 * k, n = 201;
+            const playback::Reading one = playback::read(kt.data() + k, 2, pt.data() + a, pq.data() + 4 * a,
+                                                         pc.data() + 3 * a, 3, n, short_turns);
+            EXPECT_EQ(all.on_arc[k], one.on_arc[0]) << k;
+            EXPECT_EQ(all.coarse[k], one.coarse[0]) << k;
+            EXPECT_EQ(all.tracked[k], one.tracked[0]) << k;
+            for (int c = 0; c < 3; ++c) EXPECT_EQ(all.turns[3 * k + c], one.turns[c]) << k;
+            for (std::size_t p = 0; p + 1 < n; ++p) {  // the step angles come in bulk: 1e-15 apart
+                const auto near = [](double x, double y) { return std::isnan(x) ? std::isnan(y) : std::abs(x - y) < 1e-12; };
+                EXPECT_TRUE(near(all.arc_progress[a + p], one.arc_progress[p])) << k << " " << p;
+                EXPECT_TRUE(near(all.chord_progress[a + p], one.chord_progress[p])) << k << " " << p;
+                EXPECT_TRUE(near(all.path_progress[a + p], one.path_progress[p])) << k << " " << p;
+            }
+        }
+        EXPECT_TRUE(std::isnan(all.path_progress[200 * 20 + 50]));  // the hold: no angle travelled
+    }
+}
+
 TEST(Playback, ATwoAxisPathIsOffTheArcAndAFullTurnWithADriftingAxisIsNotTracked) {
     std::vector<double> pt, pq, pc;
     for (int p = 0; p <= 400; ++p) {
