@@ -394,6 +394,9 @@ def write_plan(native, plan, action, output, options):
     samples, values, held = written_samples(plan, output)
     fit, fit_angle = fit_of(native, plan, output, options, (samples, values, held))
     codes = write.mode_codes(output.modes[a:b])
+    layout = write.Layout(frames, codes, samples, fit, held)
+    every_step_layout = write.Layout(frames, codes, samples, None, held) if fit is not None else None
+    pin = plan.span != (0, len(plan.key_frames) - 1)
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
         if fc is None:
@@ -406,12 +409,11 @@ def write_plan(native, plan, action, output, options):
                                    "frames": [float(frames[0]), float(frames[-1])]})
                 fc.modifiers.remove(m)
         old = write.OldKeys(fc if output.prop == plan.prop else None)
-        args = (old, frames, output.signs[a:b + 1], codes, samples, values[:, c])
-        pin = plan.span != (0, len(plan.key_frames) - 1)
-        written += write.write_keys(fc, write.rebuilt_keys(*args, pin_ends=pin, fit=write.channel_fit(fit, c),
-                                                           held=held))
+        signs = output.signs[a:b + 1]
+        written += write.write_keys(fc, write.rebuilt_keys(old, layout, signs, values[:, c], pin_ends=pin,
+                                                           fit=write.channel_fit(fit, c)))
         if fit is not None:
-            every_step += len(write.rebuilt_keys(*args, pin_ends=pin, held=held)["co"])
+            every_step += len(write.rebuilt_keys(old, every_step_layout, signs, values[:, c], pin_ends=pin)["co"])
     if fit is None:
         return written, baked_away, None, int(held.sum())
     # Blender's own playback of what was written, at every sample, against the rebake: fcurve.evaluate,

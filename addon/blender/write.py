@@ -9,16 +9,20 @@ from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
 from .read import key_array
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes,
-# except the handle types, which foreach_get does not read (it returns garbage for them in 3.4)
+# except the handle types, which foreach_get does not read (it returns garbage for them in 3.4): they
+# are codes here too (HANDLE_NAMES), set key by key where not the default
+HANDLE = np.int8
 KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, np.int32),
              ("easing", 1, np.int32), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
-             ("type", 1, np.int32), ("handle_left_type", 1, object), ("handle_right_type", 1, object))
-BULK = [p for p in KEY_PROPS if p[2] is not object]
+             ("type", 1, np.int32), ("handle_left_type", 1, HANDLE), ("handle_right_type", 1, HANDLE))
+BULK = [p for p in KEY_PROPS if p[2] is not HANDLE]
 EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
 HANDLE_TYPES = ("handle_left_type", "handle_right_type")
-FREE = "FREE"  # a handle Blender leaves where it is when it recomputes automatic handles
-ALIGNED = "ALIGNED"  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
-DEFAULT_HANDLE = "AUTO_CLAMPED"  # what keyframe_points.add gives
+HANDLE_NAMES = ("FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED")
+OLD_HANDLE = -1  # an old key's handle type, not read until write_keys keeps it
+FREE = 0  # a handle Blender leaves where it is when it recomputes automatic handles
+ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
+DEFAULT_HANDLE = 4  # AUTO_CLAMPED, what keyframe_points.add gives
 KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: samples held CONSTANT
 REBAKED = (STEP, STEPS, SAMPLES)
 
@@ -38,8 +42,8 @@ class OldKeys:
     def __getitem__(self, name):
         if name not in self.arrays:
             n, dtype = next((n, dtype) for p, n, dtype in KEY_PROPS if p == name)
-            if dtype is object:
-                self.arrays[name] = np.full((len(self.kps), 1), None, dtype=object)
+            if dtype is HANDLE:
+                self.arrays[name] = np.full((len(self.kps), 1), OLD_HANDLE, dtype=HANDLE)
             else:
                 self.arrays[name] = key_array(self.kps, name, n, dtype)
         return self.arrays[name]
@@ -65,7 +69,7 @@ def _new_keys(frames, values, interpolation, template):
             default = template.rows(name, [0]) if template is not None and len(template.kps) else np.zeros((1, m), dtype)
             keys[name] = np.repeat(default, n, axis=0).astype(dtype)
     for name in HANDLE_TYPES:
-        keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=object)
+        keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=HANDLE)
     keys["source"] = np.full((n, 1), -1)
     return keys
 
@@ -113,74 +117,88 @@ def _among(codes, names):
     return np.logical_or.reduce([codes == MODE_CODES[n] for n in names])
 
 
-def rebuilt_keys(old, key_frames, key_signs, modes, samples, values, pin_ends=False, fit=None, held=None):
+class Layout:
+    """What the rebuilt keys of a target's channels share (rebuilt_keys): per key frame its sample,
+    the modes on either side and whether the fit left it out; the samples inside SAMPLES or STEPS
+    segments that are keys, and which of them are CONSTANT. modes: (K-1,) as mode_codes; samples hold
+    every key frame; fit, held: see rebuilt_keys."""
+
+    def __init__(self, key_frames, modes, samples, fit=None, held=None):
+        K = len(key_frames)
+        self.key_frames, self.samples = key_frames, samples
+        self.before, self.after = np.concatenate([[-1], modes]), np.concatenate([modes, [-1]])
+        self.at = np.searchsorted(samples, key_frames)
+        self.next_to_kept = (self.before == MODE_CODES[KEEP]) | (self.after == MODE_CODES[KEEP])
+        self.changed = _among(self.before, REBAKED) | _among(self.after, REBAKED)
+        self.dropped = ~fit["key"][self.at] if fit is not None else np.zeros(K, bool)  # keys of sampled motion
+        self.held = held if held is not None else np.zeros(len(samples), bool)
+        seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
+        inner = np.ones(len(samples), bool)
+        inner[self.at] = False
+        inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
+        constant = np.zeros(len(samples), bool)
+        if K > 1:
+            inner &= _among(modes[seg], (SAMPLES, STEPS))
+            if fit is not None:
+                inner &= (modes[seg] == MODE_CODES[STEPS]) | fit["key"]
+            constant[inner] = (modes[seg[inner]] == MODE_CODES[STEPS]) | self.held[inner]
+        self.inner, self.constant = inner, constant
+
+
+def rebuilt_keys(old, layout, key_signs, values, pin_ends=False, fit=None):
     """The channel's new keys: old keys outside [key_frames[0], key_frames[-1]] as they were; at each key
     frame its old key where a neighbouring segment is kept (its value and handles times key_signs), or
     where the curve beyond the rebaked frames still uses it (moved to the new value, handles with it),
     else a new one; inside each SAMPLES (STEPS) segment the samples, LINEAR (CONSTANT). pin_ends: the
     end keys keep their old values (a frame range's: the rebake meets Blender there, and the curve
-    beyond must not move by a rounding). modes: (K-1,) KEEP, STEP, STEPS or SAMPLES, as mode_codes;
-    values: the channel at `samples`, which hold every key frame. An old key next to a changed
-    segment gets FREE handles, so that Blender, recomputing automatic handles from its new
-    neighbours, does not move them. fit (see fitted_keys): inside SAMPLES segments only the fit's keys,
-    BEZIER, with its handles, and key frames it left out are no keys. held (see with_holds): samples
-    that are CONSTANT keys, fit or no fit. All in arrays: no Python step per key."""
+    beyond must not move by a rounding). layout: a Layout of the target's key frames, segment modes
+    (KEEP, STEP, STEPS or SAMPLES) and samples; values: the channel at the samples. An old key next to
+    a changed segment gets FREE handles, so that Blender, recomputing automatic handles from its new
+    neighbours, does not move them. fit (see fitted_keys, one channel's: channel_fit), as the
+    layout's: inside SAMPLES segments only the fit's keys, BEZIER, with its handles, and key frames it
+    left out are no keys. The layout's held (see with_holds): samples that are CONSTANT keys, fit or
+    no fit. All in arrays: no Python step per key."""
     eps = 1e-6
+    key_frames, samples, at = layout.key_frames, layout.samples, layout.at
     f_old = old["co"][:, 0]
     K = len(key_frames)
-    before, after = np.concatenate([[-1], modes]), np.concatenate([modes, [-1]])
-    at = np.searchsorted(samples, key_frames)
     # the old key at each key frame, where there is one
     j = np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
     match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
-    next_to_kept = (before == MODE_CODES[KEEP]) | (after == MODE_CODES[KEEP])
     ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
     beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
     beyond[0] = ahead.any()
     beyond[-1] |= behind.any()
-    dropped = np.zeros(K, bool)  # key frames the fit left out (keys of sampled motion)
-    if fit is not None:
-        dropped = ~fit["key"][at]
-    reuse = match & (next_to_kept | beyond) & ~dropped
-    changed = _among(before, REBAKED) | _among(after, REBAKED)
+    reuse = match & (layout.next_to_kept | beyond) & ~layout.dropped
     # where no old key stays, new keys need no template: their easing is not written (write_keys)
     template = old if (reuse.any() or ahead.any() or behind.any()) else None
 
     kept = {n: old.rows(n, j[reuse]).copy() for n in old.names}
     pinned = np.zeros(K, bool)
     pinned[[0, -1]] = pin_ends
-    shift = np.where((next_to_kept | pinned)[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
+    shift = np.where((layout.next_to_kept | pinned)[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
     for n in ("co", "handle_left", "handle_right"):
         kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
     for n in HANDLE_TYPES:
-        kept[n][changed[reuse]] = FREE
+        kept[n][layout.changed[reuse]] = FREE
+    after = layout.after
     rebaked_after = _among(after[reuse], REBAKED)
     kept["interpolation"][rebaked_after, 0] = np.where(_among(after[reuse][rebaked_after], (STEP, STEPS)),
                                                        CONSTANT, LINEAR)
 
-    fresh = ~reuse & ~dropped
+    fresh = ~reuse & ~layout.dropped
     # the new keys, all at samples (which hold every key frame), in their order: at the key frames
     # where no old key stays, and at the samples strictly inside each SAMPLES or STEPS segment
-    seg = np.clip(segment_of(key_frames, samples), 0, max(K - 2, 0))
-    inner = np.ones(len(samples), bool)
-    inner[at] = False
-    inner &= (samples > key_frames[0]) & (samples < key_frames[-1])
-    hold = held if held is not None else np.zeros(len(samples), bool)
-    constant = np.zeros(len(samples), bool)
-    if K > 1:
-        inner &= _among(modes[seg], (SAMPLES, STEPS))
-        if fit is not None:
-            inner &= (modes[seg] == MODE_CODES[STEPS]) | fit["key"]
-        constant[inner] = (modes[seg[inner]] == MODE_CODES[STEPS]) | hold[inner]
+    constant = layout.constant.copy()
     constant[at[fresh]] = _among(after[fresh], (STEP, STEPS))
-    new = inner.copy()
+    new = layout.inner.copy()
     new[at[fresh]] = True
     made = _new_keys(samples[new], values[new], np.where(constant[new], CONSTANT, LINEAR), template)
 
     middle = {n: np.concatenate([kept[n], made[n]]) for n in old.names} if len(kept["co"]) else made
     if fit is not None:
         _fitted_handles(middle, samples, fit)
-        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]), bool), hold[new]]), 0] = CONSTANT
+        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]), bool), layout.held[new]]), 0] = CONSTANT
     if middle is made and not ahead.any() and not behind.any():
         return made  # nothing old stays (a whole bake of keys on every frame): already in order
     order = np.argsort(middle["co"][:, 0], kind="stable")
@@ -283,8 +301,8 @@ def write_keys(fcurve, keys):
     source = keys["source"][:, 0]
     for name in HANDLE_TYPES:  # the kept old keys' handle types, read before they are replaced
         col = keys[name][:, 0]
-        for i in np.flatnonzero(np.equal(col, None)):
-            col[i] = getattr(kps[int(source[i])], name)
+        for i in np.flatnonzero(col == OLD_HANDLE):
+            col[i] = HANDLE_NAMES.index(getattr(kps[int(source[i])], name))
     # every handle automatic (new keys, or old ones that were): fcurve.update() places them all
     automatic = all((keys[name][:, 0] == DEFAULT_HANDLE).all() for name in HANDLE_TYPES)
     kps.clear()
@@ -298,7 +316,7 @@ def write_keys(fcurve, keys):
     if not automatic:
         for name in HANDLE_TYPES:
             for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
-                setattr(kps[int(i)], name, keys[name][i, 0])
+                setattr(kps[int(i)], name, HANDLE_NAMES[keys[name][i, 0]])
         for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them
             kps.foreach_set(name, _buffer(keys[name]))
     fcurve.update()

@@ -117,10 +117,19 @@ std::vector<double> corners(const double* frames, const double* quats, std::size
         const Quat rel = quat::mul(quat::conjugate(Eigen::Map<const Quat>(quats + 4 * a)), Eigen::Map<const Quat>(quats + 4 * b));
         return so3::Vec3(quat::to_rotvec(rel) / (frames[b] - frames[a]));
     };
+    so3::Vec3 after = so3::Vec3::Zero();  // the velocity out of the key before, at sample `after_at`
+    std::size_t after_at = S;
     for (std::size_t k = 0, s = 0; k < K; ++k) {
         while (s < S && frames[s] < key_frames[k]) ++s;
         if (s == S || frames[s] != key_frames[k]) continue;
-        out[k] = s == 0 || s + 1 == S ? 0.0 : degrees_per_radian * (velocity(s, s + 1) - velocity(s - 1, s)).norm();
+        if (s == 0 || s + 1 == S) {
+            out[k] = 0.0;
+            continue;
+        }
+        // keys on neighbouring samples share the interval between them: its velocity is taken once
+        const so3::Vec3 before = after_at + 1 == s ? after : velocity(s - 1, s);
+        after = velocity(s, s + 1), after_at = s;
+        out[k] = degrees_per_radian * (after - before).norm();
     }
     return out;
 }
