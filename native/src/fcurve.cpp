@@ -6,6 +6,7 @@
 #include <string>
 
 #include "in_chunks.hpp"
+#include "segment_cursor.hpp"
 #include "rotblend/errors.hpp"
 
 namespace rotblend::fcurve {
@@ -130,21 +131,19 @@ float evaluate_inside(const Key* keys, float x, std::size_t lo) {
     return bezier(a, b, x);
 }
 
-// The last key at or before x, keys[0].x < x < keys[n-1].x: a binary search between lo and hi.
-std::size_t last_key_before(const Key* keys, float x, std::size_t lo, std::size_t hi) {
-    while (hi - lo > 1) {
-        const std::size_t mid = lo + (hi - lo) / 2;
-        (keys[mid].x <= x ? lo : hi) = mid;
-    }
-    return lo;
-}
+// The keys' frames, for a SegmentCursor: the last key at or before a frame inside them.
+struct KeyFrame {
+    const Key* keys;
+    float operator()(std::size_t k) const { return keys[k].x; }
+};
+using KeyCursor = detail::SegmentCursor<float, KeyFrame>;
 
 }  // namespace
 
 float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolation) {
     if (x <= keys[0].x) return extrapolate(keys, n, x, linear_extrapolation, true);
     if (keys[n - 1].x <= x) return extrapolate(keys, n, x, linear_extrapolation, false);
-    return evaluate_inside(keys, x, last_key_before(keys, x, 0, n - 1));
+    return evaluate_inside(keys, x, KeyCursor({keys}, n)(x));
 }
 
 namespace {
@@ -181,18 +180,14 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
     const Key* k = keys.data();
     const std::size_t K = keys.size();
     detail::in_chunks(n, 2048, [&](std::size_t begin, std::size_t end) {
-        std::size_t lo = 0;  // the last key at or before the frame before: sorted frames step from it
+        KeyCursor last_key({k}, K);  // sorted frames step on from the key of the frame before
         for (std::size_t f = begin; f < end; ++f) {
             if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
             const float x = static_cast<float>(frames[f]);
             if (x <= k[0].x || k[K - 1].x <= x) {
                 out[f] = evaluate(k, K, x, linear);
             } else {
-                // the same key as a search from the ends finds (the last at or before x is one key)
-                if (k[lo].x > x) lo = 0;
-                for (int step = 0; step < 4 && k[lo + 1].x <= x; ++step) ++lo;
-                if (k[lo + 1].x <= x) lo = last_key_before(k, x, lo, K - 1);
-                out[f] = evaluate_inside(k, x, lo);
+                out[f] = evaluate_inside(k, x, last_key(x));
             }
             if (!std::isfinite(out[f]))
                 throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "

@@ -1,7 +1,5 @@
 #include "rotblend/resample.hpp"
 
-#include "rotblend/c2_spline.hpp"
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -18,6 +16,7 @@
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/quaternion.hpp"
 #include "rotblend/weights.hpp"
+#include "segment_cursor.hpp"
 
 #ifdef ROTBLEND_AVX2
 #include "kernels_avx2.hpp"
@@ -174,22 +173,12 @@ private:
     std::vector<Vec3> w_;
 };
 
-// Finds the segment of each sample; sorted samples cost O(1) each.
-class SegmentFinder {
-public:
-    SegmentFinder(const double* t, std::size_t K) : t_(t), K_(K) {}
-    // i with t[i] <= x < t[i+1], for t[0] < x < t[K-1]
-    std::size_t operator()(double x) {
-        if (t_[i_] <= x && x < t_[i_ + 1]) return i_;
-        if (i_ + 2 < K_ && t_[i_ + 1] <= x && x < t_[i_ + 2]) return ++i_;
-        i_ = static_cast<std::size_t>(std::upper_bound(t_, t_ + K_, x) - t_) - 1;
-        return i_;
-    }
-
-private:
-    const double* t_;
-    std::size_t K_, i_ = 0;
+// The segment of each sample (sorted samples cost O(1) each), from the keys' times.
+struct KeyTime {
+    const double* t;
+    double operator()(std::size_t k) const { return t[k]; }
 };
+using SegmentFinder = detail::SegmentCursor<double, KeyTime>;
 
 // A cubic pyramid over very uneven knots extrapolates its slerps far past their arcs, and their
 // rounding leaves the norm up to ~1e-11 off (found by the fuzzer): such a sample is normalized, the
@@ -222,7 +211,7 @@ Place locate(const Keys& keys, SegmentFinder& find, double x) {
 // its segment's first key).
 template <class Eval>
 void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, Eval&& eval) {
-    SegmentFinder find(keys.t, keys.K);
+    SegmentFinder find({keys.t}, keys.K);
     Quat prev = keys.q(0);
     for (std::size_t s = 0; s < S; ++s) {
         const Place at = locate(keys, find, st[s]);
@@ -252,7 +241,7 @@ void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double
     constexpr int L = detail::kernel_lanes;
     const std::size_t K = keys.K;
     const double first = keys.t[0], last = keys.t[K - 1];
-    SegmentFinder find(keys.t, K);
+    SegmentFinder find({keys.t}, K);
     const Segment* lane_seg[L];
     double lane_x[L];
     std::size_t start = 0;  // the batch's first sample: a batch is consecutive samples
@@ -640,7 +629,7 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
         double u;
     };
     std::vector<std::vector<Job>> jobs(run_a.size());
-    SegmentFinder find(kt, K);
+    SegmentFinder find({kt}, K);
     for (std::size_t s = 0; s < S; ++s) {
         Eigen::Map<Quat> r(out + 4 * s);
         const double x = st[s];
