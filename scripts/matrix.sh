@@ -151,7 +151,11 @@ for s in "${suites[@]}"; do
   say "$s: root ready in $((SECONDS - t0)) s"
 done
 release=""
-release_zips "${roots[@]}"
+# the zip serves every Python of the roots made so far, not only those of the suites asked for: a run
+# of one suite tests the same zip as a run of all
+made=()
+for s in trixie sid; do [ -f "$cache/$s/.rotblend-root" ] && made+=("$s"); done
+release_zips "${made[@]}"
 for s in host "${roots[@]}"; do
   [[ " ${suites[*]} " == *" $s "* ]] || continue
   run_suite "$s" || failed=1
