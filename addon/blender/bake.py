@@ -31,7 +31,7 @@ class Plan:
     sample_values: np.ndarray  # (S, channels) Blender's raw channel values there
     blender_quats: np.ndarray  # (S, 4) the same as quaternions: what Blender plays
     order: str
-    channel_kinds: list  # (K-1) per segment: hold, constant, linear, curve or mixed (core.segments)
+    channel_kinds: np.ndarray  # (K-1,) per segment: hold, constant, linear, curve or mixed (core.segments)
     kinds: np.ndarray  # (K-1,) rotblend.resample's kind codes
     turns: np.ndarray  # (K-1, 3) each segment's turn, from Blender's own path
     progress: np.ndarray  # (S,) Blender's timing where it is kept, else NaN
@@ -172,7 +172,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     moving = segments.moving_channels(frames, path, first)
     kinds = segments.channel_kinds(frames, channels, moving)
     about_one_axis = segments.one_axis(moving, mode)
-    smooth = ~np.isin(kinds, ("constant", "mixed"))
+    smooth = (kinds != "constant") & (kinds != "mixed")
     short = short_turns(target, options)
     path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)

@@ -47,8 +47,8 @@ def curve_governed(frames, channels):
 
 
 def channel_kinds(frames, channels, moving):
-    """Per segment of `frames` (K,), what its moving channels say: 'hold' (none moves), 'constant',
-    'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree.
+    """Per segment of `frames` (K,), what its moving channels say, (K-1,) names: 'hold' (none moves),
+    'constant', 'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree.
     channels: per channel (key_frames, interpolation codes) or None (no F-curve: it never moves);
     moving: (K-1, channels) bool."""
     n = len(frames) - 1
@@ -60,7 +60,8 @@ def channel_kinds(frames, channels, moving):
         seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
     count = seen.sum(axis=1)
     one = np.array(["constant", "linear", "curve"], dtype=object)[seen.argmax(axis=1)]
-    return list(np.where(count == 0, "hold", np.where(count == 1, one, "mixed")))
+    # an object array: compared name by name, never converted from a list (per target that adds up)
+    return np.where(count == 0, "hold", np.where(count == 1, one, "mixed")).astype(object, copy=False)
 
 
 def moving_channels(frames, path, values):
@@ -100,7 +101,7 @@ def plan_segments(kinds, reading, timing, about_one_axis):
     kinds = np.asarray(kinds, dtype=object)
     on_arc = reading["on_arc"] & reading["tracked"]
     kinds = np.where(reading["tracked"], kinds, "mixed")  # a turn no rotation vector holds: as Blender plays it
-    still = np.isin(kinds, ("constant", "hold"))
+    still = (kinds == "constant") | (kinds == "hold")
     linear = kinds == "linear"
     mixed = ~still & ~linear & ((kinds == "mixed") | (on_arc & (timing == "keys")))
     codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)

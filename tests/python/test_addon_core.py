@@ -109,7 +109,7 @@ def test_what_each_segments_moving_channels_say():
     moving = np.array([[True, False, False], [True, True, False], [False, False, False], [True, True, True]])
     # segment 0: X alone moves, CONSTANT; 1: X LINEAR and Y LINEAR (Y's key at 0 governs); 2: none;
     # 3: X BEZIER, Y SINE: both curves (the third channel has no F-curve and never counts)
-    assert segments.channel_kinds(frames, channels, moving) == ["constant", "linear", "hold", "curve"]
+    assert list(segments.channel_kinds(frames, channels, moving)) == ["constant", "linear", "hold", "curve"]
     moving[1, 1], channels[1] = True, (frames[[0, 2, 3, 4]], [0, 1, ease, 1])
     assert segments.channel_kinds(frames, channels, moving)[1] == "mixed"  # LINEAR X with CONSTANT Y
 
