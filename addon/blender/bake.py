@@ -49,8 +49,8 @@ class Plan:
 
 def channel_quats(native, mode, values):
     """Blender's rotation channel values (N, channels) in rotation mode `mode` as (N, 4) quaternions."""
-    if mode == "QUATERNION":
-        return values
+    if mode == "QUATERNION":  # as they are, but where Blender finds no length and plays its fallback
+        return native.played_quats(values)
     if mode == "AXIS_ANGLE":
         return native.axis_angles_to_quats(values)
     return native.eulers_to_quats(values, mode)
@@ -68,11 +68,12 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
     only in `smooth` segments: a step's jump stays a jump however finely it is read): (path, raw
     channel values there, the same as quaternions, rotblend.read_playback)."""
     mode = target.rotation_mode
-    for _ in range(8):
+    for refined in range(8):
         quats = channel_quats(native, mode, values)
         reading = native.read_playback(frames, path, quats, values, short_turns=short)
         coarse = reading["coarse"] & smooth
-        if not coarse.any():
+        # still coarse 4^7 times finer: a jump (channels through zero), read as it is
+        if not coarse.any() or refined == 7:
             break
         path, values = channel_values.also(path, values, segments.refine(path, frames, coarse))
     return path, values, quats, reading

@@ -620,6 +620,17 @@ PYBIND11_MODULE(rotblend, m) {
               return out;
           },
           py::arg("axis_angles"), "(N, 4) (angle, x, y, z) to (N, 4) sign-continuous unit quaternions.");
+    m.def("played_quats",
+          [](py::handle qs) {
+              const Array a = as_array(qs, "values", {-1, 4});
+              rotblend::tracks::check_channel_values(a.data(), static_cast<std::size_t>(a.shape(0)), 4, "values");
+              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              rotblend::tracks::played_quats(a.data(), static_cast<std::size_t>(a.shape(0)), out.mutable_data());
+              return out;
+          },
+          py::arg("values"),
+          "(N, 4) quaternion channel values as the rotations Blender plays: each row as it is, except where "
+          "Blender finds no length in single precision and plays 180 degrees about X, (0, 1, 0, 0).");
     m.def("quats_to_axis_angles",
           [](py::handle qs, const py::object& compatible) {
               const Array a = unit_quats(qs, "quats", -1);

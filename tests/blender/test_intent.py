@@ -190,6 +190,25 @@ def test_asked_for_the_keys_turn_a_quaternion_sign_flip_stays_as_blender_plays_i
     assert worst[0] < TOLERANCE
 
 
+@pytest.mark.parametrize("eps", [0.0, 1e-6])
+def test_a_sign_flip_through_zero_stays_as_blender_plays_it(eps, native):
+    # a key and (nearly) its negation: Blender's channels pass through zero (within 1e-6) at frame 6, and
+    # a quaternion of no length Blender plays as 180 degrees about X (rotblend.played_quats), so its
+    # path jumps there; no rotation vector follows a jump, and the bake leaves the segment as it is
+    frames = [1.0, 11.0]
+    quats = [Quaternion((1, 0, 0, 0)), Quaternion((-1, eps, 0, 0))]
+    ob = scenes.keyed_object("through_zero", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
+    if eps == 0:
+        bpy.context.scene.frame_set(6)
+        assert tuple(ob.rotation_quaternion) == (0, 0, 0, 0)
+        shown = scenes.playback([ob], [6.0])[0][0]
+        assert angle(shown, tuple(native.played_quats(np.zeros((1, 4)))[0])) < 1e-6
+    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]))
+    assert worst[0] < TOLERANCE
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert report["targets"][0]["segments"]["kept"] == 1, report["targets"][0]["segments"]
+
+
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_holds_at_both_ends_and_inside_hold_exactly(scheme):
     eulers = [(0, 0, 0), (0, 0, 0), (1.6, 0.9, -0.4), (1.6, 0.9, -0.4), (-0.3, 2.2, 1.1), (-0.3, 2.2, 1.1)]

@@ -123,6 +123,17 @@ def test_axis_angles_are_continuous_through_half_a_turn():
     assert np.allclose(as_rotation(q).as_matrix(), rot.as_matrix(), atol=1e-12)
 
 
+def test_played_quats_are_the_values_but_where_blender_finds_no_length():
+    values = np.array([[0.5, -2.0, 0.1, 3.0], [0.0, 0.0, 0.0, 0.0], [1e-30, 0.0, -1e-25, 0.0], [1e-15, 0, 0, 0]])
+    got = rotblend.played_quats(values)
+    # as they are, bit for bit; Blender's fallback (180 degrees about X) where the squares underflow a float
+    assert np.array_equal(got, [[0.5, -2.0, 0.1, 3.0], [0, 1, 0, 0], [0, 1, 0, 0], [1e-15, 0, 0, 0]])
+    with pytest.raises(ValueError, match=r"values\[1\] has a value that is not finite"):
+        rotblend.played_quats([[1, 0, 0, 0], [np.nan, 0, 0, 0]])
+    with pytest.raises(ValueError, match=r"values: expected shape \(N, 4\)"):
+        rotblend.played_quats(np.zeros((2, 3)))
+
+
 def test_general_exp_log_against_scipy_linalg():
     rng = np.random.default_rng(3)
     for n in (1, 2, 3, 4, 6):

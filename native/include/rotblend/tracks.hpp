@@ -47,6 +47,21 @@ inline void axis_angles_to_quats(const double* aa, std::size_t n, double* out) {
     }
 }
 
+// Quaternion channel values (n x 4) as the rotations Blender plays them: each row as it is (any
+// non-zero norm; whoever takes it normalizes), except where Blender, normalizing in single precision,
+// finds no length (the channels pass through zero, or so near that the squares underflow) and plays
+// its fallback, 180 degrees about X: (0, 1, 0, 0). A BEZIER segment between a key and its negation
+// passes there.
+inline void played_quats(const double* values, std::size_t n, double* out) {
+    for (std::size_t s = 0; s < n; ++s) {
+        const double* v = values + 4 * s;
+        const float w = static_cast<float>(v[0]), x = static_cast<float>(v[1]), y = static_cast<float>(v[2]),
+                    z = static_cast<float>(v[3]);
+        const bool none = w * w + x * x + y * y + z * z == 0.0f;
+        for (int c = 0; c < 4; ++c) out[4 * s + c] = none ? (c == 1 ? 1.0 : 0.0) : v[c];
+    }
+}
+
 // (angle, axis) with (angle, axis) ~ (-angle, -axis) ~ (angle + 2 pi k, axis): each the one closest to
 // the previous; the first closest to `compatible` (4 numbers) where given.
 inline void quats_to_axis_angles(const double* q, std::size_t n, const double* compatible, double* out) {
