@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -60,6 +62,8 @@ struct Track {
     bool split = false;               // some turn was split
 
     Track(const double* kt, const double* kq, std::size_t K, const Intent& in) {
+        t.reserve(K), uniform.reserve(K), q.reserve(K), w.reserve(K), kind.reserve(K);  // more where turns split
+        first.reserve(K);
         t.push_back(kt[0]);
         uniform.push_back(0.0);
         q.push_back(Eigen::Map<const Quat>(kq).stableNormalized());
@@ -253,7 +257,22 @@ void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double
         kernel(lane_seg, lane_x, lanes, prev.data(), out + 4 * start);
         lanes = 0;
     };
+    // Eight samples in a row inside the segment of the one before, the usual case where samples are
+    // dense, go to the kernel as they are: the batches stay where the sample-by-sample loop puts them.
+    std::size_t i = K;  // the last sample's segment; none yet
+    const Segment* run[L] = {};
     for (std::size_t s = 0; s < S; ++s) {
+        if (!lanes && i < K && s + L <= S) {
+            const double lo = keys.t[i], hi = keys.t[i + 1];
+            bool inside = true;
+            for (int l = 0; l < L; ++l) inside &= (st[s + l] >= lo) & (st[s + l] < hi) & (st[s + l] > first);
+            if (inside) {
+                if (run[0] != &seg[i]) std::fill(run, run + L, &seg[i]);
+                kernel(run, st + s, L, prev.data(), out + 4 * s);
+                s += L - 1;
+                continue;
+            }
+        }
         const double x = st[s];
         if (x <= first || x >= last) {  // outside: the end key holds
             flush();
@@ -262,7 +281,7 @@ void sample_avx2(const Keys& keys, const std::vector<Segment>& seg, const double
             Eigen::Map<Quat>(out + 4 * s) = prev = r;
             continue;
         }
-        const std::size_t i = find(x);
+        i = find(x);
         if (s == 0) prev = keys.q(static_cast<long>(i));  // as in sample_all
         if (!lanes) start = s;
         lane_seg[lanes] = &seg[i], lane_x[lanes] = x;
@@ -379,20 +398,25 @@ class Pyramid {
 public:
     Pyramid(const Keys& keys, const std::vector<Arc>& arc) : keys_(keys), arc_(arc) {
         const long K = static_cast<long>(keys.K);
-        const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
-        bezier_.resize(keys.K - 1);
         use_bezier_.assign(keys.K - 1, 0);
+        bool any = false;
         for (long i = 0; i + 1 < K; ++i) {
             const double* kn = &keys.knot(i);
             const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
             const double beyond = std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle,
                                            (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
-            if (beyond + arc[i + 1].angle <= wrap_limit) continue;
-            const double h = t2 - t1;
+            use_bezier_[i] = beyond + arc[i + 1].angle > wrap_limit;
+            any = any || use_bezier_[i];
+        }
+        if (!any) return;  // the usual case: neither the tangents nor the Bezier arcs are needed
+        const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
+        bezier_.resize(keys.K - 1);
+        for (long i = 0; i + 1 < K; ++i) {
+            if (!use_bezier_[i]) continue;
+            const double h = keys.knot(i + 1) - keys.knot(i);
             const Quat b1 = quat::mul(keys.q(i), quat::exp(tangent[i].v * (h / 3.0)));
             const Quat b2 = quat::mul(keys.q(i + 1), quat::exp(-tangent[i + 1].v * (h / 3.0)));
             bezier_[i] = {Arc(keys.q(i), b1, false), Arc(b1, b2, false), Arc(b2, keys.q(i + 1), false)};
-            use_bezier_[i] = 1;
         }
     }
 
@@ -763,9 +787,15 @@ void validate_track(const double* kt, const double* kq, std::size_t K, const dou
                              " is closer to the key before than 1e-12 of the keys' span (" + number(kt[K - 1] - kt[0]) +
                              " frames)");
     // the samples all at once (one at a time, stopping at the first, costs a tenth of a slerp), then
-    // the first that is not finite
-    bool finite = true;
-    for (std::size_t s = 0; s < S; ++s) finite &= std::abs(st[s]) <= std::numeric_limits<double>::max();
+    // the first that is not finite. Integer arithmetic, which the compiler vectorizes: an exponent of
+    // all ones (infinity, NaN) plus one carries into the sign bit, any other stays below it.
+    std::uint64_t carried = 0;
+    for (std::size_t s = 0; s < S; ++s) {
+        std::uint64_t bits;
+        std::memcpy(&bits, st + s, sizeof bits);
+        carried |= (bits & 0x7ff0000000000000u) + 0x0010000000000000u;
+    }
+    const bool finite = !(carried >> 63);
     for (std::size_t s = 0; !finite && s < S; ++s)
         if (!std::isfinite(st[s]))
             throw InputError(at + "sample_times[" + std::to_string(sample_base + s) + "] is not finite (" +

@@ -285,6 +285,12 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
         const Track tr = random_track(rng, 12, n % 2 ? 2.9 : 0.6);
         std::vector<double> st;
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.0137) st.push_back(t);
+        // on the keys too, where a run of samples inside one segment ends (the kernel takes such runs
+        // eight at a time)
+        if (n == 2) {
+            st.insert(st.end(), tr.times.begin(), tr.times.end());
+            std::sort(st.begin(), st.end());
+        }
         // in any order, holds among the others (each sample's sign follows the one before in this order)
         if (n >= 3) std::shuffle(st.begin(), st.end(), rng);
         for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad})
