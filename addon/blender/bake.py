@@ -70,13 +70,12 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
     mode = target.rotation_mode
     for refined in range(8):
         quats = channel_quats(native, mode, values)
-        reading = native.read_playback(frames, path, quats, values, short_turns=short)
-        coarse = reading["coarse"] & smooth
+        coarse = native.coarse_segments(frames, path, quats) & smooth
         # still coarse 4^7 times finer: a jump (channels through zero), read as it is
         if not coarse.any() or refined == 7:
             break
         path, values = channel_values.also(path, values, segments.refine(path, frames, coarse))
-    return path, values, quats, reading
+    return path, values, quats, native.read_playback(frames, path, quats, values, short_turns=short)
 
 
 def blender_timing(native, target, channel_values, frames, samples, path, values, timed, scheme_speeds, cyclic,

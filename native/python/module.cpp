@@ -388,6 +388,23 @@ py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle&
     return out;
 }
 
+py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats) {
+    const Array kt = as_array(key_times, "key_times", {-1});
+    const Array pt = as_array(path_times, "path_times", {-1});
+    const py::ssize_t P = pt.shape(0);
+    const Array pq = as_array(path_quats, "path_quats", {P, 4});
+    check_increasing(kt, "key_times");
+    std::vector<char> c;
+    {
+        py::gil_scoped_release release;
+        c = rotblend::playback::coarse_segments(kt.data(), static_cast<std::size_t>(kt.shape(0)), pt.data(), pq.data(),
+                                                static_cast<std::size_t>(P));
+    }
+    py::array_t<bool> out(static_cast<py::ssize_t>(c.size()));
+    std::copy(c.begin(), c.end(), out.mutable_data());
+    return out;
+}
+
 py::dict read_playback(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats,
                        const py::handle& path_channels, bool short_turns) {
     const Array kt = as_array(key_times, "key_times", {-1});
@@ -743,6 +760,9 @@ interpolation (K,) Blender's codes: CONSTANT 0, LINEAR 1, BEZIER 2 (easing is no
 extrapolation 'CONSTANT' or 'LINEAR', the F-curve's. Returns (F,) values.)");
     m.def("rotation_angles", &rotation_angles, py::arg("a"), py::arg("b"),
           "(N,) angles in radians between the rotations of (N, 4) quaternions a and b (any non-zero norm; q ~ -q).");
+    m.def("coarse_segments", &coarse_segments, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
+          "read_playback's coarse alone, for the same inputs: (K-1,) the path moves more than 45 degrees between two of "
+          "its frames in the segment (read it more finely before reading it).");
     m.def("read_playback", &read_playback, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
           py::arg("path_channels"), py::arg("short_turns") = false,
           R"(Blender's own playback of a rotation track, read along a path of frames.

@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "in_chunks.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/playback.hpp"
 #include "rotblend/quaternion.hpp"
@@ -181,33 +182,41 @@ Comparison compare(const CompareInput& in) {
 
     Comparison out;
     out.deviation = deviation(b.data(), r.data(), S);
-    out.speed_blender = speed(in.frames, b.data(), S, in.key_frames, K);
-    out.speed_rebaked = speed(in.frames, r.data(), S, in.key_frames, K);
-    out.corners_blender = corners(in.frames, b.data(), S, in.key_frames, K);
-    out.corners_rebaked = corners(in.frames, r.data(), S, in.key_frames, K);
     out.keys_on_frames = K >= 1;
     for (std::size_t k = 0, s = 0; k < K && out.keys_on_frames; ++k) {
         while (s < S && in.frames[s] < in.key_frames[k]) ++s;
         out.keys_on_frames = s < S && in.frames[s] == in.key_frames[k];
     }
-    if (out.keys_on_frames)
-        for (auto [q, turns] : {std::pair{&b, &out.turns_blender}, std::pair{&r, &out.turns_rebaked}}) {
-            const std::vector<double> path = playback::path_turns(in.key_frames, K, in.frames, q->data(), S);
-            for (std::size_t k = 0; k + 1 < K; ++k)
-                turns->push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(path.data() + 3 * k).norm());
-        }
-    auto fidelity = [&](const std::vector<double>& q) {
-        std::vector<double> deg(q.empty() ? 0 : K);
-        rotation_angles(q.data(), kq.data(), deg.size(), deg.data());
-        for (double& d : deg) d *= degrees_per_radian;
-        return deg;
+    // Blender's curve and the rebake's are measured alike, each on its own: on two cores where the
+    // curves are long enough to pay for a thread (a large rig makes hundreds of such calls)
+    struct Side {
+        const std::vector<double>& q;  // unit quaternions at the frames
+        const std::vector<double>& at_keys;
+        Speed& speed;
+        std::vector<double>& corners;
+        std::vector<double>& turns;
+        std::vector<double>& key_fidelity;
+        std::vector<double>& hold_drift;
     };
-    out.key_fidelity_blender = fidelity(bk);
-    out.key_fidelity_rebaked = fidelity(rk);
-    if (in.key_quats) {
-        out.hold_drift_blender = hold_drift(in.frames, b.data(), S, in.key_frames, kq.data(), K);
-        out.hold_drift_rebaked = hold_drift(in.frames, r.data(), S, in.key_frames, kq.data(), K);
-    }
+    const Side sides[2] = {
+        {b, bk, out.speed_blender, out.corners_blender, out.turns_blender, out.key_fidelity_blender, out.hold_drift_blender},
+        {r, rk, out.speed_rebaked, out.corners_rebaked, out.turns_rebaked, out.key_fidelity_rebaked, out.hold_drift_rebaked}};
+    detail::in_chunks(2, S >= 1024 ? 1 : 3, [&](std::size_t first, std::size_t last) {
+        for (std::size_t n = first; n < last; ++n) {
+            const Side& side = sides[n];
+            side.speed = speed(in.frames, side.q.data(), S, in.key_frames, K);
+            side.corners = corners(in.frames, side.q.data(), S, in.key_frames, K);
+            if (out.keys_on_frames) {
+                const std::vector<double> path = playback::path_turns(in.key_frames, K, in.frames, side.q.data(), S);
+                for (std::size_t k = 0; k + 1 < K; ++k)
+                    side.turns.push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(path.data() + 3 * k).norm());
+            }
+            side.key_fidelity.assign(side.at_keys.empty() ? 0 : K, 0.0);
+            rotation_angles(side.at_keys.data(), kq.data(), side.key_fidelity.size(), side.key_fidelity.data());
+            for (double& d : side.key_fidelity) d *= degrees_per_radian;
+            if (in.key_quats) side.hold_drift = hold_drift(in.frames, side.q.data(), S, in.key_frames, kq.data(), K);
+        }
+    });
     if (in.raw_quats) out.min_norm = min_norm(in.raw_quats, S);
     if (in.raw_key_quats) out.long_way_segments = long_way_segments(in.raw_key_quats, K);
     if (in.raw_eulers) out.euler_jumps = euler_jumps(in.raw_eulers, S);

@@ -31,19 +31,13 @@ std::vector<std::size_t> key_path_frames(const double* kt, std::size_t K, const 
     return at;
 }
 
-// The path's rotation vector from path frame a (rv[0] = 0) to b, followed continuously; coarse where a
-// step turns more than 45 degrees, not tracked where the vector jumps to another branch.
-void follow(const std::vector<Quat>& units, std::size_t a, std::size_t b, std::vector<Vec3>& rv, char& coarse,
-            char& tracked) {
+// The path's rotation vector from path frame a (rv[0] = 0) to b, followed continuously; not tracked
+// where the vector jumps to another branch.
+void follow(const std::vector<Quat>& units, std::size_t a, std::size_t b, std::vector<Vec3>& rv, char& tracked) {
     const Quat inv = quat::conjugate(units[a]);
     rv.assign(b - a + 1, Vec3::Zero());
-    const double cos_45 = std::cos(so3::pi / 8);  // of half the angle, on the 3-sphere
-    Quat prev = units[a];
     for (std::size_t p = a + 1; p <= b; ++p) {
-        const Quat& q = units[p];
-        if (std::abs(q.dot(prev)) < cos_45) coarse = 1;
-        prev = q;
-        rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, q)), rv[p - a - 1]);
+        rv[p - a] = so3::unwrap(quat::to_rotvec(quat::mul(inv, units[p])), rv[p - a - 1]);
         // a step of at most 45 degrees moves a followed rotation vector by well under pi/2; more is
         // a jump to another branch
         if ((rv[p - a] - rv[p - a - 1]).norm() > 0.5 * so3::pi) tracked = 0;
@@ -56,26 +50,7 @@ std::vector<Quat> normalized(const double* pq, std::size_t P) {
     return units;
 }
 
-}  // namespace
-
-std::vector<double> path_turns(const double* kt, std::size_t K, const double* pt, const double* pq, std::size_t P) {
-    const std::vector<std::size_t> at = key_path_frames(kt, K, pt, P);
-    const std::vector<Quat> units = normalized(pq, P);
-    std::vector<double> turns(3 * (K ? K - 1 : 0));
-    std::vector<Vec3> rv;
-    for (std::size_t k = 0; k + 1 < K; ++k) {
-        char coarse = 0, tracked = 1;
-        follow(units, at[k], at[k + 1], rv, coarse, tracked);
-        Eigen::Map<Vec3>(turns.data() + 3 * k) = rv.back();
-    }
-    return turns;
-}
-
-Reading read(const double* kt, std::size_t K, const double* pt, const double* pq, const double* pc, std::size_t C,
-             std::size_t P, bool short_turns) {
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    constexpr double off_arc = 1e-9;  // radians off the arc's axis that still count as on it
-    if (K == 0) throw InputError("key_times: no keys");
+void check_path(const double* pt, const double* pq, std::size_t P) {
     for (std::size_t p = 0; p < P; ++p) {
         // frames closer than 1e-9 give no speed that holds: a finite angle over such a gap overflows
         if (!std::isfinite(pt[p]) || (p && !(pt[p] - pt[p - 1] >= 1e-9)))
@@ -84,18 +59,57 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         if (!q.allFinite() || !(q.squaredNorm() > 0.0))
             throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
     }
+}
+
+// Per segment: a step of its path turns more than 45 degrees.
+std::vector<char> coarse_of(const std::vector<Quat>& units, const std::vector<std::size_t>& at) {
+    const double cos_45 = std::cos(so3::pi / 8);  // of half the angle, on the 3-sphere
+    std::vector<char> coarse(at.size() - 1, 0);
+    for (std::size_t k = 0; k + 1 < at.size(); ++k)
+        for (std::size_t p = at[k] + 1; p <= at[k + 1] && !coarse[k]; ++p)
+            coarse[k] = std::abs(units[p].dot(units[p - 1])) < cos_45;
+    return coarse;
+}
+
+}  // namespace
+
+std::vector<double> path_turns(const double* kt, std::size_t K, const double* pt, const double* pq, std::size_t P) {
+    const std::vector<std::size_t> at = key_path_frames(kt, K, pt, P);
+    const std::vector<Quat> units = normalized(pq, P);
+    std::vector<double> turns(3 * (K ? K - 1 : 0));
+    std::vector<Vec3> rv;
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+        char tracked = 1;
+        follow(units, at[k], at[k + 1], rv, tracked);
+        Eigen::Map<Vec3>(turns.data() + 3 * k) = rv.back();
+    }
+    return turns;
+}
+
+std::vector<char> coarse_segments(const double* kt, std::size_t K, const double* pt, const double* pq, std::size_t P) {
+    if (K == 0) throw InputError("key_times: no keys");
+    check_path(pt, pq, P);
+    return coarse_of(normalized(pq, P), key_path_frames(kt, K, pt, P));
+}
+
+Reading read(const double* kt, std::size_t K, const double* pt, const double* pq, const double* pc, std::size_t C,
+             std::size_t P, bool short_turns) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    constexpr double off_arc = 1e-9;  // radians off the arc's axis that still count as on it
+    if (K == 0) throw InputError("key_times: no keys");
+    check_path(pt, pq, P);
     tracks::check_channel_values(pc, P, C, "path_channels");
     const std::vector<std::size_t> at = key_path_frames(kt, K, pt, P);
     Reading r;
     const std::size_t segs = K - 1;
     r.turns.assign(3 * segs, 0.0);
     r.on_arc.assign(segs, 1);
-    r.coarse.assign(segs, 0);
     r.tracked.assign(segs, 1);
     r.arc_progress.assign(P, nan);
     r.chord_progress.assign(P, nan);
     r.path_progress.assign(P, nan);
     const std::vector<Quat> units = normalized(pq, P);
+    r.coarse = coarse_of(units, at);
     // step[p]: the angle from path frame p - 1 to p (metrics::rotation_angles, in bulk)
     std::vector<double> step(P, 0.0);
     if (P > 1) metrics::rotation_angles(units[0].data(), units[1].data(), P - 1, step.data() + 1);
@@ -115,7 +129,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         std::vector<double> travelled;
         for (std::size_t k = first; k < last; ++k) {
             const std::size_t a = at[k], b = at[k + 1];
-            follow(units, a, b, rv, r.coarse[k], r.tracked[k]);
+            follow(units, a, b, rv, r.tracked[k]);
             const Vec3 path_turn = rv.back();
             const Vec3 turn = short_turns ? quat::to_rotvec(quat::mul(quat::conjugate(units[a]), units[b])) : path_turn;
             Eigen::Map<Vec3>(r.turns.data() + 3 * k) = turn;

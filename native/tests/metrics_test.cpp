@@ -47,7 +47,9 @@ TEST(Metrics, RotationAnglesInBulkMatchOneAtATime) {
             EXPECT_NEAR(bulk[i], metrics::rotation_angle(a.data() + 4 * i, b.data() + 4 * i), 1e-15) << n << " pairs, " << i;
             const Quat p(a.data() + 4 * i), q(b.data() + 4 * i);
             const double w = std::min(1.0, std::abs(quat::mul(quat::conjugate(p), q)[0]));
-            if (i % 4 == 1) EXPECT_NEAR(bulk[i], 2.0 * std::acos(w), 1e-12) << n << " pairs, " << i;
+            if (i % 4 == 1) {
+                EXPECT_NEAR(bulk[i], 2.0 * std::acos(w), 1e-12) << n << " pairs, " << i;
+            }
         }
     }
 }
@@ -115,6 +117,47 @@ TEST(Metrics, CompareNormalizesAndReadsTurns) {
     EXPECT_NEAR(c.turns_blender[0], 1.5 * 180 / so3::pi, 1e-9);
     EXPECT_FALSE(c.min_norm);
     EXPECT_TRUE(c.hold_drift_blender.empty());
+}
+
+// Long enough that the two curves are measured on two cores: each curve's own numbers, about one axis
+// where every one is known in closed form.
+TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
+    const std::size_t S = 3001, every = 100;
+    std::vector<double> frames, keys, a_blender, a_rebaked;
+    for (std::size_t s = 0; s < S; ++s) {
+        frames.push_back(static_cast<double>(s));
+        a_blender.push_back(2e-7 * s * s);  // speeding up
+        a_rebaked.push_back(3e-4 * s);      // steady
+        if (s % every == 0) keys.push_back(static_cast<double>(s));
+    }
+    const std::vector<double> b = about_z(a_blender), r = about_z(a_rebaked);
+    std::vector<double> kb;
+    for (double k : keys) kb.insert(kb.end(), b.begin() + 4 * static_cast<long>(k), b.begin() + 4 * static_cast<long>(k) + 4);
+    metrics::CompareInput in;
+    in.frames = frames.data(), in.blender = b.data(), in.rebaked = r.data(), in.S = S;
+    in.key_frames = keys.data(), in.K = keys.size();
+    in.key_quats = kb.data(), in.blender_at_keys = kb.data(), in.rebaked_at_keys = kb.data();
+    const metrics::Comparison c = metrics::compare(in);
+    const double deg = 180 / so3::pi;
+    for (std::size_t s = 0; s + 1 < S; ++s) {
+        EXPECT_NEAR(c.speed_blender.per_interval[s], deg * (a_blender[s + 1] - a_blender[s]), 1e-9) << s;
+        EXPECT_NEAR(c.speed_rebaked.per_interval[s], deg * 3e-4, 1e-9) << s;
+    }
+    ASSERT_EQ(c.turns_blender.size(), keys.size() - 1);
+    ASSERT_EQ(c.corners_rebaked.size(), keys.size());
+    for (std::size_t k = 0; k + 1 < keys.size(); ++k) {
+        EXPECT_NEAR(c.turns_blender[k], deg * (a_blender[(k + 1) * every] - a_blender[k * every]), 1e-9);
+        EXPECT_NEAR(c.turns_rebaked[k], deg * 3e-4 * every, 1e-9);
+        // the velocity before and after an inner key differs by the acceleration over one frame
+        if (k > 0) {
+            EXPECT_NEAR(c.corners_blender[k], deg * 4e-7, 1e-9) << k;
+            EXPECT_NEAR(c.corners_rebaked[k], 0.0, 1e-9) << k;
+        }
+    }
+    EXPECT_NEAR(c.speed_rebaked.worst_segment_ratio, 1.0, 1e-6);
+    EXPECT_GT(c.speed_blender.worst_segment_ratio, 1.5);
+    ASSERT_EQ(c.key_fidelity_blender.size(), keys.size());
+    for (double d : c.key_fidelity_blender) EXPECT_NEAR(d, 0.0, 1e-9);
 }
 
 TEST(Metrics, CompareRefusesWhatNoSpeedCanBeMeasuredOver) {

@@ -43,6 +43,30 @@ def test_read_playback_gives_back_the_turn_and_the_timing_of_a_one_axis_path():
     assert np.allclose(reading["chord_progress"][:-1], timing[:-1], atol=1e-12)
 
 
+def test_coarse_segments_are_those_with_a_step_over_45_degrees_as_read_playback_finds():
+    rng = np.random.default_rng(8)
+    t = np.arange(41.0)
+    steps = Rotation.from_rotvec(rng.normal(size=(40, 3)) * np.repeat([0.05, 0.3, 0.05, 0.35], 10)[:, None])
+    path = [Rotation.identity()]
+    for s in steps:
+        path.append(path[-1] * s)
+    q = wxyz(Rotation.concatenate(path)) * rng.choice([-1, 1], size=(41, 1)) * rng.uniform(0.5, 2, (41, 1))
+    kt = np.array([0.0, 10.0, 20.0, 30.0, 40.0])
+    k = np.repeat(np.arange(4), 10)  # the segment of each step
+    over = (rot(q[1:]) * rot(q[:-1]).inv()).magnitude() > np.pi / 4  # scipy's angle of each step
+    want = np.array([over[k == i].any() for i in range(4)])
+    assert want.tolist() == [False, True, False, True]
+    got = rotblend.coarse_segments(kt, t, q)
+    assert got.dtype == bool and got.tolist() == want.tolist()
+    assert got.tolist() == rotblend.read_playback(kt, t, q, q)["coarse"].tolist()
+    with pytest.raises(ValueError, match=r"key_times\[1\] = 9.5.* is not one of path_times"):
+        rotblend.coarse_segments([0.0, 9.5], t, q)
+    with pytest.raises(ValueError, match=r"path_quats\[3\] is not a finite, non-zero quaternion"):
+        rotblend.coarse_segments(kt, t, np.where(np.arange(41)[:, None] == 3, 0.0, q))
+    with pytest.raises(ValueError, match=r"path_times\[2\] is not finite and at least 1e-9 after"):
+        rotblend.coarse_segments(kt, np.where(t == 2, 1.0, t), q)
+
+
 def test_to_channels_keeps_each_keys_euler_branch():
     z = np.radians(np.arange(0, 1081, 15.0))
     q = wxyz(Rotation.from_euler("xyz", np.stack([0.2 + 0 * z, 0 * z, z], 1)))

@@ -39,6 +39,11 @@ struct Reading {
 Reading read(const double* key_times, std::size_t K, const double* path_times, const double* path_quats,
              const double* path_channels, std::size_t C, std::size_t P, bool short_turns);
 
+// The coarse of read alone (K-1), for its inputs: the check that says whether a path must be read
+// more finely before it is read.
+std::vector<char> coarse_segments(const double* key_times, std::size_t K, const double* path_times,
+                                  const double* path_quats, std::size_t P);
+
 // The turns of read (short_turns false) alone: (K-1) x 3, each segment's path followed from its key.
 std::vector<double> path_turns(const double* key_times, std::size_t K, const double* path_times,
                                const double* path_quats, std::size_t P);
