@@ -54,7 +54,10 @@ def write_plot(report, path, count=3):
         ax.tick_params(labelsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frame", fontsize=8)
-    fig.tight_layout()
+    # fixed margins, in inches as the rows are: tight_layout would draw the whole figure once more
+    height = ROW_IN * rows
+    fig.subplots_adjust(left=0.6 / WIDTH_IN, right=1 - 0.15 / WIDTH_IN, bottom=0.45 / height, top=1 - 0.3 / height,
+                        wspace=0.14, hspace=0.55 / (ROW_IN - 0.55))
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return int(round(WIDTH_IN * DPI)), int(round(ROW_IN * rows * DPI)), [t["target"] for t in targets]

@@ -59,9 +59,12 @@ def channel_kinds(frames, channels, moving):
         kind = np.where(code == CONSTANT, 0, np.where(code == LINEAR, 1, 2))
         seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
     count = seen.sum(axis=1)
-    one = np.array(["constant", "linear", "curve"], dtype=object)[seen.argmax(axis=1)]
-    # an object array: compared name by name, never converted from a list (per target that adds up)
-    return np.where(count == 0, "hold", np.where(count == 1, one, "mixed")).astype(object, copy=False)
+    # an object array, filled by index: compared name by name, never converted from a list or from
+    # numpy's strings (per target that adds up)
+    out = np.array(["constant", "linear", "curve"], dtype=object)[seen.argmax(axis=1)]
+    out[count == 0] = "hold"
+    out[count > 1] = "mixed"
+    return out
 
 
 def moving_channels(frames, path, values):
