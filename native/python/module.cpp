@@ -388,17 +388,27 @@ py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle&
     return out;
 }
 
-py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats) {
-    const Array kt = as_array(key_times, "key_times", {-1});
-    const Array pt = as_array(path_times, "path_times", {-1});
-    const py::ssize_t P = pt.shape(0);
-    const Array pq = as_array(path_quats, "path_quats", {P, 4});
+// The key times, path times and path quaternions of read_playback and coarse_segments, checked alike.
+struct PathArrays {
+    Array kt, pt, pq;
+    std::size_t K, P;
+};
+
+PathArrays path_arrays(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats) {
+    Array kt = as_array(key_times, "key_times", {-1});
+    Array pt = as_array(path_times, "path_times", {-1});
+    Array pq = as_array(path_quats, "path_quats", {pt.shape(0), 4});
     check_increasing(kt, "key_times");
+    const auto K = static_cast<std::size_t>(kt.shape(0)), P = static_cast<std::size_t>(pt.shape(0));
+    return {kt, pt, pq, K, P};
+}
+
+py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats) {
+    const PathArrays a = path_arrays(key_times, path_times, path_quats);
     std::vector<char> c;
     {
         py::gil_scoped_release release;
-        c = rotblend::playback::coarse_segments(kt.data(), static_cast<std::size_t>(kt.shape(0)), pt.data(), pq.data(),
-                                                static_cast<std::size_t>(P));
+        c = rotblend::playback::coarse_segments(a.kt.data(), a.K, a.pt.data(), a.pq.data(), a.P);
     }
     py::array_t<bool> out(static_cast<py::ssize_t>(c.size()));
     std::copy(c.begin(), c.end(), out.mutable_data());
@@ -407,18 +417,14 @@ py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle&
 
 py::dict read_playback(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats,
                        const py::handle& path_channels, bool short_turns) {
-    const Array kt = as_array(key_times, "key_times", {-1});
-    const Array pt = as_array(path_times, "path_times", {-1});
-    const py::ssize_t P = pt.shape(0);
-    const Array pq = as_array(path_quats, "path_quats", {P, 4});
-    const Array pc = as_array(path_channels, "path_channels", {P, -1});
-    check_increasing(kt, "key_times");
-    const auto K = static_cast<std::size_t>(kt.shape(0));
+    const PathArrays a = path_arrays(key_times, path_times, path_quats);
+    const Array pc = as_array(path_channels, "path_channels", {a.pt.shape(0), -1});
+    const std::size_t K = a.K;
     rotblend::playback::Reading r;
     {
         py::gil_scoped_release release;
-        r = rotblend::playback::read(kt.data(), K, pt.data(), pq.data(), pc.data(), static_cast<std::size_t>(pc.shape(1)),
-                                     static_cast<std::size_t>(P), short_turns);
+        r = rotblend::playback::read(a.kt.data(), K, a.pt.data(), a.pq.data(), pc.data(),
+                                     static_cast<std::size_t>(pc.shape(1)), a.P, short_turns);
     }
     const py::ssize_t segs = static_cast<py::ssize_t>(K ? K - 1 : 0);
     py::array_t<double> turns({segs, py::ssize_t{3}});
