@@ -99,8 +99,27 @@ struct Segment {
 class Fitter {
 public:
     Fitter(const double* t, const double* f, std::size_t N, const Channels& ch)
-        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N), slope_(N * C_) {
+        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N), slope_(N * C_), metric_(N * C_ * C_) {
         for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
+        // per sample, G = J^T J for J the channels' effect on the rotation (its rotation vector per unit
+        // of each channel, by central differences): |J d| is the angle a small change d of the values
+        // turns the rotation by, so least squares in G fits the rotation, not the channels (a
+        // quaternion's length is free, since Blender normalizes it; Euler angles near gimbal lock may
+        // swing together where the rotation does not)
+        for (std::size_t i = 0; i < N; ++i) {
+            Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 4> J(3, C_);
+            for (std::size_t c = 0; c < C_; ++c) {
+                double lo[4], hi[4];
+                const double h = 1e-6 * std::max(1.0, std::abs(f[C_ * i + c]));
+                for (std::size_t k = 0; k < C_; ++k) lo[k] = hi[k] = f[C_ * i + k];
+                lo[c] -= h, hi[c] += h;
+                const Quat a = rotation(lo, ch), b = quat::aligned(rotation(hi, ch), a);
+                const Quat d = quat::mul(quat::conjugate(a), b);
+                J.col(static_cast<Eigen::Index>(c)) = Vec3(d[1], d[2], d[3]) / h;  // 2 Im(a* b) / (2 h), d = (w, x, y, z)
+            }
+            Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>>(&metric_[C_ * C_ * i], C_, C_) =
+                J.transpose() * J;
+        }
         // the samples' own slopes (central differences; one-sided at the ends): what a handle leans
         // towards where the samples inside its segment are too few to decide it
         for (std::size_t i = 0; i < N; ++i) {
@@ -198,21 +217,39 @@ public:
         return s;
     }
 
-    // Weighted least squares for both handles of a..b (the samples at parameters p), per channel.
+    // Weighted least squares for both handles of a..b (the samples at parameters p), all channels
+    // together, each sample's residual measured by its metric G (the angle it turns the rotation by).
     void solve(std::size_t a, std::size_t b, const std::vector<double>& p, const std::vector<double>& w, Segment& s) const {
+        using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
+        using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
+        using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
         const double h = t_[b] - t_[a];
-        s.u.resize(C_), s.v.resize(C_);
+        const Eigen::Index C = static_cast<Eigen::Index>(C_);
+        Matrix A = Matrix::Zero(2 * C, 2 * C);
+        Vector g = Vector::Zero(2 * C);
+        const double pull = 1e-6;  // relative to a sample's weight: decides only what the samples do not
         for (std::size_t c = 0; c < C_; ++c) {
-            const double pull = 1e-6;  // relative to a sample's weight: decides only what the samples do not
-            double A = pull, B = 0.0, D = pull, g1 = pull * 3.0 * s.ax * h * slope(a, c), g2 = pull * 3.0 * s.bx * h * slope(b, c);
-            for (std::size_t i = a + 1; i < b; ++i) {
-                const Basis e = basis(a, b, p[i - a - 1], c);
-                const double r = value(i, c) - e.rest, wi = w[i - a - 1];
-                A += wi * e.hu * e.hu, B += wi * e.hu * e.hv, D += wi * e.hv * e.hv, g1 += wi * e.hu * r, g2 += wi * e.hv * r;
-            }
-            const double det = A * D - B * B;
-            s.u[c] = (D * g1 - B * g2) / det, s.v[c] = (A * g2 - B * g1) / det;
+            const Eigen::Index k = static_cast<Eigen::Index>(c);
+            A(k, k) = A(C + k, C + k) = pull;
+            g[k] = pull * 3.0 * s.ax * h * slope(a, c), g[C + k] = pull * 3.0 * s.bx * h * slope(b, c);
         }
+        Small uu = Small::Zero(C, C), uv = Small::Zero(C, C), vv = Small::Zero(C, C);
+        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> r(C), gu = Eigen::VectorXd::Zero(C), gv = Eigen::VectorXd::Zero(C);
+        for (std::size_t i = a + 1; i < b; ++i) {
+            const double wi = w[i - a - 1];
+            const Basis e0 = basis(a, b, p[i - a - 1], 0);
+            for (std::size_t c = 0; c < C_; ++c) r[static_cast<Eigen::Index>(c)] = value(i, c) - basis(a, b, p[i - a - 1], c).rest;
+            const Eigen::Map<const Small> G(&metric_[C_ * C_ * i], C, C);
+            const auto Gr = (G * r).eval();
+            uu += (wi * e0.hu * e0.hu) * G, uv += (wi * e0.hu * e0.hv) * G, vv += (wi * e0.hv * e0.hv) * G;
+            gu += (wi * e0.hu) * Gr, gv += (wi * e0.hv) * Gr;
+        }
+        A.topLeftCorner(C, C) += uu, A.topRightCorner(C, C) += uv, A.bottomLeftCorner(C, C) += uv.transpose();
+        A.bottomRightCorner(C, C) += vv;
+        g.head(C) += gu, g.tail(C) += gv;
+        const Vector z = A.ldlt().solve(g);
+        s.u.resize(C_), s.v.resize(C_);
+        for (std::size_t c = 0; c < C_; ++c) s.u[c] = z[static_cast<Eigen::Index>(c)], s.v[c] = z[C + static_cast<Eigen::Index>(c)];
     }
 
     // The angle off sample i (at parameter p) of the segment's curve in double precision: the search's
@@ -262,6 +299,7 @@ private:
     Channels ch_;
     std::vector<Quat> ref_;
     std::vector<double> slope_;
+    std::vector<double> metric_;  // N x C x C: each sample's G (column-major)
 };
 
 // Greedy: from each key, the farthest sample (up to the next fixed one) that a segment with free

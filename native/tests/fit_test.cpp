@@ -7,12 +7,14 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
 #include "rotblend/fcurve.hpp"
 #include "rotblend/fit.hpp"
+#include "rotblend/quaternion.hpp"
 
 namespace {
 
@@ -154,6 +156,27 @@ TEST(Fit, HandleFramesOffTheThirdsNeedNoKeyBetween) {
     EXPECT_EQ(k.at.size(), 2u);
     EXPECT_LE(k.max_angle, tol);
     EXPECT_GT(std::abs(k.right_x[0] - 40.0 / 3.0), 1.0);  // not at the thirds
+}
+
+// A great arc sampled as quaternions, at constant speed and eased in and out: Blender normalizes a
+// quaternion, so the fit measures the handles by the rotation they play, not by the channels' values;
+// a cubic's direction follows the arc where its values could not follow the unit sphere (on the
+// values, the 160-degree arc played 0.048 degrees off and the eased 60-degree one needed a key between).
+TEST(Fit, AQuaternionArcIsFittedByTheRotationItPlays) {
+    const std::size_t N = 61, C = 4;
+    for (const auto& [degrees, eased, within] : {std::tuple{160.0, false, 0.001}, std::tuple{60.0, true, 0.05}}) {
+        std::vector<double> t(N), v(N * C);
+        for (std::size_t i = 0; i < N; ++i) {
+            const double s = static_cast<double>(i) / (N - 1), p = eased ? s * s * (3.0 - 2.0 * s) : s;
+            const Eigen::Vector4d q = rotblend::quat::from_axis_angle(Eigen::Vector3d(1, 2, 2) / 3.0, degrees * M_PI / 180.0 * p);
+            t[i] = static_cast<double>(i);
+            for (std::size_t c = 0; c < C; ++c) v[C * i + c] = q[static_cast<Eigen::Index>(c)];
+        }
+        rotblend::tracks::Channels ch;  // quaternion
+        const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, nullptr, 0.05 * M_PI / 180.0);
+        EXPECT_EQ(k.at.size(), 2u) << degrees;
+        EXPECT_LE(k.max_angle, within * M_PI / 180.0) << degrees;
+    }
 }
 
 TEST(Fit, RefusesBadInput) {

@@ -120,6 +120,15 @@ def slerp(a, b, u):
     return a * Rotation.from_rotvec(u * relative_rotvec(a, b))
 
 
+def moved(q, rotvec):
+    """q (w, x, y, z) times the rotation rotvec, as a quaternion product that carries q's sign on along
+    rotvec: a move of more than 180 degrees keeps its direction (scipy's Rotation would pick the sign)."""
+    angle = np.linalg.norm(rotvec)
+    e = np.r_[np.cos(angle / 2), np.sin(angle / 2) * (rotvec / angle if angle > 0 else np.zeros(3))]
+    w, v = q[0], np.asarray(q[1:])
+    return np.r_[w * e[0] - v @ e[1:], w * e[1:] + e[0] * v + np.cross(v, e[1:])]
+
+
 def sphere_slerp(a, b, u):
     """Great-arc blend of two unit quaternions (w, x, y, z) as they are: no sign flip, so it is
     continuous in a and b; between moving points that is what keeps a curve from jumping."""
@@ -193,9 +202,7 @@ def geodesic(tr):
             if beyond + omega[i + 1] > 2 * np.pi / 3:
                 # wraps too far for the pyramid: the spherical Bezier with the same end tangents
                 h = t2 - t1
-                b1 = to_wxyz(r[i + 1] * Rotation.from_rotvec(v[i] * h / 3))
-                b2 = to_wxyz(r[i + 2] * Rotation.from_rotvec(-v[i + 1] * h / 3))
-                b = [q[i + 1], b1 if b1 @ q[i + 1] >= 0 else -b1, b2 if b2 @ q[i + 2] >= 0 else -b2, q[i + 2]]
+                b = [q[i + 1], moved(q[i + 1], v[i] * h / 3), moved(q[i + 2], -v[i + 1] * h / 3), q[i + 2]]
                 while len(b) > 1:  # De Casteljau
                     b = [sphere_slerp(x, y, u) for x, y in zip(b[:-1], b[1:])]
                 return b[0]

@@ -251,3 +251,18 @@ def test_key_steps_near_0_and_pi_stay_rotations_and_interpolating_schemes_hit_th
         at_keys = rotblend.resample(times, q, times, method=method, scheme=scheme, knots=knots)
         sign = np.where(np.sum(at_keys * q, axis=1) < 0, -1.0, 1.0)[:, None]
         assert np.abs(at_keys - sign * q).max() < 1e-12
+
+
+@pytest.mark.parametrize("spread", [40, 170])
+def test_dense_segments_match_the_reference(spread):
+    # 300 samples per segment: with AVX2 the native catmull_rom evaluates such segments through a
+    # Chebyshev series of its kernel's curve; keys far from frame 0 and up to `spread` degrees apart
+    rng = np.random.default_rng(spread)
+    times = 500.0 + np.cumsum(np.r_[0.0, rng.uniform(0.5, 6.0, 9)])
+    q = to_wxyz(Rotation.from_rotvec(np.cumsum(rng.normal(size=(10, 3)) * np.radians(spread) / np.sqrt(3), axis=0)))
+    s = np.concatenate([np.linspace(a, b, 300, endpoint=False) for a, b in zip(times[:-1], times[1:])])
+    for knots in rotblend.KNOTS:
+        got = rotblend.resample(times, q, s, knots=knots)
+        want = reference.resample(times, q, s, "geodesic", "catmull_rom", knots)
+        assert angle_between(got, want).max() < 1e-12, knots
+        assert np.abs(np.linalg.norm(got, axis=1) - 1).max() < 1e-14
