@@ -386,6 +386,25 @@ inline void angles8(const double* a_rows, const double* b_rows, double* out) {
 
 }  // namespace
 
+void transform4_avx2(const double* matrix, int n, const double* in, double* out) {
+    const int m = n + 1;
+    int r = 0;
+    for (; r + 1 < m; r += 2) {  // two rows at once: two chains of fused multiply-adds
+        __m256d s0 = _mm256_setzero_pd(), s1 = _mm256_setzero_pd();
+        for (int j = 0; j < m; ++j) {
+            const __m256d row = _mm256_loadu_pd(in + 4 * j);
+            s0 = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), row, s0);
+            s1 = _mm256_fmadd_pd(_mm256_set1_pd(matrix[(r + 1) * m + j]), row, s1);
+        }
+        _mm256_storeu_pd(out + 4 * r, s0), _mm256_storeu_pd(out + 4 * r + 4, s1);
+    }
+    for (; r < m; ++r) {
+        __m256d s = _mm256_setzero_pd();
+        for (int j = 0; j < m; ++j) s = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), _mm256_loadu_pd(in + 4 * j), s);
+        _mm256_storeu_pd(out + 4 * r, s);
+    }
+}
+
 void rotation_angles_avx2(const double* a, const double* b, std::size_t n, double* out) {
     std::size_t i = 0;
     for (; i + kernel_lanes <= n; i += kernel_lanes) angles8(a + 4 * i, b + 4 * i, out + i);

@@ -69,6 +69,10 @@ struct ChebyshevSegment {
 // As pyramid8_avx2, every lane on the one segment.
 void chebyshev8_avx2(const ChebyshevSegment& seg, const double x[kernel_lanes], int lanes, double prev[4], double* out);
 
+// out = M in, for an (n + 1) x (n + 1) matrix M (row-major) and n + 1 rows of four: chebyshev.hpp's
+// transforms on a quaternion's components, one vector per row.
+void transform4_avx2(const double* matrix, int n, const double* in, double* out);
+
 // out[i] = the angle between the rotations of unit quaternions a + 4 i and b + 4 i, i < n, as
 // metrics::rotation_angle: 4 atan2(|p - q|, |p + q|), q = b's sign turned to a's.
 void rotation_angles_avx2(const double* a, const double* b, std::size_t n, double* out);

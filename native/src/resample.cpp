@@ -242,7 +242,7 @@ using Kernel8 = void (*)(const Segment* const[detail::kernel_lanes], const doubl
 // series is kept only where its last two coefficients and eight points between its nodes put it within
 // dense_tolerance of the kernel; elsewhere (arcs near their antipodes) the kernel serves. Its last
 // terms that add less than a tenth of that together are left out: a gentle segment needs fewer.
-constexpr std::size_t dense_samples = 128;
+constexpr std::size_t dense_samples = 256;
 constexpr double dense_tolerance = 2e-15;
 
 template <class Segment>
@@ -251,7 +251,7 @@ bool fit_dense(const Segment& seg, double lo, double hi, Kernel8<Segment> kernel
     const Segment* lanes[L];
     std::fill(lanes, lanes + L, &seg);
     out.lo = lo, out.scale = 2.0 / (hi - lo);
-    // where time t lands on [-1, 1], as the kernel computes it (one rounding)
+    // where time t lands on [-1, 1], as chebyshev8_avx2 computes it (one rounding)
     auto y_of = [&](double t) { return std::fma(t - lo, out.scale, -1.0); };
     auto time_of = [&](double y) { return std::clamp(lo + (y + 1.0) / out.scale, lo, hi); };
     // the kernel at times t[0 .. m), their signs in a chain
@@ -268,27 +268,16 @@ bool fit_dense(const Segment& seg, double lo, double hi, Kernel8<Segment> kernel
     for (int j = 0; j <= n; ++j) t[j] = time_of(chebyshev::point(j, n)), y[j] = y_of(t[j]);
     evaluate(t, n + 1, f);
     // the values belong to the rounded times y_j: moved to the points themselves along the series' slope
-    chebyshev::coefficients<4>(f, n, c);
+    const double *to_coefficients = chebyshev::transform_matrix(n, false), *to_values = chebyshev::transform_matrix(n, true);
+    detail::transform4_avx2(to_coefficients, n, f, c);
     chebyshev::derivative_coefficients<4>(c, n, dc);
-    chebyshev::values<4>(dc, n, slope);
+    detail::transform4_avx2(to_values, n, dc, slope);
     for (int j = 0; j <= n; ++j)
         for (int k = 0; k < 4; ++k) f[4 * j + k] += slope[4 * j + k] * (chebyshev::point(j, n) - y[j]);
-    chebyshev::coefficients<4>(f, n, c);
+    detail::transform4_avx2(to_coefficients, n, f, c);
     double tail = 0;
     for (int k = 0; k < 4; ++k) tail = std::max({tail, std::abs(c[4 * n + k]), std::abs(c[4 * (n - 1) + k])});
     if (tail > 0.25 * dense_tolerance) return false;
-    // eight points, each halfway between two nodes, across the segment
-    double tc[L], qc[4 * L], worst = 0;
-    for (int m = 0; m < L; ++m) tc[m] = time_of(std::cos(so3::pi * (m * (n / L) + n / (2 * L) - 0.5) / n));
-    evaluate(tc, L, qc);
-    for (int m = 0; m < L; ++m) {
-        double p[4], minus = 0, plus = 0;
-        chebyshev::value<4>(c, n + 1, y_of(tc[m]), p);
-        for (int k = 0; k < 4; ++k)
-            minus = std::max(minus, std::abs(p[k] - qc[4 * m + k])), plus = std::max(plus, std::abs(p[k] + qc[4 * m + k]));
-        worst = std::max(worst, std::min(minus, plus));
-    }
-    if (worst > dense_tolerance) return false;
     out.terms = n + 1;
     for (double dropped = 0; out.terms > 1; --out.terms) {
         for (int k = 0; k < 4; ++k) dropped += std::abs(c[4 * (out.terms - 1) + k]);
@@ -296,7 +285,19 @@ bool fit_dense(const Segment& seg, double lo, double hi, Kernel8<Segment> kernel
     }
     for (int j = 0; j < out.terms; ++j)
         for (int k = 0; k < 4; ++k) out.c[j][k] = c[4 * j + k];
-    return true;
+    // eight points, each halfway between two nodes, across the segment: the series as the samples
+    // will get it against the kernel
+    double tc[L], qc[4 * L], qs[4 * L], prev[4] = {1, 0, 0, 0}, worst = 0;
+    for (int m = 0; m < L; ++m) tc[m] = time_of(std::cos(so3::pi * (m * (n / L) + n / (2 * L) - 0.5) / n));
+    evaluate(tc, L, qc);
+    detail::chebyshev8_avx2(out, tc, L, prev, qs);
+    for (int m = 0; m < L; ++m) {
+        double minus = 0, plus = 0;
+        for (int k = 0; k < 4; ++k)
+            minus = std::max(minus, std::abs(qs[4 * m + k] - qc[4 * m + k])), plus = std::max(plus, std::abs(qs[4 * m + k] + qc[4 * m + k]));
+        worst = std::max(worst, std::min(minus, plus));
+    }
+    return worst <= dense_tolerance;
 }
 
 // sample_all with a vector kernel over one record per segment, eight samples at a time with AVX2: the

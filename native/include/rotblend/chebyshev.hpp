@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "rotblend/so3.hpp"
 
@@ -33,31 +34,53 @@ inline const double* cosines(int n) {
 
 inline double point(int j, int n) { return cosines(n)[j]; }
 
-// c (n + 1 rows) from f (n + 1 rows, f_j at point(j, n)): the DCT-I,
-// c_k = (2 / n) sum_j w_j f_j cos(pi j k / n), w_j = 1/2 at the ends and 1 inside, c_0 and c_n halved.
+// The two transforms as (n + 1) x (n + 1) matrices (row-major), for n = 1, 2, 4 .. max_intervals:
+// coefficients c = A f, A[k][j] = (2 / n) w_j cos(pi j k / n) (the DCT-I: w_j = 1/2 at the ends and 1
+// inside, and rows 0 and n halved); values f = B c, B[j][k] = cos(pi j k / n).
+inline const double* transform_matrix(int n, bool to_values) {
+    struct Tables {
+        std::array<std::vector<double>, 7> a, b;  // n = 2^e at e
+        Tables() {
+            for (int e = 0, n = 1; n <= max_intervals; ++e, n *= 2) {
+                a[e].resize((n + 1) * (n + 1)), b[e].resize((n + 1) * (n + 1));
+                for (int k = 0; k <= n; ++k)
+                    for (int j = 0; j <= n; ++j) {
+                        const double c = cosines(n)[(j * k) % (2 * n)];
+                        const double w = (j == 0 || j == n ? 0.5 : 1.0) * (k == 0 || k == n ? 1.0 : 2.0) / n;
+                        a[e][k * (n + 1) + j] = w * c;
+                        b[e][j * (n + 1) + k] = c;
+                    }
+            }
+        }
+    };
+    static const Tables tables;
+    cosines(n);  // refuses any other n
+    int e = 0;
+    while ((1 << e) < n) ++e;
+    return (to_values ? tables.b : tables.a)[e].data();
+}
+
+// out = M in for an (n + 1) x (n + 1) transform matrix M and n + 1 rows of D.
 template <int D>
-void coefficients(const double* f, int n, double* c) {
-    const double* cosine = cosines(n);
-    for (int k = 0; k <= n; ++k) {
-        double sum[D];
-        for (int d = 0; d < D; ++d) sum[d] = 0.5 * (f[d] + (k % 2 ? -1.0 : 1.0) * f[D * n + d]);  // cos(pi k)
-        for (int j = 1, m = k; j < n; ++j, m = m + k < 2 * n ? m + k : m + k - 2 * n)  // m = j k mod 2 n
-            for (int d = 0; d < D; ++d) sum[d] += cosine[m] * f[D * j + d];
-        const double scale = (k == 0 || k == n ? 1.0 : 2.0) / n;
-        for (int d = 0; d < D; ++d) c[D * k + d] = scale * sum[d];
+void apply(const double* matrix, int n, const double* in, double* out) {
+    for (int r = 0; r <= n; ++r) {
+        double sum[D] = {};
+        for (int j = 0; j <= n; ++j)
+            for (int d = 0; d < D; ++d) sum[d] += matrix[r * (n + 1) + j] * in[D * j + d];
+        for (int d = 0; d < D; ++d) out[D * r + d] = sum[d];
     }
 }
 
-// The series' values at the n + 1 points: f_j = sum_k c_k cos(pi j k / n).
+// c (n + 1 rows) from f (n + 1 rows, f_j at point(j, n)).
+template <int D>
+void coefficients(const double* f, int n, double* c) {
+    apply<D>(transform_matrix(n, false), n, f, c);
+}
+
+// The series' values at the n + 1 points.
 template <int D>
 void values(const double* c, int n, double* f) {
-    const double* cosine = cosines(n);
-    for (int j = 0; j <= n; ++j) {
-        double sum[D] = {};
-        for (int k = 0, m = 0; k <= n; ++k, m = m + j < 2 * n ? m + j : m + j - 2 * n)  // m = j k mod 2 n
-            for (int d = 0; d < D; ++d) sum[d] += cosine[m] * c[D * k + d];
-        for (int d = 0; d < D; ++d) f[D * j + d] = sum[d];
-    }
+    apply<D>(transform_matrix(n, true), n, c, f);
 }
 
 // The derivative's coefficients (n + 1 rows, the last 0): d_{k-1} = d_{k+1} + 2 k c_k, d_0 halved.

@@ -64,7 +64,7 @@ struct Options {
     Knots knots = Knots::time;
     euler::Order order = euler::Order::XYZ;  // for method euler
     bool simd = true;  // vector kernels where the processor has them (off: the scalar path, for tests)
-    // with simd, geodesic catmull_rom's segments of 128 samples or more through a Chebyshev series of
+    // with simd, geodesic catmull_rom's segments of 256 samples or more through a Chebyshev series of
     // the kernel's curve, within 2e-15 of it (off: every sample through the kernel, for tests)
     bool dense_series = true;
 };
