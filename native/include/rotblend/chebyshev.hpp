@@ -17,7 +17,8 @@ namespace rotblend::chebyshev {
 
 inline constexpr int max_intervals = 64;
 
-// cos(pi m / n) for m < 2 n, n = 1, 2, 4 .. max_intervals: both transforms index it by j k mod 2 n.
+// cos(pi m / n) for m < 2 n, n = 1, 2, 4 .. max_intervals (the transform matrices take cos(pi j k / n)
+// from it at j k mod 2 n).
 inline const double* cosines(int n) {
     struct Table {
         std::array<double, 4 * max_intervals> c;  // n's at offset 2 n - 2
