@@ -232,20 +232,16 @@ def geodesic(tr):
     K = len(tr.t)
     knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K
     v = catmull_rom_tangents(tr, r)
-    s_in, s_out = [], []
+    q = np.vstack([to_wxyz(r[k + 1]) for k in range(K)])
+    for k in range(1, K):  # the keys' signs, as rotblend aligns them; s_in, s_out carry their key's
+        q[k] = q[k] if q[k] @ q[k - 1] >= 0 else -q[k]
+    so, si = [], []
     for k in range(K):
         lp = relative_rotvec(r[k + 1], r[k + 2])
         lm = relative_rotvec(r[k + 1], r[k])
         h0, h1 = knot[k + 1] - knot[k], knot[k + 2] - knot[k + 1]
-        s_out.append(r[k + 1] * Rotation.from_rotvec(0.5 * (v[k] * h1 - lp)))
-        s_in.append(r[k + 1] * Rotation.from_rotvec(-0.5 * (lm + v[k] * h0)))
-
-    q = np.vstack([to_wxyz(r[k + 1]) for k in range(K)])
-    for k in range(1, K):  # the keys' signs, as rotblend aligns them; s_in, s_out take their key's
-        q[k] = q[k] if q[k] @ q[k - 1] >= 0 else -q[k]
-    same = lambda x, k: x if x @ q[k] >= 0 else -x  # noqa: E731
-    so = [same(to_wxyz(x), k) for k, x in enumerate(s_out)]
-    si = [same(to_wxyz(x), k) for k, x in enumerate(s_in)]
+        so.append(moved(q[k], 0.5 * (v[k] * h1 - lp)))
+        si.append(moved(q[k], -0.5 * (lm + v[k] * h0)))
 
     def inside(i, u, tau, kn):
         return sphere_slerp(sphere_slerp(q[i], q[i + 1], u), sphere_slerp(so[i], si[i + 1], u), 2 * u * (1 - u))

@@ -253,16 +253,19 @@ def test_key_steps_near_0_and_pi_stay_rotations_and_interpolating_schemes_hit_th
         assert np.abs(at_keys - sign * q).max() < 1e-12
 
 
+@pytest.mark.parametrize("scheme", ["catmull_rom", "squad"])
 @pytest.mark.parametrize("spread", [40, 170])
-def test_dense_segments_match_the_reference(spread):
+def test_dense_segments_and_large_tangents_match_the_reference(scheme, spread):
     # 300 samples per segment: with AVX2 the native catmull_rom evaluates such segments through a
-    # Chebyshev series of its kernel's curve; keys far from frame 0 and up to `spread` degrees apart
+    # Chebyshev series of its kernel's curve. Keys far from frame 0, up to `spread` degrees apart and
+    # unevenly timed: some tangents turn more than 180 degrees over a third of a segment, and the
+    # control points (squad's inner points) keep their key's sign along them
     rng = np.random.default_rng(spread)
     times = 500.0 + np.cumsum(np.r_[0.0, rng.uniform(0.5, 6.0, 9)])
     q = to_wxyz(Rotation.from_rotvec(np.cumsum(rng.normal(size=(10, 3)) * np.radians(spread) / np.sqrt(3), axis=0)))
     s = np.concatenate([np.linspace(a, b, 300, endpoint=False) for a, b in zip(times[:-1], times[1:])])
     for knots in rotblend.KNOTS:
-        got = rotblend.resample(times, q, s, knots=knots)
-        want = reference.resample(times, q, s, "geodesic", "catmull_rom", knots)
+        got = rotblend.resample(times, q, s, scheme=scheme, knots=knots)
+        want = reference.resample(times, q, s, "geodesic", scheme, knots)
         assert angle_between(got, want).max() < 1e-12, knots
         assert np.abs(np.linalg.norm(got, axis=1) - 1).max() < 1e-14
