@@ -111,16 +111,16 @@ def series(plan, m):
         "long_way_segments_at": m.get("long_way_segments", ()),
         "euler_jumps_at": m.get("euler_jumps", ()),
     }
-    arrays = [np.asarray(a, dtype=float).reshape(-1) for a in numbers.values()]
-    # all in one array (a large rig has millions of numbers): 6 decimals, None where not finite
-    v = np.round(np.concatenate(arrays), 6)
-    flat = v.tolist()
-    for i in np.flatnonzero(~np.isfinite(v)):
-        flat[i] = None
-    ends = np.cumsum([len(a) for a in arrays]).tolist()
-    out = {name: flat[a:b] for name, a, b in zip(numbers, [0] + ends, ends)}
+    out = {}
+    for name, a in numbers.items():  # 6 decimals, None where not finite (whole series of them, often)
+        v = np.round(np.asarray(a, dtype=float).reshape(-1), 6)
+        bad = ~np.isfinite(v)
+        if bad.any():
+            v = v.astype(object)
+            v[bad] = None
+        out[name] = v.tolist()
     out["segment_kinds"] = list(plan.channel_kinds)
-    out["segment_kept"] = [bool(k) for k in plan.keep]
+    out["segment_kept"] = np.asarray(plan.keep, dtype=bool).tolist()
     return out
 
 
