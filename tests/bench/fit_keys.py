@@ -1,7 +1,8 @@
 """Editable bakes, in one run of headless Blender: the keys a bake with a tolerance writes, against the
 source keys and against a key every frame, and Blender's own playback of them against the rebake
-(read back with fcurve.evaluate at every frame), on the demo rig, a hand-keyed scene (keys 10 to 30
-frames apart, large angles) and the CMU clip imported as quaternions; then the native fit's time per
+(read back with fcurve.evaluate at every frame), in keys and in key frames (a rotation's channels
+keyed at one frame count once), on the demo rig, a hand-keyed scene (keys 10 to 30 frames apart,
+large angles) and the CMU clip imported as quaternions; then the native fit's time per
 million samples, the median of several runs. Nothing is asserted (numbers, not a test).
 
     blender -b --factory-startup --python tests/bench/fit_keys.py -- [--repeat N]
@@ -47,18 +48,33 @@ def cmu():
     importers.open_input(os.path.join(ROOT, "tests", "data", "cmu_131_01.bvh"), "QUATERNION")
 
 
-def source_keys():
-    return sum(len(fc.keyframe_points) for ob in bpy.data.objects if ob.animation_data and ob.animation_data.action
-               for fc in channels.of(ob.animation_data.action) if "rotation" in fc.data_path)
+def rotation_keys():
+    """(keys, key frames): the rotation channels' keys, and the frames keyed per rotation (its channels'
+    frames together: one per target and frame)."""
+    keys, frames = 0, 0
+    for ob in bpy.data.objects:
+        if not (ob.animation_data and ob.animation_data.action):
+            continue
+        per_rotation = {}
+        for fc in channels.of(ob.animation_data.action):
+            if "rotation" in fc.data_path:
+                co = np.empty(2 * len(fc.keyframe_points), np.float32)
+                fc.keyframe_points.foreach_get("co", co)
+                per_rotation.setdefault(fc.data_path, []).append(co[0::2])
+                keys += len(fc.keyframe_points)
+        frames += sum(len(np.unique(np.concatenate(f))) for f in per_rotation.values())
+    return keys, frames
 
 
 def row(name, build, tolerance):
     build()
-    source = source_keys()
+    source, source_frames = rotation_keys()
     report = bake.bake(rb, targets.from_names(), BakeOptions(tolerance=tolerance))
     fit = report["totals"]["fit"]
+    frames = rotation_keys()[1]
     print(f"{name:18} {source:>8,} {fit['keys_every_step']:>10,} {fit['keys']:>8,} {tolerance:>6g} "
-          f"{fit['max_angle_deg']:>8.4f} {fit['keys'] / source:>8.2f} {fit['keys_every_step'] / fit['keys']:>8.1f}")
+          f"{fit['max_angle_deg']:>8.4f} {fit['keys'] / source:>8.2f} {fit['keys_every_step'] / fit['keys']:>8.1f} "
+          f"{source_frames:>8,} {frames:>8,} {frames / source_frames:>8.2f}")
 
 
 def fit_time(repeat):
@@ -82,8 +98,9 @@ def main():
     p.add_argument("--repeat", type=int, default=5)
     args = p.parse_args(argv)
     print(f"{'scene':18} {'source':>8} {'per frame':>10} {'fitted':>8} {'tol':>6} {'measured':>8} "
-          f"{'x source':>8} {'1/x frame':>8}")
-    print(f"{'':18} {'(keys)':>8} {'(keys)':>10} {'(keys)':>8} {'(deg)':>6} {'(deg)':>8}")
+          f"{'x source':>8} {'1/x frame':>8} {'source':>8} {'fitted':>8} {'x source':>8}")
+    print(f"{'':18} {'(keys)':>8} {'(keys)':>10} {'(keys)':>8} {'(deg)':>6} {'(deg)':>8} {'':>8} {'':>8} "
+          f"{'(frames)':>8} {'(frames)':>8}")
     row("demo rig", demo_rig, 0.05)
     row("hand-keyed scene", hand_keyed, 0.05)
     for tolerance in (0.05, 0.1, 0.2):
