@@ -23,6 +23,7 @@ OLD_HANDLE = -1  # an old key's handle type, not read until write_keys keeps it
 FREE = 0  # a handle Blender leaves where it is when it recomputes automatic handles
 ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
 DEFAULT_HANDLE = 4  # AUTO_CLAMPED, what keyframe_points.add gives
+FIT_HANDLES = ("left", "right", "left_x", "right_x")  # a fit's handle values and frames, per channel
 KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: samples held CONSTANT
 REBAKED = (STEP, STEPS, SAMPLES)
 
@@ -228,12 +229,12 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
     are themselves samples of motion: a key at most a step (or a frame) from its neighbours on both
     sides, as motion capture and earlier bakes have, is fitted within the tolerance like any sample.
     held (see with_holds): samples that end a fit, CONSTANT up to the jump after them, where the next
-    fit starts. Returns ({"key", "left_x", "right_x", "aligned"}: (S,) arrays, "left", "right":
-    (S, channels); the largest angle the fit measured), for rebuilt_keys, one channel's column each."""
+    fit starts. Returns ({"key", "aligned"}: (S,) arrays, "left", "right" (handle values) and "left_x",
+    "right_x" (their frames, each channel's own): (S, channels); the largest angle the fit measured),
+    for rebuilt_keys, one channel's column each."""
     S, C = values.shape
-    nan = np.full(S, np.nan)
-    fit = {"key": np.zeros(S, bool), "left_x": nan, "right_x": nan.copy(), "aligned": np.zeros(S, bool),
-           "left": np.full((S, C), np.nan), "right": np.full((S, C), np.nan)}
+    fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
+           **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
     modes = np.asarray(modes, dtype=object)
     at = np.searchsorted(samples, key_frames)
     fit["key"][at] = True  # every key frame, unless a fit leaves it out
@@ -266,9 +267,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
             r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance)
             idx = p + r["at"]
             fit["key"][idx] = True
-            for name in ("left_x", "right_x", "aligned"):
-                fit[name][idx] = r[name]
-            for name in ("left", "right"):
+            for name in ("aligned", *FIT_HANDLES):
                 fit[name][idx] = r[name]
             worst = max(worst, r["max_angle"])
         k = end
@@ -285,7 +284,7 @@ def channel_fit(fit, c):
     """The fit of one channel, for rebuilt_keys."""
     if fit is None:
         return None
-    return {**fit, "left": fit["left"][:, c], "right": fit["right"][:, c]}
+    return {**fit, **{name: fit[name][:, c] for name in FIT_HANDLES}}
 
 
 def _buffer(a):

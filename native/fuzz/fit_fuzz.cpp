@@ -1,6 +1,7 @@
 // rotblend::fit::fit (the fewest Bezier keys within a tolerance) and rotblend::fcurve (Blender's
 // evaluation) on what it returns: an InputError, or keys at increasing samples with finite handles
-// (NaN only outside the samples), a finite largest angle within the tolerance, and finite playback.
+// (NaN only outside the samples), each channel's handle frames inside their segment, a finite
+// largest angle within the tolerance, and finite playback.
 #include "input.hpp"
 #include "rotblend/errors.hpp"
 #include "rotblend/fcurve.hpp"
@@ -41,8 +42,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         fuzz::fail("the largest angle is not within the tolerance", 0, k.max_angle);
     for (std::size_t m = 0; m < M; ++m)
         for (std::size_t c = 0; c < C; ++c) {
-            if (m > 0 && !(std::isfinite(k.left[C * m + c]) && std::isfinite(k.left_x[m]))) fuzz::fail("a left handle", m, k.left[C * m + c]);
-            if (m + 1 < M && !(std::isfinite(k.right[C * m + c]) && std::isfinite(k.right_x[m]))) fuzz::fail("a right handle", m, k.right[C * m + c]);
+            if (m > 0 && !(std::isfinite(k.left[C * m + c]) && std::isfinite(k.left_x[C * m + c]))) fuzz::fail("a left handle", m, k.left[C * m + c]);
+            if (m + 1 < M && !(std::isfinite(k.right[C * m + c]) && std::isfinite(k.right_x[C * m + c]))) fuzz::fail("a right handle", m, k.right[C * m + c]);
+            // each channel's two handles inside their segment, one after the other (Blender's x stays
+            // monotone), up to rounding where they meet
+            if (m + 1 < M && !(t[k.at[m]] < k.right_x[C * m + c] &&
+                               k.right_x[C * m + c] <= k.left_x[C * (m + 1) + c] + 1e-12 * (t[k.at[m + 1]] - t[k.at[m]]) &&
+                               k.left_x[C * (m + 1) + c] < t[k.at[m + 1]]))
+                fuzz::fail("a segment's handle frames", m, k.right_x[C * m + c]);
         }
     // Blender's playback of the fitted channels at every sample
     for (std::size_t c = 0; c < C; ++c) {
@@ -50,8 +57,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (std::size_t m = 0; m < M; ++m) {
             const std::size_t i = k.at[m];
             keys[m].x = static_cast<float>(t[i]), keys[m].y = static_cast<float>(v[C * i + c]);
-            keys[m].left_x = static_cast<float>(m ? k.left_x[m] : t[i]), keys[m].left_y = static_cast<float>(m ? k.left[C * m + c] : v[C * i + c]);
-            keys[m].right_x = static_cast<float>(m + 1 < M ? k.right_x[m] : t[i]);
+            keys[m].left_x = static_cast<float>(m ? k.left_x[C * m + c] : t[i]), keys[m].left_y = static_cast<float>(m ? k.left[C * m + c] : v[C * i + c]);
+            keys[m].right_x = static_cast<float>(m + 1 < M ? k.right_x[C * m + c] : t[i]);
             keys[m].right_y = static_cast<float>(m + 1 < M ? k.right[C * m + c] : v[C * i + c]);
         }
         for (std::size_t i = 0; i < N; ++i) {

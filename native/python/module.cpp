@@ -479,15 +479,17 @@ py::dict fit_keys(const py::handle& times, const py::handle& values, const std::
     py::array_t<long long> at(M);
     py::array_t<bool> aligned(M);
     for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
-    py::array_t<double> left({M, C}), right({M, C});
+    py::array_t<double> left({M, C}), right({M, C}), left_x({M, C}), right_x({M, C});
     std::copy(k.left.begin(), k.left.end(), left.mutable_data());
     std::copy(k.right.begin(), k.right.end(), right.mutable_data());
+    std::copy(k.left_x.begin(), k.left_x.end(), left_x.mutable_data());
+    std::copy(k.right_x.begin(), k.right_x.end(), right_x.mutable_data());
     py::dict d;
     d["at"] = at;
     d["left"] = left;
     d["right"] = right;
-    d["left_x"] = to_numpy(k.left_x);
-    d["right_x"] = to_numpy(k.right_x);
+    d["left_x"] = left_x;
+    d["right_x"] = right_x;
     d["aligned"] = aligned;
     d["max_angle"] = k.max_angle;
     return d;
@@ -751,9 +753,9 @@ times (N,) strictly increasing; values (N, channels) the channels of rotation mo
 ('QUATERNION', 'AXIS_ANGLE' or an Euler order) at those times, continuous; fixed (N,) samples that
 must be keys (the first and last always are; the slope may change there). Keys are shared by all
 channels. Returns a dict: at (M,) the sample indices of the keys; left, right (M, channels) their
-handle values and left_x, right_x (M,) the handles' frames (a third of the way to the neighbouring
-key, or where the fit moved them to shape a segment's timing; NaN for the first key's left and the
-last key's right); aligned (M,) keys whose handles lie on
+handle values and left_x, right_x (M, channels) the handles' frames, each channel's own (a third of
+the way to the neighbouring key, or where the fit moved them to shape a segment's timing; NaN for
+the first key's left and the last key's right); aligned (M,) keys whose handles lie on
 one line (the inserted ones: write them ALIGNED, the others FREE); max_angle the largest angle
 (radians) between a sample's rotation and Blender's playback of the keys, in Blender's own
 single-precision evaluation of the keys as it stores them.)");

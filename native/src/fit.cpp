@@ -86,12 +86,15 @@ void compass(std::array<double, n> x, double e, double step, double finest, doub
     }
 }
 
-// A segment's handles: their frames as fractions of its length h (ax after its first key, bx before
-// its last: a third each makes Blender's x(t) a line and the segment a cubic Hermite in the frame);
-// their values as offsets times 3 per channel, u at the first key, v at the last (at thirds, h times
-// the slope); and how far the samples inside it are off at most (as `apart`).
+// A segment's handles, per channel: their frames as fractions of its length h (ax after its first
+// key, bx before its last: a third each makes Blender's x(t) a line and the channel a cubic Hermite in
+// the frame); their values as offsets times 3, u at the first key, v at the last (at thirds, h times
+// the slope); and how far the samples inside it are off at most (as `apart`). Each channel is its own
+// F-curve, with its own handles: where one channel turns back and the others do not, their timings
+// differ, and frames shared by all could follow only one of them.
+constexpr double third = 1.0 / 3.0;
 struct Segment {
-    double ax = 1.0 / 3.0, bx = 1.0 / 3.0;
+    std::array<double, 4> ax{third, third, third, third}, bx{third, third, third, third};
     std::vector<double> u, v;
     double error = 0.0;
 };
@@ -99,7 +102,7 @@ struct Segment {
 class Fitter {
 public:
     Fitter(const double* t, const double* f, std::size_t N, const Channels& ch)
-        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N), slope_(N * C_), metric_(N * C_ * C_) {
+        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N), slope_(N * C_), metric_(N * C_ * C_), jac_(N * 3 * C_) {
         for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
         // per sample, G = J^T J for J the channels' effect on the rotation (its rotation vector per unit
         // of each channel, by central differences): |J d| is the angle a small change d of the values
@@ -119,6 +122,7 @@ public:
             }
             Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>>(&metric_[C_ * C_ * i], C_, C_) =
                 J.transpose() * J;
+            Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 4>>(&jac_[3 * C_ * i], 3, C_) = J;
         }
         // the samples' own slopes (central differences; one-sided at the ends): what a handle leans
         // towards where the samples inside its segment are too few to decide it
@@ -130,24 +134,42 @@ public:
     std::size_t channels() const { return C_; }
     double slope(std::size_t i, std::size_t c) const { return slope_[C_ * i + c]; }
 
-    // The Bezier parameters of the samples inside a..b (Blender's x(u) = their frame) for handle frames
-    // ax, bx: at thirds x(u) is a line and u the fraction of the segment; otherwise Newton's method on
-    // the monotone cubic, kept inside a bracket.
-    std::vector<double> params(std::size_t a, std::size_t b, double ax, double bx) const {
+    // The Bezier parameters of the samples inside a..b (Blender's x(u) = their frame), (b - a - 1) x C,
+    // for each channel's handle frames ax, bx: at thirds x(u) is a line and u the fraction of the
+    // segment; otherwise Newton's method on the monotone cubic, kept inside a bracket.
+    std::vector<double> params(std::size_t a, std::size_t b, const Segment& s, const Segment* like = nullptr,
+                               const std::vector<double>* like_p = nullptr) const {
         const double h = t_[b] - t_[a];
-        std::vector<double> u(b - a - 1);
-        const bool line = ax == 1.0 / 3.0 && bx == 1.0 / 3.0;
-        for (std::size_t i = a + 1; i < b; ++i) {
-            const double x = (t_[i] - t_[a]) / h;
-            double p = x, lo = 0.0, hi = 1.0;
-            for (int step = 0; !line && step < 40; ++step) {
-                const double q = 1.0 - p, f = 3.0 * ax * p * q * q + 3.0 * (1.0 - bx) * p * p * q + p * p * p - x;
-                if (std::abs(f) < 1e-15) break;
-                (f < 0.0 ? lo : hi) = p;
-                const double df = 3.0 * ax * q * q + 6.0 * (1.0 - ax - bx) * p * q + 3.0 * bx * p * p, next = p - f / df;
-                p = next > lo && next < hi ? next : 0.5 * (lo + hi);
+        const std::size_t n = b - a - 1;
+        std::vector<double> u(n * C_);
+        for (std::size_t c = 0; c < C_; ++c) {
+            const double ax = s.ax[c], bx = s.bx[c];
+            if (c && ax == s.ax[c - 1] && bx == s.bx[c - 1]) {  // as the channel before: the same parameters
+                for (std::size_t j = 0; j < n; ++j) u[C_ * j + c] = u[C_ * j + c - 1];
+                continue;
             }
-            u[i - a - 1] = p;
+            if (like && ax == like->ax[c] && bx == like->bx[c]) {  // as in `like`: its parameters
+                for (std::size_t j = 0; j < n; ++j) u[C_ * j + c] = (*like_p)[C_ * j + c];
+                continue;
+            }
+            const bool line = ax == third && bx == third;
+            double last_x = 0.0, last_p = 0.0, slope = 3.0 * ax;  // x(u) is monotone: the last sample's
+                                                                   // solution and slope start the next
+            for (std::size_t j = 0; j < n; ++j) {
+                const double x = (t_[a + 1 + j] - t_[a]) / h;
+                double p = x, lo = last_p, hi = 1.0;
+                if (!line) p = std::min(last_p + (x - last_x) / slope, 0.5 * (1.0 + last_p));
+                for (int step = 0; !line && step < 40; ++step) {
+                    const double q = 1.0 - p, f = 3.0 * ax * p * q * q + 3.0 * (1.0 - bx) * p * p * q + p * p * p - x;
+                    slope = 3.0 * ax * q * q + 6.0 * (1.0 - ax - bx) * p * q + 3.0 * bx * p * p;
+                    if (std::abs(f) < 1e-15) break;
+                    (f < 0.0 ? lo : hi) = p;
+                    const double next = p - f / slope;
+                    p = next > lo && next < hi ? next : 0.5 * (lo + hi);
+                }
+                last_x = x, last_p = p;
+                u[C_ * j + c] = p;
+            }
         }
         return u;
     }
@@ -164,20 +186,20 @@ public:
     double value(std::size_t i, std::size_t c) const { return f_[C_ * i + c]; }
 
     // The segment a..b with both handles solved by least squares on the samples inside it, their frames
-    // at ax, bx, reweighted towards the largest angles while the curve strays past the tolerance
-    // (Lawson's iteration, which tends to the minimax handles). Its error is that of the curve in
-    // double precision.
-    Segment handles(std::size_t a, std::size_t b, double ax, double bx, double tolerance, int rounds = 8) const {
+    // those of `frames`, reweighted towards the largest angles while the curve strays past the
+    // tolerance (Lawson's iteration, which tends to the minimax handles). Its error is that of the
+    // curve in double precision.
+    Segment handles(std::size_t a, std::size_t b, const Segment& frames, double tolerance, int rounds = 8) const {
         const std::size_t n = b - a - 1;
-        const std::vector<double> p = params(a, b, ax, bx);
-        std::vector<double> w(n, 1.0), e(n);
         Segment s;
-        s.ax = ax, s.bx = bx;
+        s.ax = frames.ax, s.bx = frames.bx;
+        const std::vector<double> p = params(a, b, s);
+        std::vector<double> w(n, 1.0), e(n);
         for (int round = 0;; ++round) {
             solve(a, b, p, w, s);
             double sum = 0.0;
             s.error = 0.0;
-            for (std::size_t j = 0; j < n; ++j) s.error = std::max(s.error, e[j] = curve_error(a, b, a + 1 + j, p[j], s));
+            for (std::size_t j = 0; j < n; ++j) s.error = std::max(s.error, e[j] = curve_error(a, b, a + 1 + j, &p[C_ * j], s));
             // reweighting gains a fraction of the error, not a multiple: far off, it is no use
             if (s.error <= tolerance || round == rounds || s.error > 2.0 * tolerance) return s;
             for (std::size_t j = 0; j < n; ++j) sum += w[j] *= e[j];
@@ -189,40 +211,138 @@ public:
     // precision.
     double curve_error(std::size_t a, std::size_t b, const std::vector<double>& p, const Segment& s) const {
         double worst = 0.0;
-        for (std::size_t i = a + 1; i < b; ++i) worst = std::max(worst, curve_error(a, b, i, p[i - a - 1], s));
+        for (std::size_t i = a + 1; i < b; ++i) worst = std::max(worst, curve_error(a, b, i, &p[C_ * (i - a - 1)], s));
         return worst;
     }
 
-    // The segment a..b, its handle frames at thirds, or, given `from`, from that segment's and, where
-    // that strays past the tolerance but not far, where a compass search on them finds it nearest (the
-    // handles' frames shape the timing inside the segment, which their values alone cannot: Blender's
-    // speed dips at keys where one channel turns back). With `exact`, once within the tolerance, its
-    // error is Blender's own evaluation of the keys it will store. An error above the tolerance
-    // rejects the segment.
+    // The segment a..b, its handle frames at thirds, or, given `from`, at that segment's and, where
+    // that strays past the tolerance but not far, where `search_frames` takes them. With `exact`, once
+    // within the tolerance, its error is Blender's own evaluation of the keys it will store. An error
+    // above the tolerance rejects the segment.
     Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true, const Segment* from = nullptr) const {
-        Segment s = from ? handles(a, b, from->ax, from->bx, tolerance) : handles(a, b, 1.0 / 3.0, 1.0 / 3.0, tolerance);
-        if (from && s.error > tolerance && s.error <= search_within * tolerance && b > a + 2) {
-            // plain least squares while searching (reweighting costs rounds), reweighted at the end
-            compass<2>({s.ax, s.bx}, s.error, 0.1, 0.002, tolerance, [&](const std::array<double, 2>& x) {
-                if (x[0] < shortest_handle || x[1] < shortest_handle || x[0] + x[1] > 1.0)  // beyond 1: Blender shortens them
-                    return std::numeric_limits<double>::infinity();
-                Segment t = handles(a, b, x[0], x[1], tolerance, 0);
-                const double e = t.error;
-                if (e < s.error) s = std::move(t);
-                return e;
-            });
-            if (s.error > tolerance) s = handles(a, b, s.ax, s.bx, tolerance);
-        }
+        Segment s = handles(a, b, from ? *from : Segment(), tolerance);
+        if (from && s.error > tolerance && s.error <= search_within * tolerance && b > a + 2) search_frames(a, b, s, tolerance);
         if (exact && s.error <= tolerance) measure(a, b, s, tolerance);
         return s;
     }
 
+    // Moves the handle frames of s (each channel's two) to where the segment a..b comes nearest its
+    // samples, keeping the nearest it met, until within the tolerance: the frames shape the timing
+    // inside the segment, which the handles' values alone cannot (Blender's speed dips at keys where
+    // one channel turns back, and each channel's timing is its own). Levenberg-Marquardt on the frames,
+    // the values solved by least squares for each (variable projection), the Jacobian by forward
+    // differences; its sum of squares reweighted towards the largest errors after each run (Lawson's
+    // iteration, towards the smallest largest error: what the tolerance bounds). The later runs start
+    // near their answer, so they take fewer steps.
+    void search_frames(std::size_t a, std::size_t b, Segment& s, double tolerance) const {
+        constexpr int runs = 4, first_steps = 6, later_steps = 2;
+        constexpr double h = 1e-5;  // the difference step, in fractions of the segment
+        const std::size_t n = b - a - 1, m = 2 * C_;
+        std::vector<double> w(n, 1.0), p, trial_p, moved_p;
+        Eigen::VectorXd r, trial_r, moved_r;
+        Eigen::MatrixXd J(static_cast<Eigen::Index>(3 * n), static_cast<Eigen::Index>(m));
+        Segment x = s;
+        auto frame = [](Segment& f, std::size_t k) -> double& { return k % 2 ? f.bx[k / 2] : f.ax[k / 2]; };
+        // reweighting gains a fraction of the error, not a multiple: far off, the later runs are no use
+        for (int run = 0; run < runs && s.error > tolerance && (run == 0 || s.error <= 2.0 * tolerance); ++run) {
+            double sum = residuals(a, b, x, w, r, p);
+            if (x.error < s.error) s = x;
+            double lambda = 1e-3;
+            for (int step = 0; step < (run ? later_steps : first_steps) && s.error > tolerance; ++step) {
+                for (std::size_t k = 0; k < m; ++k) {
+                    Segment y = x;
+                    const double d = allowed_step(y, k, h) ? h : -h;  // towards the inside of the allowed frames
+                    frame(y, k) += d;
+                    residuals(a, b, y, w, trial_r, trial_p, false, &x, &p);
+                    J.col(static_cast<Eigen::Index>(k)) = (trial_r - r) / d;
+                }
+                const Eigen::MatrixXd A = J.transpose() * J;
+                const Eigen::VectorXd g = J.transpose() * r;
+                bool moved = false, stalled = false;
+                for (int tries = 0; tries < 6 && !moved; ++tries) {
+                    Eigen::MatrixXd D = A;
+                    D.diagonal() += lambda * A.diagonal() + Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m), 1e-12 * (1.0 + A.diagonal().maxCoeff()));
+                    const Eigen::VectorXd delta = D.ldlt().solve(-g);
+                    Segment y = x;
+                    for (std::size_t k = 0; k < m; ++k) frame(y, k) += delta[static_cast<Eigen::Index>(k)];
+                    keep_allowed(y);
+                    const double moved_sum = residuals(a, b, y, w, moved_r, moved_p);
+                    if (!(moved_sum < sum)) {
+                        lambda *= 4.0;
+                        continue;
+                    }
+                    moved = true, stalled = sum - moved_sum < 1e-9 * sum;
+                    x = std::move(y), r.swap(moved_r), p.swap(moved_p), sum = moved_sum;
+                    if (x.error < s.error) s = x;
+                    lambda = std::max(lambda / 3.0, 1e-9);
+                }
+                if (!moved || stalled) break;
+            }
+            // Lawson's step: each weight times its sample's error (its residual's length over sqrt(w)),
+            // kept above a millionth of the mean so that no sample drops out for good
+            double total = 0.0;
+            for (std::size_t j = 0; j < n; ++j) total += w[j] *= r.segment<3>(static_cast<Eigen::Index>(3 * j)).norm() / std::sqrt(w[j]);
+            if (!(total > 0.0)) break;
+            for (double& v : w) v = std::max(v * static_cast<double>(n) / total, 1e-6);
+        }
+    }
+
+    // Whether handle frames are allowed: each at least the shortest handle, the two of a channel not
+    // overlapping (beyond 1, Blender shortens them).
+    static bool allowed(double ax, double bx) { return ax >= shortest_handle && bx >= shortest_handle && ax + bx <= 1.0; }
+    bool allowed_step(const Segment& f, std::size_t k, double d) const {
+        const std::size_t c = k / 2;
+        return k % 2 ? allowed(f.ax[c], f.bx[c] + d) : allowed(f.ax[c] + d, f.bx[c]);
+    }
+    // Allowed frames near f's: each channel's overlap taken off both handles alike, then each handle
+    // at least the shortest.
+    void keep_allowed(Segment& f) const {
+        for (std::size_t c = 0; c < C_; ++c) {
+            const double over = std::max(0.0, f.ax[c] + f.bx[c] - 1.0) / 2.0;
+            f.ax[c] = std::clamp(f.ax[c] - over, shortest_handle, 1.0 - shortest_handle);
+            f.bx[c] = std::clamp(f.bx[c] - over, shortest_handle, 1.0 - f.ax[c]);
+        }
+    }
+
+    // The residuals of the segment a..b with the handle frames of f, its values solved by least squares
+    // with weights w: r (3 per sample) = sqrt(w) J d, J the sample's channels' effect on the rotation
+    // and d the curve's channels less the sample's (its angle, for small ones). Returns their sum of
+    // squares; p: the samples' parameters (channels as in `like`, parameters like_p, are not solved
+    // again); with `errors`, f.error is the largest angle, as `apart` measures it.
+    double residuals(std::size_t a, std::size_t b, Segment& f, const std::vector<double>& w, Eigen::VectorXd& r,
+                     std::vector<double>& p, bool errors = true, const Segment* like = nullptr,
+                     const std::vector<double>* like_p = nullptr) const {
+        const std::size_t n = b - a - 1;
+        p = params(a, b, f, like, like_p);
+        solve(a, b, p, w, f);
+        r.resize(static_cast<Eigen::Index>(3 * n));
+        f.error = 0.0;
+        for (std::size_t j = 0; j < n; ++j) {
+            const std::size_t i = a + 1 + j;
+            double d[4];
+            for (std::size_t c = 0; c < C_; ++c) {
+                const Basis e = basis(a, b, p[C_ * j + c], c);
+                d[c] = e.rest + e.hu * f.u[c] + e.hv * f.v[c] - value(i, c);
+            }
+            const double* J = &jac_[3 * C_ * i];  // column-major
+            const double sw = std::sqrt(w[j]);
+            for (std::size_t k = 0; k < 3; ++k) {
+                double x = 0.0;
+                for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * d[c];
+                r[static_cast<Eigen::Index>(3 * j + k)] = sw * x;
+            }
+            if (errors) f.error = std::max(f.error, curve_error(a, b, i, &p[C_ * j], f));
+        }
+        return r.squaredNorm();
+    }
+
     // Weighted least squares for both handles of a..b (the samples at parameters p), all channels
-    // together, each sample's residual measured by its metric G (the angle it turns the rotation by).
+    // together, each sample's residual measured by its metric G (the angle it turns the rotation by):
+    // with each channel's own basis (its own handle frames), H_u = diag(hu_c), the normal equations are
+    // [H_u G H_u, H_u G H_v; H_v G H_u, H_v G H_v] (u, v) = (H_u G r, H_v G r).
     void solve(std::size_t a, std::size_t b, const std::vector<double>& p, const std::vector<double>& w, Segment& s) const {
         using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
         using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
-        using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
         const double h = t_[b] - t_[a];
         const Eigen::Index C = static_cast<Eigen::Index>(C_);
         Matrix A = Matrix::Zero(2 * C, 2 * C);
@@ -231,33 +351,48 @@ public:
         for (std::size_t c = 0; c < C_; ++c) {
             const Eigen::Index k = static_cast<Eigen::Index>(c);
             A(k, k) = A(C + k, C + k) = pull;
-            g[k] = pull * 3.0 * s.ax * h * slope(a, c), g[C + k] = pull * 3.0 * s.bx * h * slope(b, c);
+            g[k] = pull * 3.0 * s.ax[c] * h * slope(a, c), g[C + k] = pull * 3.0 * s.bx[c] * h * slope(b, c);
         }
-        Small uu = Small::Zero(C, C), uv = Small::Zero(C, C), vv = Small::Zero(C, C);
-        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> r(C), gu = Eigen::VectorXd::Zero(C), gv = Eigen::VectorXd::Zero(C);
+        // plain loops over at most 4 channels: Eigen's dynamic-size products cost more than the sums
+        double uu[4][4] = {}, uv[4][4] = {}, vv[4][4] = {}, gu[4] = {}, gv[4] = {};
         for (std::size_t i = a + 1; i < b; ++i) {
             const double wi = w[i - a - 1];
-            const Basis e0 = basis(a, b, p[i - a - 1], 0);
-            for (std::size_t c = 0; c < C_; ++c) r[static_cast<Eigen::Index>(c)] = value(i, c) - basis(a, b, p[i - a - 1], c).rest;
-            const Eigen::Map<const Small> G(&metric_[C_ * C_ * i], C, C);
-            const auto Gr = (G * r).eval();
-            uu += (wi * e0.hu * e0.hu) * G, uv += (wi * e0.hu * e0.hv) * G, vv += (wi * e0.hv * e0.hv) * G;
-            gu += (wi * e0.hu) * Gr, gv += (wi * e0.hv) * Gr;
+            double r[4], hu[4], hv[4], Gr[4];
+            for (std::size_t c = 0; c < C_; ++c) {
+                const Basis e = basis(a, b, p[C_ * (i - a - 1) + c], c);
+                r[c] = value(i, c) - e.rest, hu[c] = e.hu, hv[c] = e.hv;
+            }
+            const double* G = &metric_[C_ * C_ * i];  // column-major, symmetric
+            for (std::size_t c = 0; c < C_; ++c) {
+                Gr[c] = 0.0;
+                for (std::size_t d = 0; d < C_; ++d) Gr[c] += G[C_ * d + c] * r[d];
+                Gr[c] *= wi;
+            }
+            for (std::size_t c = 0; c < C_; ++c) {
+                const double Hu = wi * hu[c], Hv = wi * hv[c];
+                gu[c] += hu[c] * Gr[c], gv[c] += hv[c] * Gr[c];
+                for (std::size_t d = 0; d < C_; ++d) {
+                    const double g = G[C_ * d + c];
+                    uu[c][d] += Hu * hu[d] * g, uv[c][d] += Hu * hv[d] * g, vv[c][d] += Hv * hv[d] * g;
+                }
+            }
         }
-        A.topLeftCorner(C, C) += uu, A.topRightCorner(C, C) += uv, A.bottomLeftCorner(C, C) += uv.transpose();
-        A.bottomRightCorner(C, C) += vv;
-        g.head(C) += gu, g.tail(C) += gv;
+        for (Eigen::Index c = 0; c < C; ++c) {
+            g[c] += gu[c], g[C + c] += gv[c];
+            for (Eigen::Index d = 0; d < C; ++d)
+                A(c, d) += uu[c][d], A(c, C + d) += uv[c][d], A(C + d, c) += uv[c][d], A(C + c, C + d) += vv[c][d];
+        }
         const Vector z = A.ldlt().solve(g);
         s.u.resize(C_), s.v.resize(C_);
         for (std::size_t c = 0; c < C_; ++c) s.u[c] = z[static_cast<Eigen::Index>(c)], s.v[c] = z[C + static_cast<Eigen::Index>(c)];
     }
 
-    // The angle off sample i (at parameter p) of the segment's curve in double precision: the search's
-    // quick check, before Blender's own evaluation.
-    double curve_error(std::size_t a, std::size_t b, std::size_t i, double p, const Segment& s) const {
+    // The angle off sample i (its channels at parameters p) of the segment's curve in double precision:
+    // the search's quick check, before Blender's own evaluation.
+    double curve_error(std::size_t a, std::size_t b, std::size_t i, const double* p, const Segment& s) const {
         double v[4];
         for (std::size_t c = 0; c < C_; ++c) {
-            const Basis e = basis(a, b, p, c);
+            const Basis e = basis(a, b, p[c], c);
             v[c] = e.rest + e.hu * s.u[c] + e.hv * s.v[c];
         }
         return apart(rotation(v, ch_), ref_[i]);
@@ -269,7 +404,7 @@ public:
         const double h = t_[b] - t_[a];
         std::vector<fcurve::Key> keys(2 * C_);
         for (std::size_t c = 0; c < C_; ++c)
-            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx * h, s.v[c], 0.0, 0.0);
+            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
         std::vector<double> played(C_);
         s.error = 0.0;
         for (std::size_t i = a + 1; i < b; ++i) {
@@ -300,6 +435,7 @@ private:
     std::vector<Quat> ref_;
     std::vector<double> slope_;
     std::vector<double> metric_;  // N x C x C: each sample's G (column-major)
+    std::vector<double> jac_;     // N x 3 x C: each sample's J (column-major)
 };
 
 // Greedy: from each key, the farthest sample (up to the next fixed one) that a segment with free
@@ -354,10 +490,10 @@ void smooth_pair(const Fitter& fitter, const std::vector<std::size_t>& at, std::
                  Segment& left, Segment& right) {
     const std::size_t a = at[j - 1], k = at[j], b = at[j + 1], C = fitter.channels();
     const double h1 = fitter.time(k) - fitter.time(a), h2 = fitter.time(b) - fitter.time(k);
-    // the slope s (per frame) enters the left segment as v = 3 bx h1 s, the right one as u = 3 ax h2 s
-    const double in = 3.0 * left.bx * h1, out = 3.0 * right.ax * h2;
-    const std::vector<double> pl = fitter.params(a, k, left.ax, left.bx), pr = fitter.params(k, b, right.ax, right.bx);
+    const std::vector<double> pl = fitter.params(a, k, left), pr = fitter.params(k, b, right);
     for (std::size_t c = 0; c < C; ++c) {
+        // the slope s (per frame) enters the left segment as v = 3 bx h1 s, the right one as u = 3 ax h2 s
+        const double in = 3.0 * left.bx[c] * h1, out = 3.0 * right.ax[c] * h2;
         // unknowns: the left segment's u, s, the right segment's v; each pulled weakly to where it is
         // (the mean of the two slopes for s), which decides only what the samples do not
         const Eigen::Vector3d now(left.u[c], 0.5 * (left.v[c] / in + right.u[c] / out), right.v[c]);
@@ -366,11 +502,11 @@ void smooth_pair(const Fitter& fitter, const std::vector<std::size_t>& at, std::
         Eigen::Vector3d g = pull * now;
         auto add = [&](const Eigen::Vector3d& row, double r) { A += row * row.transpose(), g += row * r; };
         for (std::size_t i = a + 1; i < k; ++i) {
-            const Fitter::Basis x = fitter.basis(a, k, pl[i - a - 1], c);
+            const Fitter::Basis x = fitter.basis(a, k, pl[C * (i - a - 1) + c], c);
             add(Eigen::Vector3d(x.hu, in * x.hv, 0.0), fitter.value(i, c) - x.rest);
         }
         for (std::size_t i = k + 1; i < b; ++i) {
-            const Fitter::Basis x = fitter.basis(k, b, pr[i - k - 1], c);
+            const Fitter::Basis x = fitter.basis(k, b, pr[C * (i - k - 1) + c], c);
             add(Eigen::Vector3d(0.0, out * x.hu, x.hv), fitter.value(i, c) - x.rest);
         }
         if (after_smooth) {  // the left segment's u stays
@@ -383,29 +519,31 @@ void smooth_pair(const Fitter& fitter, const std::vector<std::size_t>& at, std::
     left.error = fitter.curve_error(a, k, pl, left), right.error = fitter.curve_error(k, b, pr, right);
 }
 
-// Makes the inner key j smooth where the tolerance allows (smooth_pair), its segments' handle frames
+// Makes the inner key j smooth where the tolerance allows (smooth_pair), the handle frames at key j
 // searched where that strays past the tolerance but not far. True where both segments then stay
 // within the tolerance as Blender plays them (and are changed), false where not (left as they were).
 bool align(const Fitter& fitter, const std::vector<std::size_t>& at, std::size_t j, bool after_smooth,
            std::vector<Segment>& segs, double tolerance) {
-    const std::size_t a = at[j - 1], k = at[j], b = at[j + 1];
+    const std::size_t a = at[j - 1], k = at[j], b = at[j + 1], C = fitter.channels();
     Segment left = segs[j - 1], right = segs[j];
     smooth_pair(fitter, at, j, after_smooth, left, right);
     auto worst = [](const Segment& l, const Segment& r) { return std::max(l.error, r.error); };
-    // the handle frames at key j decide how its one slope meets both segments: searched coarsely, and
-    // only close to the tolerance (on densely sampled motion a smooth key rarely fits, and the search
-    // would double the fit's time)
-    if (worst(left, right) > tolerance && worst(left, right) <= 2.0 * tolerance)
-        compass<2>({left.bx, right.ax}, worst(left, right), 0.05, 0.02, tolerance, [&](const std::array<double, 2>& x) {
-            Segment l = left, r = right;
-            l.bx = x[0], r.ax = x[1];
-            if (x[0] < shortest_handle || x[1] < shortest_handle || l.ax + l.bx > 1.0 || r.ax + r.bx > 1.0)
-                return std::numeric_limits<double>::infinity();
+    // the handle frames at key j decide how its one slope meets both segments: searched coarsely (all
+    // channels' together by one offset each side), and only close to the tolerance (on densely sampled
+    // motion a smooth key rarely fits, and the search would double the fit's time)
+    if (worst(left, right) > tolerance && worst(left, right) <= 2.0 * tolerance) {
+        const Segment l0 = left, r0 = right;
+        compass<2>({0.0, 0.0}, worst(left, right), 0.05, 0.02, tolerance, [&](const std::array<double, 2>& x) {
+            Segment l = l0, r = r0;
+            for (std::size_t c = 0; c < C; ++c)
+                if (!Fitter::allowed(l.ax[c], l.bx[c] += x[0]) || !Fitter::allowed(r.ax[c] += x[1], r.bx[c]))
+                    return std::numeric_limits<double>::infinity();
             smooth_pair(fitter, at, j, after_smooth, l, r);
             const double e = worst(l, r);
             if (e < worst(left, right)) left = std::move(l), right = std::move(r);
             return e;
         });
+    }
     if (worst(left, right) > tolerance) return false;
     fitter.measure(a, k, left, tolerance);
     fitter.measure(k, b, right, tolerance);
@@ -453,19 +591,19 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
     const std::size_t M = at.size();
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
     k.at = at;
-    k.left.assign(M * C, nan), k.right.assign(M * C, nan), k.left_x.assign(M, nan), k.right_x.assign(M, nan);
+    k.left.assign(M * C, nan), k.right.assign(M * C, nan), k.left_x.assign(M * C, nan), k.right_x.assign(M * C, nan);
     k.aligned.assign(M, 0);
     for (std::size_t m = 0; m < M; ++m) {
         const std::size_t i = at[m];
         if (m > 0) {
             const double h = t[i] - t[at[m - 1]];
-            k.left_x[m] = t[i] - segs[m - 1].bx * h;
-            for (std::size_t c = 0; c < C; ++c) k.left[C * m + c] = f[C * i + c] - segs[m - 1].v[c] / 3.0;
+            for (std::size_t c = 0; c < C; ++c)
+                k.left_x[C * m + c] = t[i] - segs[m - 1].bx[c] * h, k.left[C * m + c] = f[C * i + c] - segs[m - 1].v[c] / 3.0;
         }
         if (m + 1 < M) {
             const double h = t[at[m + 1]] - t[i];
-            k.right_x[m] = t[i] + segs[m].ax * h;
-            for (std::size_t c = 0; c < C; ++c) k.right[C * m + c] = f[C * i + c] + segs[m].u[c] / 3.0;
+            for (std::size_t c = 0; c < C; ++c)
+                k.right_x[C * m + c] = t[i] + segs[m].ax[c] * h, k.right[C * m + c] = f[C * i + c] + segs[m].u[c] / 3.0;
             k.max_angle = std::max(k.max_angle, 4.0 * std::atan(segs[m].error));
         }
         k.aligned[m] = aligned[m];

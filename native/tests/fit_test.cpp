@@ -103,7 +103,7 @@ double bezier(const rotblend::fit::Keys& k, const std::vector<double>& t, const 
     std::size_t m = 0;
     while (m + 2 < k.at.size() && t[k.at[m + 1]] <= x) ++m;
     const std::size_t a = k.at[m], b = k.at[m + 1];
-    const double xs[4] = {t[a], k.right_x[m], k.left_x[m + 1], t[b]};
+    const double xs[4] = {t[a], k.right_x[C * m + c], k.left_x[C * (m + 1) + c], t[b]};
     const double ys[4] = {v[C * a + c], k.right[C * m + c], k.left[C * (m + 1) + c], v[C * b + c]};
     auto at = [](const double* p, double u) {
         const double w = 1.0 - u;
@@ -156,6 +156,31 @@ TEST(Fit, HandleFramesOffTheThirdsNeedNoKeyBetween) {
     EXPECT_EQ(k.at.size(), 2u);
     EXPECT_LE(k.max_angle, tol);
     EXPECT_GT(std::abs(k.right_x[0] - 40.0 / 3.0), 1.0);  // not at the thirds
+}
+
+// Samples Blender plays from two keys per channel, each channel with its own handle frames (one
+// starts slowly, one quickly, one evenly: an animator's handles, or a channel turning back where the
+// others do not): the fit keeps each channel's own timing, so it needs no key between, and the
+// handles' frames it finds differ between the channels.
+TEST(Fit, EachChannelKeepsItsOwnTiming) {
+    const std::size_t N = 41, C = 3;
+    const float ys[C][4] = {{0.0f, 0.1f, 0.9f, 1.0f}, {0.0f, 0.2f, 0.3f, -0.6f}, {0.5f, 0.6f, 0.8f, 0.9f}};
+    const float rx[C] = {20.0f, 2.0f, 13.3333f}, lx[C] = {38.0f, 21.0f, 26.6667f};
+    std::vector<double> t(N), v(N * C);
+    for (std::size_t c = 0; c < C; ++c) {
+        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], rx[c], ys[c][1]), key(40, ys[c][3], lx[c], ys[c][2], 50, ys[c][3])};
+        for (std::size_t i = 0; i < N; ++i)
+            t[i] = static_cast<double>(i), v[C * i + c] = rotblend::fcurve::evaluate(keys, 2, static_cast<float>(i));
+    }
+    rotblend::tracks::Channels ch;
+    ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::Order::XYZ;
+    const double tol = 0.01 * M_PI / 180.0;
+    const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, nullptr, tol);
+    EXPECT_EQ(k.at.size(), 2u);
+    EXPECT_LE(k.max_angle, tol);
+    ASSERT_EQ(k.right_x.size(), 2 * C);
+    EXPECT_GT(std::abs(k.right_x[0] - k.right_x[1]), 5.0);  // the slow start's handle is long, the quick one's short
+    EXPECT_GT(std::abs(k.left_x[C + 0] - k.left_x[C + 1]), 5.0);
 }
 
 // A great arc sampled as quaternions, at constant speed and eased in and out: Blender normalizes a
@@ -238,9 +263,9 @@ TEST(Fit, NoSegmentWhosePlaybackOverflows) {
             const std::size_t i = k.at[m];
             keys[m].x = keys[m].left_x = keys[m].right_x = static_cast<float>(t[i]);
             keys[m].y = keys[m].left_y = keys[m].right_y = static_cast<float>(v[C * i + c]);
-            if (m) keys[m].left_x = static_cast<float>(k.left_x[m]), keys[m].left_y = static_cast<float>(k.left[C * m + c]);
+            if (m) keys[m].left_x = static_cast<float>(k.left_x[C * m + c]), keys[m].left_y = static_cast<float>(k.left[C * m + c]);
             if (m + 1 < M)
-                keys[m].right_x = static_cast<float>(k.right_x[m]), keys[m].right_y = static_cast<float>(k.right[C * m + c]);
+                keys[m].right_x = static_cast<float>(k.right_x[C * m + c]), keys[m].right_y = static_cast<float>(k.right[C * m + c]);
         }
         for (std::size_t i = 0; i < N; ++i)
             EXPECT_TRUE(std::isfinite(rotblend::fcurve::evaluate(keys.data(), M, static_cast<float>(t[i]))))

@@ -204,6 +204,32 @@ def test_a_bake_within_a_tolerance_plays_the_bake_with_a_key_every_step(native):
     assert not any(31.0 < kp.co.x < 52.0 or 62.0 < kp.co.x < 80.0 for kp in euler_x.keyframe_points)
 
 
+def test_the_benchmarks_hand_keyed_scene_bakes_to_two_and_a_half_times_its_key_frames(native):
+    # the editable-bake issue's bar, on the benchmark's scene (tests/bench/fit_keys.py): at 0.05
+    # degrees, at most 2.5 times the source key frames, a rotation's channels at one frame counted once
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obs = scenes.hand_keyed_scene()
+
+    def key_frames(o):
+        curves = [fc for fc in channels.of(o.animation_data.action) if fc.data_path.startswith("rotation")]
+        return np.unique(np.concatenate([[kp.co.x for kp in fc.keyframe_points] for fc in curves]))
+
+    source = {o.name: key_frames(o) for o in obs}
+    every = np.arange(source[obs[0].name][0], max(f[-1] for f in source.values()) + 0.01, 1.0)
+    originals = {o.name: o.animation_data.action for o in obs}
+    bake_copy(obs)
+    wanted = scenes.playback(obs, every)
+    for o in obs:
+        channels.assign(o, originals[o.name])
+    bake_copy(obs, tolerance=0.05)
+    played = scenes.playback(obs, every)
+    for w, p in zip(wanted, played):
+        assert max(math.degrees(scenes.angle(a, b)) for a, b in zip(w, p)) <= 0.05
+    baked = {o.name: key_frames(o) for o in obs}
+    assert all(np.isin(source[n], baked[n]).all() for n in source)
+    assert sum(map(len, baked.values())) <= 2.5 * sum(map(len, source.values()))
+
+
 def test_tolerance_zero_is_a_key_every_step(native):
     obs, _ = hand_keyed()
     report = bake_copy(obs, tolerance=0.0)

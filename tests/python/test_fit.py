@@ -26,8 +26,8 @@ def played(times, fit, values, c):
     for m in range(len(at) - 1):
         a, b = at[m], at[m + 1]
         inside = (times >= times[a]) & (times <= times[b])
-        out[inside] = bezier_at((times[a], values[a, c]), (fit["right_x"][m], fit["right"][m, c]),
-                                (fit["left_x"][m + 1], fit["left"][m + 1, c]), (times[b], values[b, c]), times[inside])
+        out[inside] = bezier_at((times[a], values[a, c]), (fit["right_x"][m, c], fit["right"][m, c]),
+                                (fit["left_x"][m + 1, c], fit["left"][m + 1, c]), (times[b], values[b, c]), times[inside])
     return out
 
 
@@ -59,6 +59,7 @@ def test_the_fitted_keys_play_within_the_tolerance(mode, tolerance):
     at = fit["at"]
     assert at[0] == 0 and at[-1] == len(t) - 1 and (np.diff(at) > 0).all()
     assert len(at) < len(t) / 4
+    assert fit["left_x"].shape == fit["right_x"].shape == (len(at), values.shape[1])  # each channel's own frames
     got = np.column_stack([played(t, fit, values, c) for c in range(values.shape[1])])
     if mode == "QUATERNION":
         back = Rotation.from_quat(got[:, [1, 2, 3, 0]])
@@ -93,8 +94,8 @@ def test_aligned_keys_have_their_handles_on_one_line():
             m = np.flatnonzero(fit["aligned"])
             aligned += len(m)
             x = t[fit["at"][m]]
-            left = (values[fit["at"][m]] - fit["left"][m]) / (x - fit["left_x"][m])[:, None]
-            right = (fit["right"][m] - values[fit["at"][m]]) / (fit["right_x"][m] - x)[:, None]
+            left = (values[fit["at"][m]] - fit["left"][m]) / (x[:, None] - fit["left_x"][m])
+            right = (fit["right"][m] - values[fit["at"][m]]) / (fit["right_x"][m] - x[:, None])
             np.testing.assert_allclose(left, right, rtol=1e-9, atol=1e-12)
             assert not fit["aligned"][[0, -1]].any()
     assert aligned > 0

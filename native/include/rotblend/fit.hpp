@@ -1,15 +1,15 @@
 // The fewest Bezier keys with which Blender's own per-channel playback stays within a stated angle of a
 // sampled rotation curve: what makes a bake editable. Keys are placed greedily, each segment reaching
 // as far as the tolerance allows, at frames shared by all channels of the rotation; each segment's
-// handle values are solved by least squares on the samples inside it, their frames (shared by the
-// channels) a third of the way to the neighbouring key, or, near the reach, where a compass search
-// finds the segment within the tolerance: a handle's frame shapes the timing inside its segment,
-// which its value alone cannot. Inserted keys are made smooth where the tolerance allows: their
-// handles aligned (the slope coming in goes on out), so the curves stay C1 there and edit like
-// hand-set ALIGNED keys. Every candidate segment is checked by rotblend::fcurve, Blender's own
-// evaluation, on the keys as Blender stores them (single precision), against the samples' rotations,
-// in rotation angle: the channels together, through their rotation mode (quaternions normalized, Euler
-// angles through their order).
+// handle values are solved by least squares on the samples inside it, their frames (each channel's
+// own) a third of the way to the neighbouring key, or, near the reach, where Levenberg-Marquardt on
+// them finds the segment within the tolerance: a handle's frame shapes the timing inside its segment,
+// which its value alone cannot, and each channel, its own F-curve, has its own timing. Inserted keys
+// are made smooth where the tolerance allows: their handles aligned (the slope coming in goes on out),
+// so the curves stay C1 there and edit like hand-set ALIGNED keys. Every candidate segment is checked
+// by rotblend::fcurve, Blender's own evaluation, on the keys as Blender stores them (single
+// precision), against the samples' rotations, in rotation angle: the channels together, through their
+// rotation mode (quaternions normalized, Euler angles through their order).
 #pragma once
 
 #include <cstddef>
@@ -22,8 +22,8 @@ namespace rotblend::fit {
 struct Keys {
     std::vector<std::size_t> at;          // the samples that are keys, the first and the last among them
     std::vector<double> left, right;      // at.size() x C: each key's handle values (left, right)
-    std::vector<double> left_x, right_x;  // at.size(): the handles' frames; NaN outside the samples
-                                          // (the first key's left, the last key's right)
+    std::vector<double> left_x, right_x;  // at.size() x C: the handles' frames, each channel's own; NaN
+                                          // outside the samples (the first key's left, the last key's right)
     std::vector<char> aligned;            // at.size(): its handles are on one line (inserted keys)
     double max_angle = 0.0;               // radians: the largest angle from a sample's rotation to
                                           // Blender's playback of these keys at its frame
