@@ -34,7 +34,7 @@ option(ROTBLEND_AVX2 "Build the AVX2/FMA kernel (x86-64, chosen at run time)" ON
 if(ROTBLEND_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_sources(rotblend_core PRIVATE src/kernels_avx2.cpp)
   set_source_files_properties(src/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  target_compile_definitions(rotblend_core PRIVATE ROTBLEND_AVX2)
+  target_compile_definitions(rotblend_core PUBLIC ROTBLEND_AVX2)  # public: the tests reach the kernels too
 endif()
 find_package(Threads REQUIRED)
 target_link_libraries(rotblend_core PUBLIC Threads::Threads)
@@ -115,8 +115,9 @@ if(ROTBLEND_TESTS)
   find_package(GTest REQUIRED)
   add_executable(rotblend_tests tests/so3_test.cpp tests/quaternion_test.cpp tests/euler_test.cpp
                  tests/matrix_functions_test.cpp tests/resample_test.cpp tests/intent_test.cpp tests/metrics_test.cpp
-                 tests/fit_test.cpp tests/c2_test.cpp tests/chebyshev_test.cpp)
+                 tests/fit_test.cpp tests/c2_test.cpp tests/chebyshev_test.cpp tests/kernels_test.cpp)
   target_link_libraries(rotblend_tests PRIVATE rotblend_core GTest::gtest_main)
+  target_include_directories(rotblend_tests PRIVATE src)  # kernels_test: the AVX2 kernels' own header
   include(GoogleTest)
   gtest_discover_tests(rotblend_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS native)
 endif()
