@@ -319,19 +319,19 @@ public:
         f.error = 0.0;
         for (std::size_t j = 0; j < n; ++j) {
             const std::size_t i = a + 1 + j;
-            double d[4];
+            double v[4];  // the curve's channels at the sample
             for (std::size_t c = 0; c < C_; ++c) {
                 const Basis e = basis(a, b, p[C_ * j + c], c);
-                d[c] = e.rest + e.hu * f.u[c] + e.hv * f.v[c] - value(i, c);
+                v[c] = e.rest + e.hu * f.u[c] + e.hv * f.v[c];
             }
             const double* J = &jac_[3 * C_ * i];  // column-major
             const double sw = std::sqrt(w[j]);
             for (std::size_t k = 0; k < 3; ++k) {
                 double x = 0.0;
-                for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * d[c];
+                for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * (v[c] - value(i, c));
                 r[static_cast<Eigen::Index>(3 * j + k)] = sw * x;
             }
-            if (errors) f.error = std::max(f.error, curve_error(a, b, i, &p[C_ * j], f));
+            if (errors) f.error = std::max(f.error, apart(rotation(v, ch_), ref_[i]));  // as curve_error, from v
         }
         return r.squaredNorm();
     }
