@@ -53,16 +53,9 @@ def rotation_keys():
     frames together: one per target and frame)."""
     keys, frames = 0, 0
     for ob in bpy.data.objects:
-        if not (ob.animation_data and ob.animation_data.action):
-            continue
-        per_rotation = {}
-        for fc in channels.of(ob.animation_data.action):
-            if "rotation" in fc.data_path:
-                co = np.empty(2 * len(fc.keyframe_points), np.float32)
-                fc.keyframe_points.foreach_get("co", co)
-                per_rotation.setdefault(fc.data_path, []).append(co[0::2])
-                keys += len(fc.keyframe_points)
-        frames += sum(len(np.unique(np.concatenate(f))) for f in per_rotation.values())
+        if ob.animation_data and ob.animation_data.action:
+            keys += sum(len(fc.keyframe_points) for fc in channels.of(ob) if "rotation" in fc.data_path)
+            frames += sum(map(len, channels.rotation_key_frames(ob).values()))
     return keys, frames
 
 

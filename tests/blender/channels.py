@@ -77,6 +77,19 @@ def of(x):
     return Curves(action)
 
 
+def rotation_key_frames(x):
+    """{rotation property's data path: the frames any of its channels is keyed at}, for an action or an
+    owner's active action: a rotation keyed at one frame counts once, however many channels it keys."""
+    import numpy as np
+    frames = {}
+    for fc in of(x):
+        if "rotation" in fc.data_path:
+            co = np.empty(2 * len(fc.keyframe_points), np.float32)
+            fc.keyframe_points.foreach_get("co", co)
+            frames.setdefault(fc.data_path, []).append(co[0::2])
+    return {path: np.unique(np.concatenate(f)) for path, f in frames.items()}
+
+
 def new_action(name):
     """An empty action that takes F-curves in every Blender (in 4.4+ with a slot for objects)."""
     import bpy

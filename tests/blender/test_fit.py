@@ -210,9 +210,9 @@ def test_the_benchmarks_hand_keyed_scene_bakes_to_two_and_a_half_times_its_key_f
     bpy.ops.wm.read_homefile(use_empty=True)
     obs = scenes.hand_keyed_scene()
 
-    def key_frames(o):
-        curves = [fc for fc in channels.of(o.animation_data.action) if fc.data_path.startswith("rotation")]
-        return np.unique(np.concatenate([[kp.co.x for kp in fc.keyframe_points] for fc in curves]))
+    def key_frames(o):  # an object's one rotation property
+        (frames,) = channels.rotation_key_frames(o).values()
+        return frames
 
     source = {o.name: key_frames(o) for o in obs}
     every = np.arange(source[obs[0].name][0], max(f[-1] for f in source.values()) + 0.01, 1.0)
