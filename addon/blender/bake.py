@@ -537,13 +537,14 @@ def bake(native, targets, options, progress=None, truth=None):
     t0 = time.perf_counter()
     report = report_mod.new_report(options, native.__version__)
     plans = prepare(native, targets, options, report)
-    baked, metrics = compare.analyse(native, plans, options)  # before any write
+    baked, pending = compare.analyse(native, plans, options)  # measured while the keys are written
     outputs = [output_of(native, p, q, options) for p, q in zip(plans, baked)]  # every refusal before any write
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
     into, writes = output_actions(plans, outputs, options.in_place, report)
+    entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):
         written, baked_away, fitted, held = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None, 0)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
@@ -563,13 +564,14 @@ def bake(native, targets, options, progress=None, truth=None):
             extra["original_rotation_mode"] = p.rotation_mode
         if p.partial:
             extra["left_as_blender_plays"] = [list(f) for f in p.partial]
-        report["targets"].append(compare.entry(
-            p, metrics[n], written_as=o.prop, keys_written=int(written), keys_after=keys_in(p, into[n], o),
+        entries.append(dict(
+            written_as=o.prop, keys_written=int(written), keys_after=keys_in(p, into[n], o),
             written_channels=len(o.channels) if writes[n] else 0, segments=compare.segment_counts(p),
             frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], original_action=p.action.name,
-            action=into[n].name, **extra))
+            action=into[n].name, keys_read=compare.count_keys(p), **extra))
         if progress:
             progress(n + 1)
+    report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, pending.result(), entries)]
     notes = report.setdefault("notes", [])
     for t in report["targets"]:
         for c in t.get("new_channels", []):

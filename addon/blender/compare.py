@@ -13,10 +13,11 @@ from .targets import EULER_MODES
 
 
 def analyse(native, plans, options):
-    """The rebaked rotations at each plan's samples (one native call) and, per plan, their comparison
-    with Blender's curve; read before anything is written."""
+    """The rebaked rotations at each plan's samples (one native call) and their comparison with
+    Blender's curves, started (rotblend.compare_many: checked now, measured on a thread of its own
+    while the caller goes on; its result() is each plan's rotblend.compare dict)."""
     rebaked = bake.resample(native, plans, options)
-    return rebaked, [metrics(native, p, q) for p, q in zip(plans, rebaked)]
+    return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)])
 
 
 def segment_counts(plan):
@@ -29,26 +30,30 @@ def segment_counts(plan):
             "untracked_turn_at": starts[~plan.tracked].tolist()}
 
 
-def entry(plan, m, **extra):
-    """A target's line in a report."""
+def count_keys(plan):
+    """The F-curve points of the plan's rotation channels now (after an in-place bake, the keys it wrote)."""
+    return sum(len(fc.keyframe_points) for fc in plan.curves if fc is not None)
+
+
+def entry(plan, m, keys_read=None, **extra):
+    """A target's line in a report; keys_read: count_keys, where the caller counted them earlier."""
     return dict(plan.target.as_dict(), rotation_mode=plan.rotation_mode, key_frames=int(len(plan.key_frames)),
-                keys_read=sum(len(fc.keyframe_points) for fc in plan.curves if fc is not None),
-                samples=int(len(plan.samples)), **extra, compare=summary(plan, m))
+                keys_read=count_keys(plan) if keys_read is None else keys_read, samples=int(len(plan.samples)),
+                **extra, compare=summary(plan, m))
 
 
-def metrics(native, plan, rebaked):
-    """rotblend.compare for one plan: Blender's curve at the plan's sample frames, as Blender
-    evaluates its channels, against `rebaked`."""
-    mode = plan.target.rotation_mode
+def metrics_case(plan, rebaked):
+    """rotblend.compare's arguments for one plan: Blender's curve at the plan's sample frames, as
+    Blender evaluates its channels, against `rebaked`."""
     raw = plan.sample_values
     extra = {}
-    if mode == "QUATERNION":
+    if plan.rotation_mode == "QUATERNION":
         extra = dict(raw_quats=raw, raw_key_quats=plan.key_quats)
-    elif mode in EULER_MODES:
+    elif plan.rotation_mode in EULER_MODES:
         extra = dict(raw_eulers=raw)
-    return native.compare(plan.samples, plan.blender_quats, rebaked, plan.key_frames,
-                          key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
-                          rebaked_at_keys=rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
+    return dict(frames=plan.samples, blender_quats=plan.blender_quats, rebaked_quats=rebaked,
+                key_frames=plan.key_frames, key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
+                rebaked_at_keys=rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
 
 
 def _worst(values):
@@ -178,8 +183,8 @@ def compare(native, targets, options, truth=None):
     t0 = time.perf_counter()
     report = report_mod.new_report(options, native.__version__)
     plans = bake.prepare(native, targets, options, report)
-    rebaked, per_plan = analyse(native, plans, options)
-    for p, q, m in zip(plans, rebaked, per_plan):
+    rebaked, pending = analyse(native, plans, options)
+    for p, q, m in zip(plans, rebaked, pending.result()):
         extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
             if truth and p.target.name in truth else {}
         if options.tolerance > 0:

@@ -65,13 +65,13 @@ def _new_keys(frames, values, interpolation, template):
     co = np.stack([frames, values], axis=1)
     keys = {"co": co, "handle_left": co.copy(), "handle_right": co.copy(),
             "interpolation": np.broadcast_to(np.asarray(interpolation, np.int32), (n,)).reshape(n, 1).copy()}
-    for name, m, dtype in BULK:
+    for name, m, dtype in BULK:  # the same row for every key: a read-only view, no copy
         if name not in keys:
             default = template.rows(name, [0]) if template is not None and len(template.kps) else np.zeros((1, m), dtype)
-            keys[name] = np.repeat(default, n, axis=0).astype(dtype)
+            keys[name] = np.broadcast_to(default.astype(dtype), (n, m))
     for name in HANDLE_TYPES:
         keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=HANDLE)
-    keys["source"] = np.full((n, 1), -1)
+    keys["source"] = np.broadcast_to(np.array([[-1]]), (n, 1))
     return keys
 
 
@@ -163,8 +163,10 @@ def rebuilt_keys(old, layout, key_signs, values, pin_ends=False, fit=None):
     key_frames, samples, at = layout.key_frames, layout.samples, layout.at
     f_old = old["co"][:, 0]
     K = len(key_frames)
-    # the old key at each key frame, where there is one
-    j = np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
+    # the old key at each key frame, where there is one (the same frames, more than eps apart: each
+    # its own, as the search finds)
+    same = np.array_equal(f_old, key_frames) and (np.diff(f_old) > eps).all()
+    j = np.arange(K) if same else np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
     match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
     ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
     beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys

@@ -31,6 +31,10 @@ def governing(frames, channels):
             out.append(None)
             continue
         kf, codes = ch
+        # keyed at every frame (more than the 1e-9 apart that the search allows for): its own codes
+        if len(kf) == len(frames) and np.array_equal(kf, frames) and (np.diff(frames) > 1e-9).all():
+            out.append(np.asarray(codes)[:-1])
+            continue
         i = np.clip(np.searchsorted(kf, frames[:-1] + 1e-9, side="right") - 1, 0, len(kf) - 1)
         out.append(np.asarray(codes)[i])
     return out

@@ -1,5 +1,6 @@
-// rotblend::metrics::compare (what `rotblend compare` measures): an InputError, or finite numbers,
-// NaN only where a key is not one of the frames (corners) or a segment is no hold (hold drift).
+// rotblend::metrics::compare (what `rotblend compare` measures): an InputError (the same as check's),
+// or finite numbers, NaN only where a key is not one of the frames (corners) or a segment is no hold
+// (hold drift).
 #include <algorithm>
 
 #include "input.hpp"
@@ -38,12 +39,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (parts & 8) ci.raw_quats = raw_quats.data();
     if (parts & 16) ci.raw_key_quats = raw_key_quats.data();
     if (parts & 32) ci.raw_eulers = raw_eulers.data();
+    // check alone (run before comparing on another thread) refuses exactly what compare refuses
+    bool checked = true;
+    try {
+        metrics::check(ci);
+    } catch (const InputError&) {
+        checked = false;
+    }
     metrics::Comparison c;
     try {
         c = metrics::compare(ci);
     } catch (const InputError&) {
+        if (checked) fuzz::fail("compare refuses what check passed", 0, 0.0);
         return 0;
     }
+    if (!checked) fuzz::fail("check refuses what compare measures", 0, 0.0);
     const metrics::Deviation& d = c.deviation;
     for (std::size_t s = 0; s < d.degrees.size(); ++s)
         if (!(d.degrees[s] >= 0.0 && d.degrees[s] <= 180.0 + 1e-9)) fuzz::fail("a deviation is not an angle", s, d.degrees[s]);

@@ -5,7 +5,10 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <exception>
+#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "rotblend/errors.hpp"
@@ -317,41 +320,48 @@ py::dict speed_dict(const rotblend::metrics::Speed& sp, const double* key_frames
     return d;
 }
 
-py::dict compare(const py::handle& frames, const py::handle& blender_quats, const py::handle& rebaked_quats,
-                 const py::handle& key_frames, const py::object& key_quats, const py::object& blender_at_keys,
-                 const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
-                 const py::object& raw_eulers) {
-    namespace mt = rotblend::metrics;
-    const Array f = as_array(frames, "frames", {-1}), kf = as_array(key_frames, "key_frames", {-1});
-    const py::ssize_t S = f.shape(0), K = kf.shape(0);
-    const Array b = as_array(blender_quats, "blender_quats", {S, 4}), r = as_array(rebaked_quats, "rebaked_quats", {S, 4});
-    // the optional arrays, shape-checked; their values are checked by the core
+// One comparison's arguments, shape-checked (their values are checked by the core), and the arrays
+// its input points into, held for as long as it runs.
+struct CompareCase {
     std::vector<Array> held;
+    rotblend::metrics::CompareInput in;
+};
+
+CompareCase compare_case(const py::handle& frames, const py::handle& blender_quats, const py::handle& rebaked_quats,
+                         const py::handle& key_frames, const py::object& key_quats, const py::object& blender_at_keys,
+                         const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
+                         const py::object& raw_eulers) {
+    CompareCase c;
+    c.held.reserve(10);  // the input points into these: no reallocation
+    auto held = [&](Array a) { return c.held.emplace_back(std::move(a)).data(); };
+    rotblend::metrics::CompareInput& in = c.in;
+    in.frames = held(as_array(frames, "frames", {-1}));
+    in.key_frames = held(as_array(key_frames, "key_frames", {-1}));
+    const py::ssize_t S = c.held[0].shape(0), K = c.held[1].shape(0);
+    in.S = static_cast<std::size_t>(S), in.K = static_cast<std::size_t>(K);
+    in.blender = held(as_array(blender_quats, "blender_quats", {S, 4}));
+    in.rebaked = held(as_array(rebaked_quats, "rebaked_quats", {S, 4}));
     auto optional = [&](const py::object& obj, const char* name, py::ssize_t rows, py::ssize_t cols) -> const double* {
-        if (obj.is_none()) return nullptr;
-        held.push_back(as_array(obj, name, {rows, cols}));
-        return held.back().data();
+        return obj.is_none() ? nullptr : held(as_array(obj, name, {rows, cols}));
     };
-    held.reserve(6);
-    mt::CompareInput in;
-    in.frames = f.data(), in.blender = b.data(), in.rebaked = r.data(), in.S = static_cast<std::size_t>(S);
-    in.key_frames = kf.data(), in.K = static_cast<std::size_t>(K);
     in.key_quats = optional(key_quats, "key_quats", K, 4);
     in.blender_at_keys = optional(blender_at_keys, "blender_at_keys", K, 4);
     in.rebaked_at_keys = optional(rebaked_at_keys, "rebaked_at_keys", K, 4);
     in.raw_quats = optional(raw_quats, "raw_quats", S, 4);
     in.raw_key_quats = optional(raw_key_quats, "raw_key_quats", K, 4);
     in.raw_eulers = optional(raw_eulers, "raw_eulers", S, 3);
-    const mt::Comparison c = mt::compare(in);
+    return c;
+}
 
+py::dict comparison_dict(const rotblend::metrics::Comparison& c, const rotblend::metrics::CompareInput& in) {
     py::dict out, d;
     d["per_frame"] = to_numpy(c.deviation.degrees);
     d["max"] = c.deviation.max;
     d["mean"] = c.deviation.mean;
-    d["frame_of_max"] = f.data()[c.deviation.argmax];
+    d["frame_of_max"] = in.frames[c.deviation.argmax];
     out["deviation"] = d;
-    out["speed_blender"] = speed_dict(c.speed_blender, kf.data());
-    out["speed_rebaked"] = speed_dict(c.speed_rebaked, kf.data());
+    out["speed_blender"] = speed_dict(c.speed_blender, in.key_frames);
+    out["speed_rebaked"] = speed_dict(c.speed_rebaked, in.key_frames);
     out["corners_blender"] = to_numpy(c.corners_blender);
     out["corners_rebaked"] = to_numpy(c.corners_rebaked);
     if (c.keys_on_frames) {
@@ -370,9 +380,88 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
         out["hold_drift_rebaked"] = to_numpy(c.hold_drift_rebaked);
     }
     if (c.min_norm) out["min_norm"] = *c.min_norm;
-    if (in.raw_key_quats) out["long_way_segments"] = frames_of(c.long_way_segments, kf.data());
-    if (in.raw_eulers) out["euler_jumps"] = frames_of(c.euler_jumps, f.data());
+    if (in.raw_key_quats) out["long_way_segments"] = frames_of(c.long_way_segments, in.key_frames);
+    if (in.raw_eulers) out["euler_jumps"] = frames_of(c.euler_jumps, in.frames);
     return out;
+}
+
+py::dict compare(const py::handle& frames, const py::handle& blender_quats, const py::handle& rebaked_quats,
+                 const py::handle& key_frames, const py::object& key_quats, const py::object& blender_at_keys,
+                 const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
+                 const py::object& raw_eulers) {
+    const CompareCase c = compare_case(frames, blender_quats, rebaked_quats, key_frames, key_quats, blender_at_keys,
+                                       rebaked_at_keys, raw_quats, raw_key_quats, raw_eulers);
+    return comparison_dict(rotblend::metrics::compare(c.in), c.in);
+}
+
+// compare_many's comparisons, run on a thread of their own that never takes the GIL: the caller
+// goes on (a bake writes its keys meanwhile) and collects them with result().
+class PendingComparisons {
+public:
+    explicit PendingComparisons(std::vector<CompareCase> cases)
+        : cases_(std::move(cases)), results_(cases_.size()), worker_([this] {
+              try {
+                  for (std::size_t n = 0; n < cases_.size(); ++n) results_[n] = rotblend::metrics::compare(cases_[n].in);
+              } catch (...) {  // checked before the thread started: only running out of memory is left
+                  error_ = std::current_exception();
+              }
+          }) {}
+    PendingComparisons(const PendingComparisons&) = delete;
+    PendingComparisons& operator=(const PendingComparisons&) = delete;
+    ~PendingComparisons() { wait(); }
+
+    py::list result() {
+        {
+            py::gil_scoped_release unlocked;  // other Python threads run while this one waits
+            wait();
+        }
+        if (error_) std::rethrow_exception(error_);
+        py::list out;
+        for (std::size_t n = 0; n < cases_.size(); ++n) out.append(comparison_dict(results_[n], cases_[n].in));
+        return out;
+    }
+
+private:
+    void wait() {
+        if (worker_.joinable()) worker_.join();
+    }
+    std::vector<CompareCase> cases_;
+    std::vector<rotblend::metrics::Comparison> results_;
+    std::exception_ptr error_;
+    std::thread worker_;  // last: it starts once the members it uses are made
+};
+
+std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases) {
+    static const char* const names[] = {"frames", "blender_quats", "rebaked_quats", "key_frames", "key_quats",
+                                        "blender_at_keys", "rebaked_at_keys", "raw_quats", "raw_key_quats", "raw_eulers"};
+    if (!py::isinstance<py::sequence>(cases) || py::isinstance<py::str>(cases))
+        throw InputError("cases: expected a list of dicts of compare's arguments");
+    std::vector<CompareCase> out;
+    const py::sequence seq = py::reinterpret_borrow<py::sequence>(cases);
+    out.reserve(seq.size());
+    for (std::size_t n = 0; n < seq.size(); ++n) {
+        const std::string where = "cases[" + std::to_string(n) + "]";
+        const py::object item = seq[n];
+        if (!py::isinstance<py::dict>(item)) throw InputError(where + ": expected a dict of compare's arguments");
+        const py::dict d = py::reinterpret_borrow<py::dict>(item);
+        for (const auto& kv : d) {
+            const std::string key = py::str(kv.first);
+            if (std::find_if(std::begin(names), std::end(names), [&](const char* m) { return key == m; }) == std::end(names))
+                throw InputError(where + ": compare has no argument '" + key + "'");
+        }
+        auto arg = [&](int i) -> py::object {
+            if (d.contains(names[i])) return d[names[i]];
+            if (i < 4) throw InputError(std::string("needs '") + names[i] + "'");
+            return py::none();
+        };
+        try {
+            out.push_back(compare_case(arg(0), arg(1), arg(2), arg(3), arg(4), arg(5), arg(6), arg(7), arg(8), arg(9)));
+            rotblend::metrics::check(out.back().in);  // every error here, before the thread starts
+        } catch (const InputError& e) {
+            throw InputError(where + ": " + e.what());
+        }
+    }
+    return std::make_unique<PendingComparisons>(std::move(out));
 }
 
 py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
@@ -727,6 +816,17 @@ vectors: 0 at the end keys, NaN where a key is not one of the frames); turns_ble
 (K-1,) each segment's turn along the curve in degrees (where every key is one of the frames);
 hold_drift_blender / _rebaked (K-1,) with key_quats: the largest angle from the held key inside each
 segment between two equal keys, NaN elsewhere.)");
+    py::class_<PendingComparisons>(m, "PendingComparisons",
+                                   "compare_many's comparisons, running on a thread of their own.")
+        .def("result", &PendingComparisons::result,
+             "Waits for them (letting other Python threads run) and returns a list of compare's dicts, one per case.");
+    m.def("compare_many", &compare_many, py::arg("cases"),
+          R"(Many comparisons at once, on a thread of their own: the caller goes on meanwhile.
+
+cases: a list of dicts, each of compare's arguments by name (frames, blender_quats, rebaked_quats,
+key_frames required). Every case is checked now, as compare checks it (ValueError naming the case
+and the argument); its arrays are read, not copied (float64, C order), until result() returns: do not
+change them before. Returns a PendingComparisons: its result() is the list of compare's dicts.)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),

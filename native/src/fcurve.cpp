@@ -179,7 +179,7 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
     const auto at = [](std::size_t f) { return "frames[" + std::to_string(f) + "]"; };
     const Key* k = keys.data();
     const std::size_t K = keys.size();
-    detail::in_chunks(n, 2048, [&](std::size_t begin, std::size_t end) {
+    detail::in_chunks(n, 1024, [&](std::size_t begin, std::size_t end) {
         KeyCursor last_key({k}, K);  // sorted frames step on from the key of the frame before
         for (std::size_t f = begin; f < end; ++f) {
             if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");

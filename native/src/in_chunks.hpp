@@ -15,7 +15,8 @@ namespace rotblend::detail {
 // that of the lowest chunk: the one a serial loop would have thrown.
 template <class Work>
 void in_chunks(std::size_t n, std::size_t min_chunk, Work&& work) {
-    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    // asked once: glibc reads /sys for it, ~10 us a call, more than many of the loops take
+    static const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t chunks = std::min(cores, n / std::max<std::size_t>(min_chunk, 1));
     if (chunks <= 1) {
         work(std::size_t{0}, n);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "in_chunks.hpp"
 #include "rotblend/errors.hpp"
@@ -166,19 +167,29 @@ void check_frames(const double* f, std::size_t n, const char* name) {
 
 }  // namespace
 
+void check(const CompareInput& in) {
+    if (in.S == 0) throw InputError("frames: no frames");
+    check_frames(in.frames, in.S, "frames");
+    check_frames(in.key_frames, in.K, "key_frames");
+    const std::pair<const double*, const char*> quats[] = {
+        {in.blender, "blender_quats"}, {in.rebaked, "rebaked_quats"}, {in.key_quats, "key_quats"},
+        {in.key_quats ? in.blender_at_keys : nullptr, "blender_at_keys"},
+        {in.key_quats ? in.rebaked_at_keys : nullptr, "rebaked_at_keys"}};
+    for (std::size_t n = 0; n < 5; ++n)
+        if (quats[n].first) tracks::check_quats(quats[n].first, n < 2 ? in.S : in.K, quats[n].second);
+    if (in.raw_quats) tracks::check_channel_values(in.raw_quats, in.S, 4, "raw_quats");
+    if (in.raw_key_quats) tracks::check_channel_values(in.raw_key_quats, in.K, 4, "raw_key_quats");
+    if (in.raw_eulers) tracks::check_channel_values(in.raw_eulers, in.S, 3, "raw_eulers");
+}
+
 Comparison compare(const CompareInput& in) {
+    check(in);
     const std::size_t S = in.S, K = in.K;
-    if (S == 0) throw InputError("frames: no frames");
-    check_frames(in.frames, S, "frames");
-    check_frames(in.key_frames, K, "key_frames");
     const std::vector<double> b = tracks::unit_quats(in.blender, S, "blender_quats"), r = tracks::unit_quats(in.rebaked, S, "rebaked_quats");
     std::vector<double> kq, bk, rk;
     if (in.key_quats) kq = tracks::unit_quats(in.key_quats, K, "key_quats");
     if (in.key_quats && in.blender_at_keys) bk = tracks::unit_quats(in.blender_at_keys, K, "blender_at_keys");
     if (in.key_quats && in.rebaked_at_keys) rk = tracks::unit_quats(in.rebaked_at_keys, K, "rebaked_at_keys");
-    if (in.raw_quats) tracks::check_channel_values(in.raw_quats, S, 4, "raw_quats");
-    if (in.raw_key_quats) tracks::check_channel_values(in.raw_key_quats, K, 4, "raw_key_quats");
-    if (in.raw_eulers) tracks::check_channel_values(in.raw_eulers, S, 3, "raw_eulers");
 
     Comparison out;
     out.deviation = deviation(b.data(), r.data(), S);

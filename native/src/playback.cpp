@@ -123,7 +123,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         r.key_speed[k] = sides ? sum / sides : 0.0;
     }
     // segments are independent, each writing its own path frames: long paths split over the cores
-    detail::in_chunks(segs, std::max<std::size_t>(1, segs * 2048 / std::max<std::size_t>(P, 1)),
+    detail::in_chunks(segs, std::max<std::size_t>(1, segs * 1024 / std::max<std::size_t>(P, 1)),
                       [&](std::size_t first, std::size_t last) {
         std::vector<Vec3> rv;  // per segment, reused
         std::vector<double> travelled;

@@ -17,16 +17,22 @@ void check_channel_values(const double* v, std::size_t rows, std::size_t cols, c
             throw InputError(at(name, i / cols) + " has a value that is not finite and within 1e6");
 }
 
-std::vector<double> unit_quats(const double* q, std::size_t n, const char* name) {
-    std::vector<double> out(4 * n);
+void check_quats(const double* q, std::size_t n, const char* name) {
     for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Map<const Quat> a(q + 4 * i);
         if (!a.allFinite()) throw InputError(at(name, i) + " has a non-finite component");
+        if (!(a.cwiseAbs().maxCoeff() > 0.0)) throw InputError(at(name, i) + " is a zero quaternion");
+    }
+}
+
+std::vector<double> unit_quats(const double* q, std::size_t n, const char* name) {
+    check_quats(q, n, name);
+    std::vector<double> out(4 * n);
+    for (std::size_t i = 0; i < n; ++i) {
         // scaled by its largest component first: a norm beyond the largest double, or one whose square
         // is denormal, still normalizes to unit
-        const double m = a.cwiseAbs().maxCoeff();
-        if (!(m > 0.0)) throw InputError(at(name, i) + " is a zero quaternion");
-        Eigen::Map<Quat>(out.data() + 4 * i) = (a / m).normalized();
+        const Eigen::Map<const Quat> a(q + 4 * i);
+        Eigen::Map<Quat>(out.data() + 4 * i) = (a / a.cwiseAbs().maxCoeff()).normalized();
     }
     return out;
 }

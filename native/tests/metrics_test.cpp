@@ -162,16 +162,24 @@ TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
 
 TEST(Metrics, CompareRefusesWhatNoSpeedCanBeMeasuredOver) {
     const std::vector<double> q = about_z({0.0, 0.5, 1.0}), keys = {0, 2};
+    // compare's error, which check alone (what a caller runs before comparing on another thread) gives too
     auto message = [&](std::vector<double> frames, std::vector<double> blender, const double* raw = nullptr) {
         metrics::CompareInput in;
         in.frames = frames.data(), in.blender = blender.data(), in.rebaked = q.data(), in.S = frames.size();
         in.key_frames = keys.data(), in.K = 2, in.raw_quats = raw;
+        std::string checked = "no error", compared = "no error";
+        try {
+            metrics::check(in);
+        } catch (const InputError& e) {
+            checked = e.what();
+        }
         try {
             metrics::compare(in);
         } catch (const InputError& e) {
-            return std::string(e.what());
+            compared = e.what();
         }
-        return std::string("no error");
+        EXPECT_EQ(checked, compared);
+        return compared;
     };
     EXPECT_EQ(message({0, 1, 1}, q), "frames[2] is not greater than frames[1]");
     EXPECT_EQ(message({0, 1e-10, 2}, q), "frames[1] is closer than 1e-9 to frames[0]");

@@ -112,6 +112,12 @@ def test_what_each_segments_moving_channels_say():
     assert list(segments.channel_kinds(frames, channels, moving)) == ["constant", "linear", "hold", "curve"]
     moving[1, 1], channels[1] = True, (frames[[0, 2, 3, 4]], [0, 1, ease, 1])
     assert segments.channel_kinds(frames, channels, moving)[1] == "mixed"  # LINEAR X with CONSTANT Y
+    # a channel keyed at every frame governs each segment by its own key, as the search finds, even
+    # where two keys lie within the search's 1e-9 (the later one governs both)
+    close = np.array([0.0, 5e-10, 1.0, 2.0])
+    assert [g.tolist() for g in segments.governing(close, [(close, [1, 2, 0, 1]), (frames, [0, 1, 2, 2, 0])])] == \
+        [[2, 2, 0], [0, 0, 0]]
+    assert segments.governing(frames, [(frames, [0, 1, 2, 2, 0])])[0].tolist() == [0, 1, 2, 2]
 
 
 def test_moving_channels_and_keys_among_the_samples():

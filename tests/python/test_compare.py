@@ -56,3 +56,50 @@ def test_bad_input():
         rotblend.compare(frames, np.vstack([a[:3], [[0, 0, 0, 0]], a[4:]]), b, [0, 3])
     with pytest.raises(ValueError, match=r"rebaked_quats: expected shape \(5, 4\), got \(4, 4\)"):
         rotblend.compare(frames, a, b[:4], [0, 3])
+
+
+def _same(x, y):
+    """compare's dicts alike, value for value (NaN equal to NaN)."""
+    if isinstance(x, dict):
+        return x.keys() == y.keys() and all(_same(x[k], y[k]) for k in x)
+    return np.array_equal(np.asarray(x, float), np.asarray(y, float), equal_nan=True)
+
+
+def test_compare_many_gives_each_case_compares_result():
+    cases = []
+    for seed, S in ((1, 300), (2, 7), (3, 1200)):  # short and long ones (a long one splits over the cores)
+        frames, a, b = curves(seed, S)
+        keys = frames[:: max(S // 6, 1)]
+        cases.append(dict(frames=frames, blender_quats=a, rebaked_quats=-2 * b, key_frames=keys,
+                          key_quats=a[:: max(S // 6, 1)], raw_quats=a, raw_key_quats=a[:: max(S // 6, 1)]))
+    cases.append(dict(frames=cases[0]["frames"], blender_quats=cases[0]["blender_quats"],
+                      rebaked_quats=cases[0]["rebaked_quats"], key_frames=cases[0]["key_frames"],
+                      raw_eulers=np.zeros((300, 3))))
+    pending = rotblend.compare_many(cases)
+    got = pending.result()
+    assert len(got) == len(cases)
+    for case, r in zip(cases, got):
+        assert _same(r, rotblend.compare(**case))
+    assert _same(pending.result()[2], got[2])  # collected again, the same
+    assert rotblend.compare_many([]).result() == []
+
+
+def test_compare_many_checks_every_case_at_once():
+    frames, a, b = curves(S=5)
+    good = dict(frames=frames, blender_quats=a, rebaked_quats=b, key_frames=frames[[0, 4]])
+    with pytest.raises(ValueError, match=r"cases\[1\]: blender_quats\[3\] is a zero quaternion"):
+        rotblend.compare_many([good, dict(good, blender_quats=np.vstack([a[:3], [[0, 0, 0, 0]], a[4:]]))])
+    with pytest.raises(ValueError, match=r"cases\[0\]: key_quats: expected shape \(2, 4\), got \(5, 4\)"):
+        rotblend.compare_many([dict(good, key_quats=a)])
+    with pytest.raises(ValueError, match=r"cases\[0\]: frames\[2\] is not greater than frames\[1\]"):
+        rotblend.compare_many([dict(good, frames=np.array([0.0, 1, 1, 2, 3]))])
+    with pytest.raises(ValueError, match=r"cases\[0\]: raw_eulers\[0\] has a value that is not finite"):
+        rotblend.compare_many([dict(good, raw_eulers=np.full((5, 3), np.nan))])
+    with pytest.raises(ValueError, match=r"cases\[0\]: needs 'key_frames'"):
+        rotblend.compare_many([{k: v for k, v in good.items() if k != "key_frames"}])
+    with pytest.raises(ValueError, match=r"cases\[0\]: compare has no argument 'frame'"):
+        rotblend.compare_many([dict(good, frame=frames)])
+    with pytest.raises(ValueError, match=r"cases\[1\]: expected a dict"):
+        rotblend.compare_many([good, frames])
+    with pytest.raises(ValueError, match=r"cases: expected a list"):
+        rotblend.compare_many(good)

@@ -95,7 +95,11 @@ struct Comparison {
     std::vector<std::size_t> long_way_segments, euler_jumps;     // indexes, with raw_key_quats, raw_eulers
 };
 
-// Throws InputError naming the argument and the first offending index.
+// The checks compare makes of its input, alone: InputError naming the argument and the first
+// offending index. A caller that compares later (on another thread) checks first.
+void check(const CompareInput& in);
+
+// Throws InputError as check does.
 Comparison compare(const CompareInput& in);
 
 }  // namespace rotblend::metrics

@@ -156,8 +156,9 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
 void check_channel_values(const double* v, std::size_t rows, std::size_t cols, const char* name);
 
 // n quaternions (any non-zero norm, finite) from a caller, normalized; InputError naming the first row
-// that is not (`name`[row]).
+// that is not (`name`[row]). check_quats: the check alone.
 std::vector<double> unit_quats(const double* q, std::size_t n, const char* name);
+void check_quats(const double* q, std::size_t n, const char* name);
 
 // The arguments of to_channels from a caller, checked (InputError naming the argument): q as
 // unit_quats; compatible (count() values), key_values (J x count()) and reference (n x count(), Euler
