@@ -304,8 +304,9 @@ def output_actions(plans, outputs, in_place, report):
     copies = report["actions"].setdefault("copies", [])
     for name, owners in by_action.items():
         groups = {}
-        for owner, idx in owners.items():
-            groups.setdefault(_signature([(plans[n], outputs[n]) for n in idx]), []).append(owner)
+        for owner, idx in owners.items():  # one owner alone is its own group: nothing to tell apart
+            key = _signature([(plans[n], outputs[n]) for n in idx]) if len(owners) > 1 else None
+            groups.setdefault(key, []).append(owner)
         action = plans[owners[next(iter(owners))][0]].action
         if in_place and len(groups) > 1:
             raise Refusal(f"action '{action.name}' is shared by {', '.join(sorted(owners))}, whose bakes differ "

@@ -15,6 +15,8 @@ def member(frames, of):
     frames = np.asarray(frames, float)
     if not len(of):
         return np.zeros(len(frames), bool)
+    if len(of) == len(frames) and np.array_equal(of, frames):  # keys on every sample: no search
+        return np.ones(len(frames), bool)
     i = np.minimum(np.searchsorted(of, frames), len(of) - 1)
     return of[i] == frames
 

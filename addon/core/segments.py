@@ -143,6 +143,8 @@ def with_keys(samples, frames):
     """The sample frames with every key frame inside their range added: keys stay keys. A sample
     nearer a key than KEY_GAP is left out, so that Blender never merges it into the key."""
     inside = frames[(frames >= samples[0] - 1e-9) & (frames <= samples[-1] + 1e-9)]
+    if np.array_equal(samples, inside):  # every sample a key (keys on every frame): nothing to add
+        return samples.copy()
     out = union(samples, inside)
     if not len(inside):
         return out

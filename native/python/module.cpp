@@ -394,14 +394,16 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     return comparison_dict(rotblend::metrics::compare(c.in), c.in);
 }
 
-// compare_many's comparisons, run on a thread of their own that never takes the GIL: the caller
-// goes on (a bake writes its keys meanwhile) and collects them with result().
+// compare_many's comparisons, run on a thread of their own that never takes the GIL, one core's
+// worth: the caller goes on with the other (a bake writes its keys meanwhile) and collects them with
+// result().
 class PendingComparisons {
 public:
     explicit PendingComparisons(std::vector<CompareCase> cases)
         : cases_(std::move(cases)), results_(cases_.size()), worker_([this] {
               try {
-                  for (std::size_t n = 0; n < cases_.size(); ++n) results_[n] = rotblend::metrics::compare(cases_[n].in);
+                  for (std::size_t n = 0; n < cases_.size(); ++n)
+                      results_[n] = rotblend::metrics::compare(cases_[n].in, false);
               } catch (...) {  // checked before the thread started: only running out of memory is left
                   error_ = std::current_exception();
               }

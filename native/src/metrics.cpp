@@ -182,7 +182,7 @@ void check(const CompareInput& in) {
     if (in.raw_eulers) tracks::check_channel_values(in.raw_eulers, in.S, 3, "raw_eulers");
 }
 
-Comparison compare(const CompareInput& in) {
+Comparison compare(const CompareInput& in, bool all_cores) {
     check(in);
     const std::size_t S = in.S, K = in.K;
     const std::vector<double> b = tracks::unit_quats(in.blender, S, "blender_quats"), r = tracks::unit_quats(in.rebaked, S, "rebaked_quats");
@@ -212,7 +212,7 @@ Comparison compare(const CompareInput& in) {
     const Side sides[2] = {
         {b, bk, out.speed_blender, out.corners_blender, out.turns_blender, out.key_fidelity_blender, out.hold_drift_blender},
         {r, rk, out.speed_rebaked, out.corners_rebaked, out.turns_rebaked, out.key_fidelity_rebaked, out.hold_drift_rebaked}};
-    detail::in_chunks(2, S >= 512 ? 1 : 2, [&](std::size_t first, std::size_t last) {  // chunks of 1 or 2 sides
+    detail::in_chunks(2, S >= 512 && all_cores ? 1 : 2, [&](std::size_t first, std::size_t last) {  // 1 or 2 sides a chunk
         for (std::size_t n = first; n < last; ++n) {
             const Side& side = sides[n];
             side.speed = speed(in.frames, side.q.data(), S, in.key_frames, K);

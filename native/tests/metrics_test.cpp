@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "rotblend/errors.hpp"
@@ -158,6 +159,18 @@ TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
     EXPECT_GT(c.speed_blender.worst_segment_ratio, 1.5);
     ASSERT_EQ(c.key_fidelity_blender.size(), keys.size());
     for (double d : c.key_fidelity_blender) EXPECT_NEAR(d, 0.0, 1e-9);
+    // measured on the caller's thread alone (as compare_many does), the same numbers bit for bit
+    const metrics::Comparison one = metrics::compare(in, false);
+    for (const auto& [x, y] : {std::pair{&one.speed_blender.per_interval, &c.speed_blender.per_interval},
+                               {&one.speed_rebaked.segment_ratio, &c.speed_rebaked.segment_ratio},
+                               {&one.corners_blender, &c.corners_blender}, {&one.turns_rebaked, &c.turns_rebaked},
+                               {&one.hold_drift_blender, &c.hold_drift_blender},
+                               {&one.key_fidelity_rebaked, &c.key_fidelity_rebaked},
+                               {&one.deviation.degrees, &c.deviation.degrees}}) {
+        ASSERT_EQ(x->size(), y->size());
+        for (std::size_t i = 0; i < x->size(); ++i)  // NaN where there is no number (hold drift)
+            EXPECT_TRUE((*x)[i] == (*y)[i] || (std::isnan((*x)[i]) && std::isnan((*y)[i]))) << i;
+    }
 }
 
 TEST(Metrics, CompareRefusesWhatNoSpeedCanBeMeasuredOver) {

@@ -51,6 +51,9 @@ def test_frames():
     assert reach.tolist() == keys.tolist() and inside.all() and span == (0, 4)
     assert frames.partial_segments(reach, span, None, None) == []
     assert frames.in_range(keys, 12, 18)[2] is None  # no key inside: nothing to bake
+    assert frames.member(keys, keys).all() and not frames.member(keys, []).any()
+    assert frames.member([1, 2, 10, 40, 41], keys).tolist() == [True, False, True, True, False]
+    assert frames.member(keys + 1e-9, keys).tolist() == [False] * 5  # exact: no tolerance
 
 
 def test_checks_name_target_channel_and_frame():
@@ -128,6 +131,10 @@ def test_moving_channels_and_keys_among_the_samples():
     samples = segments.with_keys(np.array([0.0, 8.0]), np.array([0.0, 1.3, 1.3000000001, 8.0]))
     assert samples.tolist() == [0.0, 1.3, 1.3000000001, 8.0]  # keys stay keys, however close
     assert segments.with_keys(np.array([0.0, 1.0000001, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == [0, 1, 2]
+    every = np.arange(5.0)  # a key on every sample: the samples as they are, in an array of their own
+    same = segments.with_keys(every, every)
+    assert same.tolist() == every.tolist() and same is not every
+    assert segments.with_keys(every, every[[0, 2, 4]]).tolist() == every.tolist()
     # a sample nearer a key than Blender 4's merge distance (0.01 frame) would be merged into it
     assert segments.with_keys(np.array([0.0, 0.995, 1.012, 1.02, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == \
         [0, 1, 1.02, 2]

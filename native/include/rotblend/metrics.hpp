@@ -99,7 +99,8 @@ struct Comparison {
 // offending index. A caller that compares later (on another thread) checks first.
 void check(const CompareInput& in);
 
-// Throws InputError as check does.
-Comparison compare(const CompareInput& in);
+// Throws InputError as check does. all_cores: the two curves are measured side by side on two cores
+// where they are long enough; false keeps to the caller's thread (one that runs beside other work).
+Comparison compare(const CompareInput& in, bool all_cores = true);
 
 }  // namespace rotblend::metrics
