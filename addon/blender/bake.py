@@ -1,7 +1,6 @@
 """The bake: read every target, check everything, resample all targets in one native call, write.
 Nothing is changed until every target has passed its checks."""
 import math
-import time
 from dataclasses import dataclass
 
 import bpy
@@ -535,16 +534,19 @@ def bake(native, targets, options, progress=None, truth=None):
     the keys were thinned (--rekey): each curve is also measured against it."""
     from . import compare  # the bake's report carries the comparison's summary
 
-    t0 = time.perf_counter()
+    phases = report_mod.Phases()
     report = report_mod.new_report(options, native.__version__)
     plans = prepare(native, targets, options, report)
+    phases.done("plan")
     baked, pending = compare.analyse(native, plans, options)  # measured while the keys are written
+    phases.done("resample")
     outputs = [output_of(native, p, q, options) for p, q in zip(plans, baked)]  # every refusal before any write
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
     into, writes = output_actions(plans, outputs, options.in_place, report)
+    phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):
         written, baked_away, fitted, held = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None, 0)
@@ -572,6 +574,7 @@ def bake(native, targets, options, progress=None, truth=None):
             action=into[n].name, keys_read=compare.count_keys(p), **extra))
         if progress:
             progress(n + 1)
+    phases.done("write")
     report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, pending.result(), entries)]
     notes = report.setdefault("notes", [])
     for t in report["targets"]:
@@ -597,7 +600,8 @@ def bake(native, targets, options, progress=None, truth=None):
                 owners[p.anim_data.id_data.name] = p
         report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action, modes[p.anim_data.id_data.name]).name
                             for p in owners.values()]
-    return report_mod.finish(report, time.perf_counter() - t0)
+    phases.done("report")
+    return report_mod.finish(report, phases)
 
 
 def keys_in(plan, action, output):

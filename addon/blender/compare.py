@@ -1,7 +1,6 @@
 """Blender's own interpolation against the rebaked rotations: the metrics come from the native
 module; here they are fed with arrays and gathered per target. Changes nothing in the scene."""
 import math
-import time
 
 import numpy as np
 
@@ -180,10 +179,12 @@ def fit_entry(native, plan, rebaked, options):
 def compare(native, targets, options, truth=None):
     """The comparison report for these targets, worst (largest deviation) first. truth: key_rotations
     read before the keys were thinned (--rekey): each curve is also measured against it."""
-    t0 = time.perf_counter()
+    phases = report_mod.Phases()
     report = report_mod.new_report(options, native.__version__)
     plans = bake.prepare(native, targets, options, report)
+    phases.done("plan")
     rebaked, pending = analyse(native, plans, options)
+    phases.done("resample")
     for p, q, m in zip(plans, rebaked, pending.result()):
         extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
             if truth and p.target.name in truth else {}
@@ -196,4 +197,5 @@ def compare(native, targets, options, truth=None):
                            "curves agree by construction: sample between the keys (step 0.25) to see sub-frame "
                            "motion (motion blur), or thin the keys out (rekey) to see how they blend"]
     report["targets"].sort(key=lambda t: -t["compare"]["max_deviation_deg"])
-    return report_mod.finish(report, time.perf_counter() - t0)
+    phases.done("report")
+    return report_mod.finish(report, phases)

@@ -1,5 +1,6 @@
 """The bake's report: per target what was read and written, as a dict for JSON and as text."""
 import json
+import time
 
 
 def new_report(options, version):
@@ -8,14 +9,32 @@ def new_report(options, version):
             "totals": {}}
 
 
-def finish(report, seconds):
+class Phases:
+    """Where a bake's or comparison's time goes: seconds per phase, each ended by done(name)."""
+
+    def __init__(self):
+        self.start = self.last = time.perf_counter()
+        self.seconds = {}
+
+    def done(self, name):
+        now = time.perf_counter()
+        self.seconds[name] = round(now - self.last, 4)
+        self.last = now
+
+    def total(self):
+        return self.last - self.start
+
+
+def finish(report, phases):
+    """The report's totals; phases: a Phases whose last phase is done."""
     t = report["targets"]
     report["totals"] = {
         "targets": len(t),
         "keys_read": sum(x["keys_read"] for x in t),
         "keys_written": sum(x["keys_written"] for x in t),
         "keys_after": sum(x.get("keys_after", x["keys_read"]) for x in t),
-        "seconds": round(seconds, 4),
+        "seconds": round(phases.total(), 4),
+        "phase_seconds": dict(phases.seconds),
     }
     written = [x["fit"] for x in t if "keys" in x.get("fit", {})]
     if written:  # a bake with a tolerance: the keys it wrote against a key every step, and its largest error

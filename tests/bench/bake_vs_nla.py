@@ -27,13 +27,26 @@ rb = native.load()
 
 
 def median_time(setup, run, repeat):
-    times, result = [], None
+    """(the median time of `repeat` runs, each after setup(), the last run's result)."""
+    times, results = median_times(setup, run, repeat)
+    return statistics.median(times), results[-1]
+
+
+def median_times(setup, run, repeat):
+    times, results = [], []
     for _ in range(repeat):
         setup()
         t = time.perf_counter()
-        result = run()
+        results.append(run())
         times.append(time.perf_counter() - t)
-    return statistics.median(times), result
+    return times, results
+
+
+def phases(reports):
+    """Where rotblend's time went (the reports' phase_seconds), the median of each phase, as a line."""
+    names = reports[0]["totals"]["phase_seconds"]
+    return ", ".join(f"{n} {statistics.median(r['totals']['phase_seconds'][n] for r in reports) * 1e3:.0f} ms"
+                     for n in names)
 
 
 def cmu_file(tmp):
@@ -45,8 +58,7 @@ def cmu_file(tmp):
 
 
 def rotblend_bake():
-    report = bake.bake(rb, targets.from_names(), BakeOptions())
-    return report["totals"]["keys_written"]
+    return bake.bake(rb, targets.from_names(), BakeOptions())
 
 
 def nla_bake():
@@ -100,17 +112,20 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         path = cmu_file(tmp)
         load = lambda: bpy.ops.wm.open_mainfile(filepath=path)  # noqa: E731
-        t_ours, keys_ours = median_time(load, rotblend_bake, a.repeat)
+        times, reports = median_times(load, rotblend_bake, a.repeat)
+        t_ours, keys_ours = statistics.median(times), reports[-1]["totals"]["keys_written"]
         t_nla, keys_nla = median_time(load, nla_bake, a.nla_repeat)
     print(f"CMU 131_01 (31 bones, 994 frames), median of {a.repeat} / {a.nla_repeat} runs:")
     print(f"  rotblend bake   {t_ours * 1e3:9.1f} ms  {keys_ours:9,} rotation keys")
+    print(f"    where its time goes (medians): {phases(reports)}")
     print(f"  bpy.ops.nla.bake {t_nla * 1e3:8.1f} ms  {keys_nla:9,} keys (location, rotation and scale: 3.4 has no "
           "channel filter)")
     print(f"  ratio: {t_nla / t_ours:.0f}x faster; per key written: {(t_nla / keys_nla) / (t_ours / keys_ours):.0f}x")
     print(f"synthetic rig, 100 quaternion bones keyed every 10 frames, median of {a.repeat} runs:")
     base = None
     for frames in (2500, 5000, 10000, 20000):
-        t, keys = median_time(lambda: synthetic(frames), rotblend_bake, a.repeat)
+        t, report = median_time(lambda: synthetic(frames), rotblend_bake, a.repeat)
+        keys = report["totals"]["keys_written"]
         per_frame = t / frames
         base = base or per_frame
         print(f"  {frames:6} frames  {t * 1e3:8.1f} ms  {keys:10,} keys  {keys / t / 1e6:5.2f} M keys/s  "

@@ -11,8 +11,10 @@ import cProfile
 import io
 import os
 import pstats
+import statistics
 import sys
 import tempfile
+import time
 
 import bpy
 
@@ -55,20 +57,23 @@ def main():
         load = lambda: bpy.ops.wm.open_mainfile(filepath=path)  # noqa: E731
 
         def do_bake():
-            bake.bake(bake_vs_nla.rb, targets.from_names(), BakeOptions())
+            return bake.bake(bake_vs_nla.rb, targets.from_names(), BakeOptions())
 
         def do_compare():
             report = compare.compare(bake_vs_nla.rb, targets.from_names(), BakeOptions())
+            t = time.perf_counter()
             plot.write_plot(report, png)
+            report["totals"]["phase_seconds"]["plot"] = time.perf_counter() - t
+            return report
 
         t_open = timed(lambda: None, load, a.repeat)
-        t_bake = timed(load, do_bake, a.repeat)
-        t_compare = timed(load, do_compare, a.repeat)
+        bakes, baked = bake_vs_nla.median_times(load, do_bake, a.repeat)
+        compares, compared = bake_vs_nla.median_times(load, do_compare, a.repeat)
         print(f"{a.bones} bones x {a.frames} frames keyed every frame ({4 * a.bones * a.frames:,} rotation keys), "
               f"Blender {bpy.app.version_string}, median of {a.repeat} runs:")
         print(f"  open the file        {t_open:7.2f} s")
-        print(f"  bake                 {t_bake:7.2f} s")
-        print(f"  compare, with plot   {t_compare:7.2f} s")
+        print(f"  bake                 {statistics.median(bakes):7.2f} s   {bake_vs_nla.phases(baked)}")
+        print(f"  compare, with plot   {statistics.median(compares):7.2f} s   {bake_vs_nla.phases(compared)}")
         if a.profile:
             print("  where one bake's time goes (cProfile, own time):")
             print(profiled(load, do_bake))

@@ -80,13 +80,20 @@ def fake_report():
             "frames": f, "key_frames": [0.0, 3.0], "deviation_deg": [0, dev, 1, 0],
             "speed_blender_deg_per_frame": [1, 2, 1], "speed_rebaked_deg_per_frame": [1.3, 1.3, 1.3],
             "long_way_segments_at": [0.0] if n else []}})
-    return report.finish(r, 0.25)
+    phases = report.Phases()
+    phases.start, phases.last, phases.seconds = 10.0, 10.25, {"plan": 0.2, "report": 0.05}
+    return report.finish(r, phases)
 
 
 def test_report_lines_and_json(tmp_path):
     r = fake_report()
     assert r["totals"] == {"targets": 2, "keys_read": 4, "keys_written": 24, "keys_after": 4,
-                            "seconds": 0.25}
+                            "seconds": 0.25, "phase_seconds": {"plan": 0.2, "report": 0.05}}
+    phases = report.Phases()
+    for name in ("plan", "write"):
+        phases.done(name)
+    assert list(phases.seconds) == ["plan", "write"] and min(phases.seconds.values()) >= 0
+    assert phases.total() == pytest.approx(sum(phases.seconds.values()), abs=1e-3)
     assert report.summary_line(r) == "rotblend: baked 2 targets, 4 keys read, 24 keys written in 0.25 s"
     lines = report.compare_lines(r)
     assert lines[2].startswith("t1") and lines[3].startswith("t0")  # worst first
