@@ -349,8 +349,8 @@ def segment_modes(plan, same_channels, options):
     if options.tolerance > 0:
         a, b = plan.span
         keep[a:b] &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
-    return np.where(keep & same_channels, write.KEEP,
-                    np.where(plan.kinds == segments.STILL, step, write.SAMPLES)).astype(object)
+    names = np.array([write.KEEP, step, write.SAMPLES], dtype=object)  # picked by index: no strings made per segment
+    return names[np.where(keep & same_channels, 0, np.where(plan.kinds == segments.STILL, 1, 2))]
 
 
 def written_samples(plan, output):
