@@ -1,6 +1,8 @@
 """The bake: read every target, check everything, resample all targets in one native call, write.
 Nothing is changed until every target has passed its checks."""
+import concurrent.futures
 import math
+import os
 from dataclasses import dataclass
 
 import bpy
@@ -376,11 +378,31 @@ def fit_of(native, plan, output, options, sampled=None):
                              math.radians(options.tolerance) * (1 - 1e-3), options.step, held)
 
 
-def write_plan(native, plan, action, output, options):
-    """Writes the plan's Output into action; returns (F-curve points written, modifiers baked away,
-    with a tolerance the report's `fit` for the target: keys, keys with a key every step, the largest
-    angle of Blender's playback of the written curves from the rebake, else None; the jumps between
-    angle sets held, write.with_holds)."""
+def samples_and_fits(native, plans, outputs, options, which=None):
+    """Per plan (where `which` is true, default all; None elsewhere): (written_samples, fit_of) of its
+    Output. The fits of a bake with a tolerance run on all cores at once: Python threads, each mostly
+    inside rotblend.fit_keys, which releases the GIL (numpy and native work alone, nothing of bpy)."""
+    which = [True] * len(plans) if which is None else which
+
+    def job(plan, output):
+        sampled = written_samples(plan, output)
+        return sampled, fit_of(native, plan, output, options, sampled)
+
+    jobs = [(p, o) for p, o, w in zip(plans, outputs, which) if w]
+    threads = min(len(jobs), os.cpu_count() or 1) if options.tolerance > 0 else 1
+    if threads > 1:
+        with concurrent.futures.ThreadPoolExecutor(threads) as pool:
+            done = iter([f.result() for f in [pool.submit(job, p, o) for p, o in jobs]])
+    else:
+        done = iter([job(p, o) for p, o in jobs])
+    return [next(done) if w else None for w in which]
+
+
+def write_plan(native, plan, action, output, options, prepared):
+    """Writes the plan's Output into action, with its samples and fit `prepared` (samples_and_fits);
+    returns (F-curve points written, modifiers baked away, with a tolerance the report's `fit` for the
+    target: keys, keys with a key every step, the largest angle of Blender's playback of the written
+    curves from the rebake, else None; the jumps between angle sets held, write.with_holds)."""
     target = plan.target
     if output.prop != plan.prop:
         for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):
@@ -391,8 +413,7 @@ def write_plan(native, plan, action, output, options):
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
     written, baked_away, every_step = 0, [], 0
-    samples, values, held = written_samples(plan, output)
-    fit, fit_angle = fit_of(native, plan, output, options, (samples, values, held))
+    (samples, values, held), (fit, fit_angle) = prepared
     codes = write.mode_codes(output.modes[a:b])
     layout = write.Layout(frames, codes, samples, fit, held)
     every_step_layout = write.Layout(frames, codes, samples, None, held) if fit is not None else None
@@ -546,10 +567,12 @@ def bake(native, targets, options, progress=None, truth=None):
         bone = p.target.bone.name if p.target.bone else None
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
     into, writes = output_actions(plans, outputs, options.in_place, report)
+    prepared = samples_and_fits(native, plans, outputs, options, writes)  # the fits on all cores, then the writing
     phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):
-        written, baked_away, fitted, held = write_plan(native, p, into[n], o, options) if writes[n] else (0, [], None, 0)
+        written, baked_away, fitted, held = write_plan(native, p, into[n], o, options, prepared[n]) if writes[n] \
+            else (0, [], None, 0)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
             p.target.holder.rotation_mode = o.mode
             p.target.holder[ORIGINAL_MODE] = p.rotation_mode

@@ -161,15 +161,21 @@ def against_truth(native, plan, rebaked, truth):
     return out
 
 
-def fit_entry(native, plan, rebaked, options):
-    """What a bake with the tolerance would write for the plan (the fit alone, nothing written): key
+def fit_entries(native, plans, rebaked, options):
+    """Per plan, what a bake with the tolerance would write (the fit alone, nothing written): key
     frames against the samples, and the largest angle of the fitted curve from the rebake (the fit's
     own model of Blender's evaluation); where the bake would refuse the plan, why."""
-    try:
-        output = bake.output_of(native, plan, rebaked, options)
-    except Refusal as e:
-        return {"refused": str(e)}
-    fit, angle = bake.fit_of(native, plan, output, options)
+    outputs = []
+    for p, q in zip(plans, rebaked):
+        try:
+            outputs.append(bake.output_of(native, p, q, options))
+        except Refusal as e:
+            outputs.append(str(e))
+    fitted = bake.samples_and_fits(native, plans, outputs, options, [not isinstance(o, str) for o in outputs])
+    return [{"refused": o} if isinstance(o, str) else _fit_entry(*f[1]) for o, f in zip(outputs, fitted)]
+
+
+def _fit_entry(fit, angle):
     if fit is None:  # Blender already plays it right: the bake writes nothing
         return {"key_frames": 0, "samples": 0, "fit_angle_deg": 0.0}
     return {"key_frames": int(fit["key"].sum()), "samples": int(len(fit["key"])),
@@ -185,11 +191,12 @@ def compare(native, targets, options, truth=None):
     phases.done("plan")
     rebaked, pending = analyse(native, plans, options)
     phases.done("resample")
-    for p, q, m in zip(plans, rebaked, pending.result()):
+    fits = fit_entries(native, plans, rebaked, options) if options.tolerance > 0 else [None] * len(plans)
+    for p, q, m, fit in zip(plans, rebaked, pending.result(), fits):
         extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
             if truth and p.target.name in truth else {}
-        if options.tolerance > 0:
-            extra["fit"] = fit_entry(native, p, q, options)
+        if fit is not None:
+            extra["fit"] = fit
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]
     if on_keys:

@@ -230,6 +230,23 @@ def test_the_benchmarks_hand_keyed_scene_bakes_to_two_and_a_half_times_its_key_f
     assert sum(map(len, baked.values())) <= 2.5 * sum(map(len, source.values()))
 
 
+def test_fits_made_on_all_cores_at_once_are_each_targets_own(native):
+    # the fits of a bake's targets run on several threads at once (bake.samples_and_fits): each target
+    # gets, bit for bit, the keys of a bake of it alone, whose one fit runs on the caller's thread
+    bpy.ops.wm.read_homefile(use_empty=True)
+    obs = scenes.hand_keyed_scene()
+    originals = {o.name: o.animation_data.action for o in obs}
+    bake_copy(obs, tolerance=0.05)
+    together = {o.name: [keys_of(fc) for fc in channels.of(o.animation_data.action)] for o in obs}
+    for o in obs:
+        channels.assign(o, originals[o.name])
+        bake_copy([o], tolerance=0.05)
+        alone = [keys_of(fc) for fc in channels.of(o.animation_data.action)]
+        assert len(alone) == len(together[o.name]) > 0
+        for a, t in zip(alone, together[o.name]):
+            assert all(np.array_equal(a[name], t[name]) for name in a)
+
+
 def test_tolerance_zero_is_a_key_every_step(native):
     obs, _ = hand_keyed()
     report = bake_copy(obs, tolerance=0.0)
