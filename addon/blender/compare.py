@@ -11,12 +11,13 @@ from . import bake, read
 from .targets import EULER_MODES
 
 
-def analyse(native, plans, options):
+def analyse(native, plans, options, all_cores=False):
     """The rebaked rotations at each plan's samples (one native call) and their comparison with
     Blender's curves, started (rotblend.compare_many: checked now, measured on a thread of its own
-    while the caller goes on; its result() is each plan's rotblend.compare dict)."""
+    while the caller goes on, on one core or, all_cores, on all; its result() is each plan's
+    rotblend.compare dict)."""
     rebaked = bake.resample(native, plans, options)
-    return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)])
+    return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)], all_cores)
 
 
 def segment_counts(plan):
@@ -189,7 +190,7 @@ def compare(native, targets, options, truth=None):
     report = report_mod.new_report(options, native.__version__)
     plans = bake.prepare(native, targets, options, report)
     phases.done("plan")
-    rebaked, pending = analyse(native, plans, options)
+    rebaked, pending = analyse(native, plans, options, all_cores=options.tolerance == 0)  # waited for at once
     phases.done("resample")
     fits = fit_entries(native, plans, rebaked, options) if options.tolerance > 0 else [None] * len(plans)
     for p, q, m, fit in zip(plans, rebaked, pending.result(), fits):

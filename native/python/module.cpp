@@ -394,16 +394,16 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     return comparison_dict(rotblend::metrics::compare(c.in), c.in);
 }
 
-// compare_many's comparisons, run on a thread of their own that never takes the GIL, one core's
-// worth: the caller goes on with the other (a bake writes its keys meanwhile) and collects them with
-// result().
+// compare_many's comparisons, run on a thread of their own that never takes the GIL (all_cores: each
+// on two cores where long enough; else one core's worth, the caller going on with the others, as a
+// bake writes its keys meanwhile); result() collects them.
 class PendingComparisons {
 public:
-    explicit PendingComparisons(std::vector<CompareCase> cases)
-        : cases_(std::move(cases)), results_(cases_.size()), worker_([this] {
+    PendingComparisons(std::vector<CompareCase> cases, bool all_cores)
+        : cases_(std::move(cases)), results_(cases_.size()), worker_([this, all_cores] {
               try {
                   for (std::size_t n = 0; n < cases_.size(); ++n)
-                      results_[n] = rotblend::metrics::compare(cases_[n].in, false);
+                      results_[n] = rotblend::metrics::compare(cases_[n].in, all_cores);
               } catch (...) {  // checked before the thread started: only running out of memory is left
                   error_ = std::current_exception();
               }
@@ -433,7 +433,7 @@ private:
     std::thread worker_;  // last: it starts once the members it uses are made
 };
 
-std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases) {
+std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool all_cores) {
     static const char* const names[] = {"frames", "blender_quats", "rebaked_quats", "key_frames", "key_quats",
                                         "blender_at_keys", "rebaked_at_keys", "raw_quats", "raw_key_quats", "raw_eulers"};
     if (!py::isinstance<py::sequence>(cases) || py::isinstance<py::str>(cases))
@@ -463,7 +463,7 @@ std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases) {
             throw InputError(where + ": " + e.what());
         }
     }
-    return std::make_unique<PendingComparisons>(std::move(out));
+    return std::make_unique<PendingComparisons>(std::move(out), all_cores);
 }
 
 py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
@@ -822,12 +822,13 @@ segment between two equal keys, NaN elsewhere.)");
                                    "compare_many's comparisons, running on a thread of their own.")
         .def("result", &PendingComparisons::result,
              "Waits for them (letting other Python threads run) and returns a list of compare's dicts, one per case.");
-    m.def("compare_many", &compare_many, py::arg("cases"),
+    m.def("compare_many", &compare_many, py::arg("cases"), py::arg("all_cores") = false,
           R"(Many comparisons at once, on a thread of their own: the caller goes on meanwhile.
 
 cases: a list of dicts, each of compare's arguments by name (frames, blender_quats, rebaked_quats,
-key_frames required). Every case is checked now, as compare checks it (ValueError naming the case
-and the argument); its arrays are read, not copied (float64, C order), until result() returns: do not
+key_frames required). all_cores: each comparison measures its two curves side by side on two cores
+(for a caller that waits at once); by default one core's worth, leaving the others to the caller.
+Every case is checked now, as compare checks it (ValueError naming the case and the argument); its arrays are read, not copied (float64, C order), until result() returns: do not
 change them before. Returns a PendingComparisons: its result() is the list of compare's dicts.)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",

@@ -81,6 +81,8 @@ def test_compare_many_gives_each_case_compares_result():
     for case, r in zip(cases, got):
         assert _same(r, rotblend.compare(**case))
     assert _same(pending.result()[2], got[2])  # collected again, the same
+    for r, s in zip(rotblend.compare_many(cases, all_cores=True).result(), got):  # on all cores, the same
+        assert _same(r, s)
     assert rotblend.compare_many([]).result() == []
 
 
