@@ -16,10 +16,14 @@ def rotation_curves(target, action, user, prop=None):
     return prop, [fcurves.find(action, user, path, i) for i in range(n)]
 
 
+ENUM = np.int8  # a key's enum properties, as Blender stores them (one byte each), read and written as codes
+
+
 def key_array(keyframe_points, name, width=1, dtype=float):
-    """A key property of every key, (N, width), in bulk. Floats pass through a float32 buffer, as
-    Blender stores them: foreach_get copies a buffer of the property's own type directly, and any
-    other element by element (6x slower measured here); float64 holds each float32 exactly."""
+    """A key property of every key, (N, width), in bulk. Floats pass through a float32 buffer and
+    enums through bytes (ENUM), as Blender stores them: foreach_get copies a buffer of the property's
+    own type directly, and any other element by element (6x slower measured here); float64 holds each
+    float32 exactly."""
     n = len(keyframe_points)
     a = np.empty(n * width, dtype=np.float32 if dtype is float else dtype)
     if n:
@@ -103,7 +107,7 @@ def modelled_keys(fcurve):
 
 
 def interpolations(fcurve):
-    return key_array(fcurve.keyframe_points, "interpolation", 1, np.int32)[:, 0]
+    return key_array(fcurve.keyframe_points, "interpolation", 1, ENUM)[:, 0]
 
 
 def baked_modifiers(fcurve):

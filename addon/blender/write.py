@@ -6,18 +6,17 @@ sets (with_holds)."""
 import numpy as np
 
 from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
-from .read import key_array
+from .read import ENUM, key_array
 
-# every per-key property, with its numbers per key and dtype; enums are read and written as codes,
-# except the handle types, which foreach_get does not read (it returns garbage for them in 3.4): they
-# are codes here too (HANDLE_NAMES), set key by key where not the default
-HANDLE = np.int8
-KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, np.int32),
-             ("easing", 1, np.int32), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
-             ("type", 1, np.int32), ("handle_left_type", 1, HANDLE), ("handle_right_type", 1, HANDLE))
-BULK = [p for p in KEY_PROPS if p[2] is not HANDLE]
-EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
+# every per-key property, with its numbers per key and dtype; enums are read and written as codes
+# (read.ENUM), except the handle types, which foreach_get and foreach_set do not reach in 3.4 (garbage
+# read, nothing written): they are codes here too (HANDLE_NAMES), set key by key where not the default
 HANDLE_TYPES = ("handle_left_type", "handle_right_type")
+KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, ENUM),
+             ("easing", 1, ENUM), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
+             ("type", 1, ENUM), ("handle_left_type", 1, ENUM), ("handle_right_type", 1, ENUM))
+BULK = [p for p in KEY_PROPS if p[0] not in HANDLE_TYPES]
+EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
 HANDLE_NAMES = ("FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED")
 OLD_HANDLE = -1  # an old key's handle type, not read until write_keys keeps it
 FREE = 0  # a handle Blender leaves where it is when it recomputes automatic handles
@@ -43,8 +42,8 @@ class OldKeys:
     def __getitem__(self, name):
         if name not in self.arrays:
             n, dtype = next((n, dtype) for p, n, dtype in KEY_PROPS if p == name)
-            if dtype is HANDLE:
-                self.arrays[name] = np.full((len(self.kps), 1), OLD_HANDLE, dtype=HANDLE)
+            if name in HANDLE_TYPES:
+                self.arrays[name] = np.full((len(self.kps), 1), OLD_HANDLE, dtype=ENUM)
             else:
                 self.arrays[name] = key_array(self.kps, name, n, dtype)
         return self.arrays[name]
@@ -64,13 +63,13 @@ def _new_keys(frames, values, interpolation, template):
     n = len(frames)
     co = np.stack([frames, values], axis=1)
     keys = {"co": co, "handle_left": co.copy(), "handle_right": co.copy(),
-            "interpolation": np.broadcast_to(np.asarray(interpolation, np.int32), (n,)).reshape(n, 1).copy()}
+            "interpolation": np.broadcast_to(np.asarray(interpolation, ENUM), (n,)).reshape(n, 1).copy()}
     for name, m, dtype in BULK:  # the same row for every key: a read-only view, no copy
         if name not in keys:
             default = template.rows(name, [0]) if template is not None and len(template.kps) else np.zeros((1, m), dtype)
             keys[name] = np.broadcast_to(default.astype(dtype), (n, m))
     for name in HANDLE_TYPES:
-        keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=HANDLE)
+        keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=ENUM)
     keys["source"] = np.broadcast_to(np.array([[-1]]), (n, 1))
     return keys
 
