@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
@@ -320,6 +321,13 @@ py::dict speed_dict(const rotblend::metrics::Speed& sp, const double* key_frames
     return d;
 }
 
+// compare's arguments in order, the first four required: its binding and compare_many's cases take
+// their names from this one list.
+constexpr const char* compare_args[] = {"frames",          "blender_quats",   "rebaked_quats", "key_frames",
+                                        "key_quats",       "blender_at_keys", "rebaked_at_keys", "raw_quats",
+                                        "raw_key_quats",   "raw_eulers"};
+constexpr int compare_required = 4;
+
 // One comparison's arguments, shape-checked (their values are checked by the core), and the arrays
 // its input points into, held for as long as it runs.
 struct CompareCase {
@@ -410,7 +418,15 @@ public:
           }) {}
     PendingComparisons(const PendingComparisons&) = delete;
     PendingComparisons& operator=(const PendingComparisons&) = delete;
-    ~PendingComparisons() { wait(); }
+    ~PendingComparisons() {  // dropped unread (a bake that failed meanwhile): other Python threads run while it ends
+        if (!worker_.joinable()) return;
+        if (PyGILState_Check()) {
+            py::gil_scoped_release unlocked;
+            wait();
+        } else {
+            wait();
+        }
+    }
 
     py::list result() {
         {
@@ -434,8 +450,6 @@ private:
 };
 
 std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool all_cores) {
-    static const char* const names[] = {"frames", "blender_quats", "rebaked_quats", "key_frames", "key_quats",
-                                        "blender_at_keys", "rebaked_at_keys", "raw_quats", "raw_key_quats", "raw_eulers"};
     if (!py::isinstance<py::sequence>(cases) || py::isinstance<py::str>(cases))
         throw InputError("cases: expected a list of dicts of compare's arguments");
     std::vector<CompareCase> out;
@@ -448,12 +462,13 @@ std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool a
         const py::dict d = py::reinterpret_borrow<py::dict>(item);
         for (const auto& kv : d) {
             const std::string key = py::str(kv.first);
-            if (std::find_if(std::begin(names), std::end(names), [&](const char* m) { return key == m; }) == std::end(names))
+            if (std::find_if(std::begin(compare_args), std::end(compare_args), [&](const char* m) { return key == m; }) ==
+                std::end(compare_args))
                 throw InputError(where + ": compare has no argument '" + key + "'");
         }
         auto arg = [&](int i) -> py::object {
-            if (d.contains(names[i])) return d[names[i]];
-            if (i < 4) throw InputError(std::string("needs '") + names[i] + "'");
+            if (d.contains(compare_args[i])) return d[compare_args[i]];
+            if (i < compare_required) throw InputError(std::string("needs '") + compare_args[i] + "'");
             return py::none();
         };
         try {
@@ -800,10 +815,11 @@ path (to a key's branch or the reference's solution), the sample's rotation cont
 before it; elsewhere the sample's value, bit for bit). reference (S, 3), Euler modes only: each sample
 is instead the equivalent closest to its row (the curves being replaced), so that the bake stays on
 their Euler solution.)");
-    m.def("compare", &compare, py::arg("frames"), py::arg("blender_quats"), py::arg("rebaked_quats"),
-          py::arg("key_frames"), py::arg("key_quats") = py::none(), py::arg("blender_at_keys") = py::none(),
-          py::arg("rebaked_at_keys") = py::none(), py::arg("raw_quats") = py::none(),
-          py::arg("raw_key_quats") = py::none(), py::arg("raw_eulers") = py::none(),
+    static_assert(std::size(compare_args) == 10 && compare_required == 4, "compare's binding below lists them all");
+    m.def("compare", &compare, py::arg(compare_args[0]), py::arg(compare_args[1]), py::arg(compare_args[2]),
+          py::arg(compare_args[3]), py::arg(compare_args[4]) = py::none(), py::arg(compare_args[5]) = py::none(),
+          py::arg(compare_args[6]) = py::none(), py::arg(compare_args[7]) = py::none(),
+          py::arg(compare_args[8]) = py::none(), py::arg(compare_args[9]) = py::none(),
           R"(How two rotation curves sampled at the same frames differ, in degrees.
 
 frames (S,) increasing; blender_quats, rebaked_quats (S, 4), any non-zero norm (normalized here, as
@@ -828,8 +844,9 @@ segment between two equal keys, NaN elsewhere.)");
 cases: a list of dicts, each of compare's arguments by name (frames, blender_quats, rebaked_quats,
 key_frames required). all_cores: each comparison measures its two curves side by side on two cores
 (for a caller that waits at once); by default one core's worth, leaving the others to the caller.
-Every case is checked now, as compare checks it (ValueError naming the case and the argument); its arrays are read, not copied (float64, C order), until result() returns: do not
-change them before. Returns a PendingComparisons: its result() is the list of compare's dicts.)");
+Every case is checked now, as compare checks it (ValueError naming the case and the argument). Its
+arrays are read, not copied (float64, C order), until result() returns: do not change them before.
+Returns a PendingComparisons: its result() is the list of compare's dicts.)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),

@@ -1,4 +1,7 @@
 """rotblend.compare against scipy and numpy."""
+import gc
+import re
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -84,6 +87,20 @@ def test_compare_many_gives_each_case_compares_result():
     for r, s in zip(rotblend.compare_many(cases, all_cores=True).result(), got):  # on all cores, the same
         assert _same(r, s)
     assert rotblend.compare_many([]).result() == []
+
+
+def test_compare_many_takes_compares_arguments_by_name_and_may_be_dropped_unread():
+    names = re.findall(r"(\w+): ", rotblend.compare.__doc__.split("->")[0])
+    assert names[:4] == ["frames", "blender_quats", "rebaked_quats", "key_frames"] and len(names) == 10
+    frames, a, b = curves(4, S=20000)
+    full = dict(frames=frames, blender_quats=a, rebaked_quats=b, key_frames=frames[::100], key_quats=a[::100],
+                blender_at_keys=a[::100], rebaked_at_keys=b[::100], raw_quats=a, raw_key_quats=a[::100],
+                raw_eulers=np.zeros((20000, 3)))
+    assert sorted(full) == sorted(names)
+    assert _same(rotblend.compare_many([full]).result()[0], rotblend.compare(**full))
+    pending = rotblend.compare_many([full] * 4)  # still measuring when dropped: it waits, then ends
+    del pending
+    gc.collect()
 
 
 def test_compare_many_checks_every_case_at_once():
