@@ -102,6 +102,26 @@ def test_to_channels_continues_across_a_jump_onto_the_reference_solution():
     assert (rot(wxyz(Rotation.from_euler("xyz", continued))).inv() * rot(q)).magnitude().max() < 1e-9
 
 
+def test_to_channels_continues_each_sample_from_the_one_before_as_quats_to_eulers_would():
+    # samples near random references jump at almost every sample; a third of them at gimbal lock,
+    # where the angles continued from the sample before depend on its first angle, not the reference's
+    rng = np.random.default_rng(5)
+    angles = rng.uniform(-3, 3, (60, 3))
+    angles[::3, 1] = np.pi / 2 * rng.choice([-1, 1], 20)
+    q = wxyz(Rotation.from_euler("xyz", angles))
+    reference = rng.uniform(-6, 6, (60, 3))
+    values, _, continued = rotblend.to_channels(q, "XYZ", reference=reference)
+    for s in range(60):  # (quats_to_eulers takes q as it is, to_channels normalized: 1e-12)
+        assert np.allclose(values[s], rotblend.quats_to_eulers(q[s:s + 1], "XYZ", compatible=reference[s])[0],
+                           rtol=0, atol=1e-12)
+        if s == 0:
+            continue
+        from_prev = rotblend.quats_to_eulers(q[s:s + 1], "XYZ", compatible=values[s - 1])[0]
+        jumped = np.abs(from_prev - values[s]).max() >= 1e-6
+        assert np.allclose(continued[s], from_prev if jumped else values[s], rtol=0, atol=1e-12)
+    assert 30 < ((continued != values).any(axis=1)).sum() < 60
+
+
 def test_a_cycle_is_seamless_in_angular_velocity():
     rng = np.random.default_rng(2)
     keys = Rotation.from_rotvec(rng.normal(size=(5, 3)))

@@ -69,11 +69,13 @@ inline double wrap_near(double angle, double ref) {
     return angle + 2.0 * so3::pi * std::round((ref - angle) / (2.0 * so3::pi));
 }
 
-// Angles of r with the first angle fixed to `first` where the axes are locked.
-inline Vec3 from_matrix(const Mat3& r, Order order, double first) {
+// Angles of r with the first angle fixed to `first` where the axes are locked (then *locked, if
+// given, is set: only there do the angles depend on `first`).
+inline Vec3 from_matrix(const Mat3& r, Order order, double first, bool* locked = nullptr) {
     const Axes a = axes(order);
     const double s = a.parity;
     const double cos_mid = std::hypot(r(a.i, a.i), r(a.j, a.i));
+    if (locked) *locked = !(cos_mid > gimbal_cos);
     Vec3 e;
     e[a.j] = std::atan2(-s * r(a.k, a.i), cos_mid);
     // The first angle from its own entries (at gimbal lock it is not defined: `first`). The last from
@@ -91,11 +93,10 @@ inline Vec3 from_matrix(const Mat3& r, Order order, double first) {
 // Angles in (-pi, pi], middle angle in [-pi/2, pi/2]; at gimbal lock the first angle is 0.
 inline Vec3 from_matrix(const Mat3& r, Order order) { return detail::from_matrix(r, order, 0.0); }
 
-// The equivalent angles closest to `compatible` (what Blender's to_euler(order, compatible) does):
-// each angle may move by whole turns, and (a, b, c) may become (a + pi, pi - b, c + pi).
-inline Vec3 from_matrix(const Mat3& r, Order order, const Vec3& compatible) {
+// The equivalent of angles e closest to `compatible`: each angle may move by whole turns, and
+// (a, b, c) may become (a + pi, pi - b, c + pi).
+inline Vec3 closest(const Vec3& e1, Order order, const Vec3& compatible) {
     const Axes a = axes(order);
-    const Vec3 e1 = detail::from_matrix(r, order, compatible[a.i]);
     Vec3 e2 = e1;
     e2[a.i] += so3::pi;
     e2[a.j] = so3::pi - e2[a.j];
@@ -104,6 +105,11 @@ inline Vec3 from_matrix(const Mat3& r, Order order, const Vec3& compatible) {
     for (Vec3& e : best)
         for (int n = 0; n < 3; ++n) e[n] = detail::wrap_near(e[n], compatible[n]);
     return (best[0] - compatible).cwiseAbs().sum() <= (best[1] - compatible).cwiseAbs().sum() ? best[0] : best[1];
+}
+
+// The equivalent angles of r closest to `compatible` (what Blender's to_euler(order, compatible) does).
+inline Vec3 from_matrix(const Mat3& r, Order order, const Vec3& compatible) {
+    return closest(detail::from_matrix(r, order, compatible[axes(order).i]), order, compatible);
 }
 
 inline Vec3 from_quat(const Quat& q, Order order) { return from_matrix(quat::to_matrix(q), order); }

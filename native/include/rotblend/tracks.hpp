@@ -112,6 +112,10 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
                         double* key_signs = nullptr, const double* reference = nullptr,
                         double* continued = nullptr) {
     const int C = ch.count();
+    const int first = euler::axes(ch.order).i;
+    so3::Mat3 r;  // an Euler sample's matrix, its angles and whether they are at gimbal lock
+    Vec3 angles;
+    bool locked = false;
     std::size_t j = 0;
     for (std::size_t s = 0; s < n; ++s) {
         double* o = out + C * s;
@@ -128,7 +132,12 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
             Eigen::Map<Quat> to(o);
             to = y;
         } else if (ch.kind == Channels::euler) {
-            quats_to_eulers(q + 4 * s, 1, ch.order, near, o);
+            // read once: the angles closest to the previous sample (continued, below) are the same
+            // ones, chosen again, except at gimbal lock, where they depend on the first angle given
+            r = quat::to_matrix(Eigen::Map<const Quat>(q + 4 * s));
+            angles = euler::detail::from_matrix(r, ch.order, near ? near[first] : 0.0, &locked);
+            Eigen::Map<Vec3> to(o);
+            to = near ? euler::closest(angles, ch.order, Eigen::Map<const Vec3>(near)) : angles;
         } else {
             quats_to_axis_angles(q + 4 * s, 1, near, o);
         }
@@ -140,9 +149,12 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
         // equivalents differ by a half turn in some channel (pi - 2 y in the middle Euler angle, pi in
         // the others, 2 pi for a wrap): anything much smaller is rounding near gimbal lock
         double* from_prev = c;
-        if (ch.kind == Channels::euler)
-            quats_to_eulers(q + 4 * s, 1, ch.order, out + C * (s - 1), from_prev);
-        else
+        if (ch.kind == Channels::euler) {
+            const Eigen::Map<const Vec3> prev(out + C * (s - 1));
+            if (locked) angles = euler::detail::from_matrix(r, ch.order, prev[first]);
+            Eigen::Map<Vec3> to(from_prev);
+            to = euler::closest(angles, ch.order, prev);
+        } else
             quats_to_axis_angles(q + 4 * s, 1, out + C * (s - 1), from_prev);
         double moved = 0.0;
         for (int i = 0; i < C; ++i) moved = std::max(moved, std::abs(from_prev[i] - o[i]));
