@@ -48,6 +48,15 @@ class OldKeys:
                 self.arrays[name] = key_array(self.kps, name, n, dtype)
         return self.arrays[name]
 
+    def within(self, first, last):
+        """Whether every key lies in [first, last]: of the sorted keys, the first and last alone read
+        (unless their frames are already)."""
+        if not len(self.kps):
+            return True
+        if "co" in self.arrays:
+            return bool(first <= self.arrays["co"][0, 0] and self.arrays["co"][-1, 0] <= last)
+        return bool(first <= self.kps[0].co[0] and self.kps[-1].co[0] <= last)
+
     def rows(self, name, index):
         """The property at these keys (indexes or a mask); nothing read where there are none."""
         index = np.flatnonzero(index) if np.asarray(index).dtype == bool else np.asarray(index, dtype=int)
@@ -55,6 +64,9 @@ class OldKeys:
             return self[name][index]
         n, dtype = next(((n, dtype) for p, n, dtype in KEY_PROPS if p == name), (1, int))
         return np.empty((0, n), dtype=dtype)
+
+
+_DEFAULTS = {name: np.zeros((1, m), dtype) for name, m, dtype in BULK}  # Blender's, where no template key is
 
 
 def _new_keys(frames, values, interpolation, template):
@@ -66,8 +78,9 @@ def _new_keys(frames, values, interpolation, template):
             "interpolation": np.broadcast_to(np.asarray(interpolation, ENUM), (n,)).reshape(n, 1).copy()}
     for name, m, dtype in BULK:  # the same row for every key: a read-only view, no copy
         if name not in keys:
-            default = template.rows(name, [0]) if template is not None and len(template.kps) else np.zeros((1, m), dtype)
-            keys[name] = np.broadcast_to(default.astype(dtype), (n, m))
+            default = template.rows(name, [0]).astype(dtype) if template is not None and len(template.kps) \
+                else _DEFAULTS[name]
+            keys[name] = np.broadcast_to(default, (n, m))
     for name in HANDLE_TYPES:
         keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=ENUM)
     keys["source"] = np.broadcast_to(np.array([[-1]]), (n, 1))
@@ -160,34 +173,27 @@ def rebuilt_keys(old, layout, key_signs, values, pin_ends=False, fit=None):
     no fit. All in arrays: no Python step per key."""
     eps = 1e-6
     key_frames, samples, at = layout.key_frames, layout.samples, layout.at
-    f_old = old["co"][:, 0]
     K = len(key_frames)
-    # the old key at each key frame, where there is one (the same frames, more than eps apart: each
-    # its own, as the search finds)
-    same = np.array_equal(f_old, key_frames) and (np.diff(f_old) > eps).all()
-    j = np.arange(K) if same else np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
-    match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
-    ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
-    beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
-    beyond[0] = ahead.any()
-    beyond[-1] |= behind.any()
-    reuse = match & (layout.next_to_kept | beyond) & ~layout.dropped
+    if layout.next_to_kept.any() or not old.within(key_frames[0] - eps, key_frames[-1] + eps):
+        f_old = old["co"][:, 0]
+        # the old key at each key frame, where there is one (the same frames, more than eps apart: each
+        # its own, as the search finds)
+        same = np.array_equal(f_old, key_frames) and (np.diff(f_old) > eps).all()
+        j = np.arange(K) if same else np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
+        match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
+        ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
+        beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys
+        beyond[0] = ahead.any()
+        beyond[-1] |= behind.any()
+        reuse = match & (layout.next_to_kept | beyond) & ~layout.dropped
+    else:  # no segment kept and no old key beyond the rebaked frames: none stays, nor are their frames read
+        j, reuse = None, np.zeros(K, bool)
+        ahead = behind = np.zeros(len(old.kps), bool)
     # where no old key stays, new keys need no template: their easing is not written (write_keys)
     template = old if (reuse.any() or ahead.any() or behind.any()) else None
 
-    kept = {n: old.rows(n, j[reuse]).copy() for n in old.names}
-    pinned = np.zeros(K, bool)
-    pinned[[0, -1]] = pin_ends
-    shift = np.where((layout.next_to_kept | pinned)[reuse], 0.0, values[at[reuse]] - kept["co"][:, 1])
-    for n in ("co", "handle_left", "handle_right"):
-        kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
-    for n in HANDLE_TYPES:
-        kept[n][layout.changed[reuse]] = FREE
+    kept = _kept_keys(old, layout, j, reuse, key_signs, values, pin_ends) if reuse.any() else None
     after = layout.after
-    rebaked_after = _among(after[reuse], REBAKED)
-    kept["interpolation"][rebaked_after, 0] = np.where(_among(after[reuse][rebaked_after], (STEP, STEPS)),
-                                                       CONSTANT, LINEAR)
-
     fresh = ~reuse & ~layout.dropped
     # the new keys, all at samples (which hold every key frame), in their order: at the key frames
     # where no old key stays, and at the samples strictly inside each SAMPLES or STEPS segment
@@ -197,16 +203,35 @@ def rebuilt_keys(old, layout, key_signs, values, pin_ends=False, fit=None):
     new[at[fresh]] = True
     made = _new_keys(samples[new], values[new], np.where(constant[new], CONSTANT, LINEAR), template)
 
-    middle = {n: np.concatenate([kept[n], made[n]]) for n in old.names} if len(kept["co"]) else made
+    middle = {n: np.concatenate([kept[n], made[n]]) for n in old.names} if kept is not None else made
     if fit is not None:
         _fitted_handles(middle, samples, fit)
-        middle["interpolation"][np.concatenate([np.zeros(len(kept["co"]), bool), layout.held[new]]), 0] = CONSTANT
+        middle["interpolation"][np.concatenate([np.zeros(len(middle["co"]) - len(made["co"]), bool),
+                                                layout.held[new]]), 0] = CONSTANT
     if middle is made and not ahead.any() and not behind.any():
         return made  # nothing old stays (a whole bake of keys on every frame): already in order
     order = np.argsort(middle["co"][:, 0], kind="stable")
     parts = [{n: old.rows(n, ahead) for n in old.names}, {n: v[order] for n, v in middle.items()},
              {n: old.rows(n, behind) for n in old.names}]
     return {n: np.concatenate([p[n] for p in parts]) for n in old.names}
+
+
+def _kept_keys(old, layout, j, reuse, key_signs, values, pin_ends):
+    """The old keys j[reuse] that stay at their key frames (rebuilt_keys): value and handles times
+    the key's sign, moved to the new value where no kept segment holds them, FREE handles next to a
+    changed segment, and the interpolation of the segment after them where that is rebaked."""
+    kept = {n: old.rows(n, j[reuse]).copy() for n in old.names}
+    pinned = np.zeros(len(reuse), bool)
+    pinned[[0, -1]] = pin_ends
+    shift = np.where((layout.next_to_kept | pinned)[reuse], 0.0, values[layout.at[reuse]] - kept["co"][:, 1])
+    for n in ("co", "handle_left", "handle_right"):
+        kept[n][:, 1] = kept[n][:, 1] * key_signs[reuse] + shift
+    for n in HANDLE_TYPES:
+        kept[n][layout.changed[reuse]] = FREE
+    after = layout.after[reuse]
+    rebaked_after = _among(after, REBAKED)
+    kept["interpolation"][rebaked_after, 0] = np.where(_among(after[rebaked_after], (STEP, STEPS)), CONSTANT, LINEAR)
+    return kept
 
 
 def _fitted_handles(keys, samples, fit):
