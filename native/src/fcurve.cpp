@@ -147,10 +147,14 @@ float evaluate(const Key* keys, std::size_t n, float x, bool linear_extrapolatio
 }
 
 namespace {
-float stored(double v, const char* name, std::size_t k, int column) {
-    if (!std::isfinite(v) || std::abs(v) > largest_stored)
-        throw InputError(std::string(name) + "[" + std::to_string(k) + ", " + std::to_string(column) +
-                         "] is not finite and within 1e30 (as Blender stores keys in single precision)");
+[[noreturn, gnu::noinline, gnu::cold]] void not_stored(const char* name, std::size_t k, int column) {
+    throw InputError(std::string(name) + "[" + std::to_string(k) + ", " + std::to_string(column) +
+                     "] is not finite and within 1e30 (as Blender stores keys in single precision)");
+}
+
+// inline, its error out of line: six of these a key, on curves of thousands of keys read per target
+inline float stored(double v, const char* name, std::size_t k, int column) {
+    if (!(std::abs(v) <= largest_stored)) not_stored(name, k, column);  // NaN too
     return static_cast<float>(v);
 }
 }  // namespace
