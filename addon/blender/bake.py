@@ -166,12 +166,13 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     order = mode if options.target_order and mode in EULER_MODES else options.order
     channels = [(channel_values.key_frames(c), channel_values.interpolations(c))
                 if fc is not None and len(fc.keyframe_points) else None for c, fc in enumerate(curves)]
-    path = segments.inside_every_segment(samples, frames, segments.curve_governed(frames, channels))
+    governed = segments.governing(frames, channels)
+    path = segments.inside_every_segment(samples, frames, segments.curve_governed(governed, len(frames) - 1))
     first = channel_values.at(path)  # every key frame among them
     values = first[np.searchsorted(path, frames)]
     check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
-    kinds = segments.channel_kinds(frames, channels, moving)
+    kinds = segments.channel_kinds(governed, moving)
     about_one_axis = segments.one_axis(moving, mode)
     smooth = (kinds != "constant") & (kinds != "mixed")
     short = short_turns(target, options)

@@ -40,35 +40,32 @@ def governing(frames, channels):
     return out
 
 
-def curve_governed(frames, channels):
-    """(K-1,) bool: some channel's segment is BEZIER or an easing mode, whose path between the keys can
-    only be known by reading it (CONSTANT and LINEAR are known from the keys)."""
-    out = np.zeros(len(frames) - 1, bool)
-    for code in governing(frames, channels):
+def curve_governed(governed, n):
+    """(n,) bool: some channel's segment is BEZIER or an easing mode, whose path between the keys can
+    only be known by reading it (CONSTANT and LINEAR are known from the keys). governed: governing's
+    codes for the n segments."""
+    out = np.zeros(n, bool)
+    for code in governed:
         if code is not None:
             out |= (code != CONSTANT) & (code != LINEAR)
     return out
 
 
-def channel_kinds(frames, channels, moving):
-    """Per segment of `frames` (K,), what its moving channels say, (K-1,) names: 'hold' (none moves),
-    'constant', 'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree.
-    channels: per channel (key_frames, interpolation codes) or None (no F-curve: it never moves);
-    moving: (K-1, channels) bool."""
-    n = len(frames) - 1
-    seen = np.zeros((n, 3), bool)  # constant, linear, curve
-    for c, code in enumerate(governing(frames, channels)):
-        if code is None:
-            continue
-        kind = np.where(code == CONSTANT, 0, np.where(code == LINEAR, 1, 2))
-        seen[np.flatnonzero(moving[:, c]), kind[moving[:, c]]] = True
-    count = seen.sum(axis=1)
-    # an object array, filled by index: compared name by name, never converted from a list or from
+# a segment's kind by the bits of the kinds its moving channels say (channel_kinds): none, one, or more
+_KIND_OF_BITS = np.array(["hold", "constant", "linear", "mixed", "curve", "mixed", "mixed", "mixed"], dtype=object)
+
+
+def channel_kinds(governed, moving):
+    """Per segment, what its moving channels say, (K-1,) names: 'hold' (none moves), 'constant',
+    'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree. governed: governing's codes
+    per channel (None: no F-curve, it never moves); moving: (K-1, channels) bool."""
+    seen = np.zeros(len(moving), np.uint8)  # per segment the kinds its moving channels say: bits 1, 2, 4
+    for c, code in enumerate(governed):
+        if code is not None:  # CONSTANT 0, LINEAR 1, any other (BEZIER, easing) a curve
+            seen |= moving[:, c].astype(np.uint8) << np.minimum(code, 2).astype(np.uint8)
+    # an object array, picked by index: compared name by name, never converted from a list or from
     # numpy's strings (per target that adds up)
-    out = np.array(["constant", "linear", "curve"], dtype=object)[seen.argmax(axis=1)]
-    out[count == 0] = "hold"
-    out[count > 1] = "mixed"
-    return out
+    return _KIND_OF_BITS[seen]
 
 
 def moving_channels(frames, path, values):
@@ -76,16 +73,12 @@ def moving_channels(frames, path, values):
     (path (P,) frames holding every key frame, values (P, C) there)."""
     if len(frames) < 2:
         return np.zeros((0, values.shape[1]), bool)
-    at = np.searchsorted(path, frames)
-    seg = np.clip(np.searchsorted(frames, path, side="right") - 1, 0, len(frames) - 2)
-    # a path frame differs from its segment's first key; the next key counts for the segment before it
-    differs = values != values[at[seg]]
-    starts = at[:-1].copy()  # path is sorted: each segment's frames are one run (any before the first key in the first)
+    # path is sorted: each segment's frames are one run, from its key to the next (any before the first
+    # key in the first, any after the last in the last); a channel differs somewhere in the run from its
+    # first value exactly where it changes between two neighbours in it
+    starts = np.searchsorted(path, frames[:-1])
     starts[0] = 0
-    out = np.logical_or.reduceat(differs, starts, axis=0)
-    ends = at[1:]  # the next key's value against the segment's first
-    out |= values[ends] != values[at[:-1]]
-    return out
+    return np.logical_or.reduceat(values[1:] != values[:-1], starts, axis=0)
 
 
 def one_axis(moving, mode):

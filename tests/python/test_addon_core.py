@@ -119,9 +119,20 @@ def test_what_each_segments_moving_channels_say():
     moving = np.array([[True, False, False], [True, True, False], [False, False, False], [True, True, True]])
     # segment 0: X alone moves, CONSTANT; 1: X LINEAR and Y LINEAR (Y's key at 0 governs); 2: none;
     # 3: X BEZIER, Y SINE: both curves (the third channel has no F-curve and never counts)
-    assert list(segments.channel_kinds(frames, channels, moving)) == ["constant", "linear", "hold", "curve"]
+    assert list(segments.channel_kinds(segments.governing(frames, channels), moving)) == \
+        ["constant", "linear", "hold", "curve"]
     moving[1, 1], channels[1] = True, (frames[[0, 2, 3, 4]], [0, 1, ease, 1])
-    assert segments.channel_kinds(frames, channels, moving)[1] == "mixed"  # LINEAR X with CONSTANT Y
+    assert segments.channel_kinds(segments.governing(frames, channels), moving)[1] == "mixed"  # LINEAR X, CONSTANT Y
+    # against the definition, for random codes (easing ones too) and motion
+    rng = np.random.default_rng(4)
+    names = {0: "constant", 1: "linear"}
+    for _ in range(30):
+        keyed = np.arange(12.0)
+        codes = [(keyed, rng.integers(0, 14, 12)) for _ in range(3)] + [None]
+        moves = rng.random((11, 4)) < 0.5
+        said = [{names.get(int(codes[c][1][k]), "curve") for c in range(3) if moves[k, c]} for k in range(11)]
+        want = ["hold" if not s else s.pop() if len(s) == 1 else "mixed" for s in said]
+        assert list(segments.channel_kinds(segments.governing(keyed, codes), moves)) == want
     # a channel keyed at every frame governs each segment by its own key, as the search finds, even
     # where two keys lie within the search's 1e-9 (the later one governs both)
     close = np.array([0.0, 5e-10, 1.0, 2.0])
@@ -135,6 +146,18 @@ def test_moving_channels_and_keys_among_the_samples():
     path = np.array([0.0, 0.5, 1.0, 1.5, 2.0])
     values = np.array([[0, 1], [0, 2], [0, 2], [1, 2], [2, 2]], float)
     assert segments.moving_channels(frames, path, values).tolist() == [[False, True], [True, False]]
+    # against the definition: some frame of the segment (from its key to the next; any before the
+    # first key in the first, any after the last in the last) holds another value than its key
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        frames = np.cumsum(rng.uniform(0.5, 2, rng.integers(2, 9)))
+        path = np.union1d(frames, rng.uniform(frames[0] - 1, frames[-1] + 1, rng.integers(0, 30)))
+        values = rng.integers(0, 2, (len(path), 3)).astype(float)  # many holds
+        at = np.searchsorted(path, frames)
+        want = [[any(values[i, c] != values[at[k], c] for i in range(len(path))
+                     if (k == 0 or i >= at[k]) and (k == len(frames) - 2 or i <= at[k + 1])) for c in range(3)]
+                for k in range(len(frames) - 1)]
+        assert segments.moving_channels(frames, path, values).tolist() == want
     samples = segments.with_keys(np.array([0.0, 8.0]), np.array([0.0, 1.3, 1.3000000001, 8.0]))
     assert samples.tolist() == [0.0, 1.3, 1.3000000001, 8.0]  # keys stay keys, however close
     assert segments.with_keys(np.array([0.0, 1.0000001, 2.0]), np.array([0.0, 1.0, 2.0])).tolist() == [0, 1, 2]
@@ -150,7 +173,8 @@ def test_moving_channels_and_keys_among_the_samples():
                                            np.array([True, False, True]))  # the middle one LINEAR: known
     assert inside.tolist() == pytest.approx([0, 1 / 3, 2 / 3, 1, 2, 2.5, 3, 3.5])
     frames_ = np.array([0.0, 1.0, 2.0])
-    assert segments.curve_governed(frames_, [(frames_, [2, 1, 1]), None, (frames_[:1], [0])]).tolist() == [True, False]
+    governed = segments.governing(frames_, [(frames_, [2, 1, 1]), None, (frames_[:1], [0])])
+    assert segments.curve_governed(governed, 2).tolist() == [True, False]
     near = segments.near_keys(np.array([0.0, 1.0, 2.0, 2.005]), np.array([True, False, True]))
     # both sides of every key of a timed segment (the segment on the other side untimed or not), a tenth of a
     # short one; nothing before the first key or after the last
