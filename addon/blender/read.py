@@ -72,16 +72,12 @@ class ChannelValues:
     def also(self, have, have_values, wanted):
         """(frames, values): along the union of the sorted frames `have`, whose values are given, and
         `wanted`, read at the new ones only (each frame's value is its own: the same as reading all)."""
-        at = frames_mod.union(have, wanted)
-        if len(at) == len(have):
+        new = frames_mod.union(wanted)
+        new = new[~frames_mod.member(new, have)]
+        if not len(new):
             return have, have_values
-        old = np.searchsorted(at, have)
-        new = np.ones(len(at), bool)
-        new[old] = False
-        values = np.empty((len(at), have_values.shape[1]))
-        values[old] = have_values
-        values[new] = self.at(at[new])
-        return at, values
+        where = np.searchsorted(have, new)  # the few new frames go in among the many
+        return np.insert(have, where, new), np.insert(have_values, where, self.at(new), axis=0)
 
 
 def values_at(native, target, prop, curves, frames):

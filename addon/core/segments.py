@@ -216,8 +216,17 @@ def warped_times(frames, samples, slopes, timed):
 
 
 def refine(path, frames, coarse, factor=4):
-    """The path with `factor` times as many frames in each coarse segment."""
-    extra = [np.linspace(frames[k], frames[k + 1], factor * (np.count_nonzero(
-        (path >= frames[k]) & (path <= frames[k + 1])) - 1) + 1) for k in np.flatnonzero(coarse)]
-    return union(path, *extra) if extra else path
+    """The path with `factor` times as many frames in each coarse segment: evenly spaced from its key to
+    the next, as np.linspace spaces them, all segments at once."""
+    k = np.flatnonzero(coarse)
+    if not len(k):
+        return path
+    start, stop = frames[k], frames[k + 1]
+    num = factor * (np.searchsorted(path, stop, "right") - np.searchsorted(path, start) - 1) + 1
+    seg = np.repeat(np.arange(len(k)), num)
+    ends = np.cumsum(num)
+    i = np.arange(ends[-1]) - (ends - num)[seg]
+    extra = i * ((stop - start) / (num - 1))[seg] + start[seg]
+    extra[ends - 1] = stop
+    return union(path, extra)
 
