@@ -772,6 +772,8 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
         u = scaled - static_cast<double>(j);
         if (tr.kind[e] == Kind::linear) {
             r = quat::mul(tr.q[e], quat::exp(u * tr.w[e]));
+        } else if (u == 0.0 && o.scheme != Scheme::bspline) {
+            r = tr.q[e];  // every scheme but the B-spline passes through its keys: no curve to build for them
         } else {
             jobs[run_of[e]].push_back({s, static_cast<long>(e - run_a[run_of[e]]), u});
         }

@@ -69,6 +69,12 @@ def test_interpolating_schemes_hit_every_key(method, scheme, knots):
     unit = q / np.linalg.norm(q, axis=1)[:, None]
     assert np.abs(np.abs(np.sum(got * unit, axis=1)) - 1).max() < 1e-12
     assert (np.abs(got - unit * np.sign(np.sum(got * unit, axis=1))[:, None]).max()) < 1e-12
+    # as a bake asks (each segment's kind and timing given): at its keys a curve is the key itself, bit
+    # for bit what a held key gives
+    def at_keys(kind):
+        return rotblend.resample(times, q, times, method=method, scheme=scheme, knots=knots, kinds=[kind] * 9,
+                                 progress=np.full(10, np.nan))
+    assert (at_keys("curve") == at_keys("constant")).all()
 
 
 def test_time_knots_remove_speed_jumps_at_uneven_keys():
