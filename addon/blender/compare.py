@@ -22,7 +22,7 @@ def analyse(native, plans, options, all_cores=False):
 
 def segment_counts(plan):
     """How many key segments the bake kept as Blender plays them, and why, and how many it rebaked."""
-    kinds, keep = np.asarray(plan.channel_kinds, dtype=object), np.asarray(plan.keep, dtype=bool)
+    kinds, keep = np.asarray(plan.channel_kinds), np.asarray(plan.keep, dtype=bool)
     linear = kinds == "linear"
     starts = plan.key_frames[:-1]
     return {"kept": int(keep.sum()), "rebaked_linear": int((~keep & linear).sum()),
@@ -68,7 +68,7 @@ def linear_only(plan, ratios):
     what the keys ask for; elsewhere a speed that varies is the animator's easing (or a mocap elbow
     reversing)."""
     ratios = np.asarray(ratios, dtype=float)
-    return np.where(np.asarray(plan.channel_kinds, dtype=object)[:len(ratios)] == "linear", ratios, np.nan)
+    return np.where(np.asarray(plan.channel_kinds)[:len(ratios)] == "linear", ratios, np.nan)
 
 
 def summary(plan, m):
@@ -124,7 +124,7 @@ def series(plan, m):
             v = v.astype(object)
             v[bad] = None
         out[name] = v.tolist()
-    out["segment_kinds"] = list(plan.channel_kinds)
+    out["segment_kinds"] = np.asarray(plan.channel_kinds).tolist()
     out["segment_kept"] = np.asarray(plan.keep, dtype=bool).tolist()
     return out
 

@@ -66,9 +66,6 @@ class OldKeys:
         return np.empty((0, n), dtype=dtype)
 
 
-_DEFAULTS = {name: np.zeros((1, m), dtype) for name, m, dtype in BULK}  # Blender's, where no template key is
-
-
 def _new_keys(frames, values, interpolation, template):
     """Keys at (frames, values) with this interpolation (one, or one per key); other properties as the
     template's first key (OldKeys; None, or no keys: Blender's defaults)."""
@@ -76,14 +73,13 @@ def _new_keys(frames, values, interpolation, template):
     co = np.stack([frames, values], axis=1)
     keys = {"co": co, "handle_left": co.copy(), "handle_right": co.copy(),
             "interpolation": np.broadcast_to(np.asarray(interpolation, ENUM), (n,)).reshape(n, 1).copy()}
-    for name, m, dtype in BULK:  # the same row for every key: a read-only view, no copy
+    for name, m, dtype in BULK:  # the same row for every key: a read-only view of the template's, no copy
         if name not in keys:
-            default = template.rows(name, [0]).astype(dtype) if template is not None and len(template.kps) \
-                else _DEFAULTS[name]
-            keys[name] = np.broadcast_to(default, (n, m))
+            keys[name] = np.broadcast_to(template.rows(name, [0]).astype(dtype), (n, m)) \
+                if template is not None and len(template.kps) else np.zeros((n, m), dtype)  # Blender's defaults
     for name in HANDLE_TYPES:
         keys[name] = np.full((n, 1), DEFAULT_HANDLE, dtype=ENUM)
-    keys["source"] = np.broadcast_to(np.array([[-1]]), (n, 1))
+    keys["source"] = np.full((n, 1), -1)
     return keys
 
 

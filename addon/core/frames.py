@@ -5,7 +5,11 @@ import numpy as np
 def union(*arrays):
     """The sorted union of arrays, as np.union1d; sorted ones merge in linear time rather than sort
     (np.union1d's sort, per target and channel, adds up on a large rig)."""
-    out = np.concatenate([np.ravel(a) for a in arrays]) if arrays else np.empty(0)
+    flat = [np.ravel(a) for a in arrays]
+    if len(flat) > 1 and all(len(a) == len(flat[0]) and np.array_equal(a, flat[0]) for a in flat[1:]) and \
+            (np.diff(flat[0]) > 0).all():  # the same sorted frames each (channels keyed together): no merge
+        return flat[0].copy()
+    out = np.concatenate(flat) if arrays else np.empty(0)
     out.sort(kind="stable")  # timsort: sorted runs merge in linear time
     return out[np.concatenate([[True], out[1:] != out[:-1]])] if len(out) else out
 
