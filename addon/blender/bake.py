@@ -225,7 +225,7 @@ class Output:
     values: np.ndarray  # (S, channels)
     continued: np.ndarray  # (S, channels): where values jump to another branch, the sample continued (to_channels)
     signs: np.ndarray  # (K,) -1 where a quaternion key's sign is flipped to continue the samples before it
-    modes: np.ndarray  # (K-1,) per segment: write.KEEP, STEP, STEPS or SAMPLES
+    modes: np.ndarray  # (K-1,) per segment how it is written: write.KEEP, STEP, STEPS or SAMPLES
     channels: list  # the channels written (none where Blender already plays every segment right)
     new: list  # of them, those the action did not animate before (the rebake turns them)
 
@@ -352,8 +352,8 @@ def segment_modes(plan, same_channels, options):
     if options.tolerance > 0:
         a, b = plan.span
         keep[a:b] &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
-    names = np.array([write.KEEP, step, write.SAMPLES], dtype=object)  # picked by index: no strings made per segment
-    return names[np.where(keep & same_channels, 0, np.where(plan.kinds == segments.STILL, 1, 2))]
+    return np.where(keep & same_channels, write.KEEP, np.where(plan.kinds == segments.STILL, step, write.SAMPLES)) \
+        .astype(np.int8)
 
 
 def written_samples(plan, output):
@@ -415,9 +415,8 @@ def write_plan(native, plan, action, output, options, prepared):
     path = target.data_path(output.prop)
     written, baked_away, every_step = 0, [], 0
     (samples, values, held), (fit, fit_angle) = prepared
-    codes = write.mode_codes(output.modes[a:b])
-    layout = write.Layout(frames, codes, samples, fit, held)
-    every_step_layout = write.Layout(frames, codes, samples, None, held) if fit is not None else None
+    layout = write.Layout(frames, output.modes[a:b], samples, fit, held)
+    every_step_layout = write.Layout(frames, output.modes[a:b], samples, None, held) if fit is not None else None
     pin = plan.span != (0, len(plan.key_frames) - 1)
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)

@@ -23,7 +23,9 @@ FREE = 0  # a handle Blender leaves where it is when it recomputes automatic han
 ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
 DEFAULT_HANDLE = 4  # AUTO_CLAMPED, what keyframe_points.add gives
 FIT_HANDLES = ("left", "right", "left_x", "right_x")  # a fit's handle values and frames, per channel
-KEEP, STEP, STEPS, SAMPLES = "keep", "step", "steps", "samples"  # STEPS: samples held CONSTANT
+# how a segment is written (small integer codes, per target an array of them: masks cost no Python
+# step per segment): its old keys kept, one CONSTANT key, the samples held CONSTANT, the samples
+KEEP, STEP, STEPS, SAMPLES = 0, 1, 2, 3
 REBAKED = (STEP, STEPS, SAMPLES)
 
 
@@ -92,7 +94,7 @@ def with_holds(samples, values, continued, key_frames, modes):
     jump = np.flatnonzero((continued[1:] != values[1:]).any(axis=1)) + 1
     if len(jump) and len(key_frames) > 1:
         seg = np.clip(segment_of(key_frames, samples[jump - 1]), 0, len(key_frames) - 2)
-        jump = jump[(np.asarray(modes, dtype=object)[seg] == SAMPLES) & (samples[jump - 1] >= key_frames[0])
+        jump = jump[(np.asarray(modes)[seg] == SAMPLES) & (samples[jump - 1] >= key_frames[0])
                     & (samples[jump] <= key_frames[-1])]
     else:
         jump = jump[:0]
@@ -106,30 +108,15 @@ def with_holds(samples, values, continued, key_frames, modes):
     return samples, values, held
 
 
-MODE_CODES = {KEEP: 0, STEP: 1, STEPS: 2, SAMPLES: 3}
-
-
-def mode_codes(modes):
-    """Segment modes as small integers (MODE_CODES), for rebuilt_keys: once per target, so that each
-    channel's masks of them cost no Python step per segment."""
-    names = np.asarray(modes, dtype=object)
-    codes = np.full(len(names), -1, dtype=np.int8)
-    for name, code in MODE_CODES.items():
-        codes[names == name] = code
-    if (codes < 0).any():
-        raise ValueError(f"no segment mode {names[codes < 0][0]!r} (expected one of {', '.join(MODE_CODES)})")
-    return codes
-
-
-def _among(codes, names):
-    """(n,) bool: which of these mode codes (-1: no segment) are one of the modes `names`."""
-    return np.logical_or.reduce([codes == MODE_CODES[n] for n in names])
+def _among(modes, which):
+    """(n,) bool: which of these segment modes (-1: no segment) are one of `which`."""
+    return np.logical_or.reduce([modes == m for m in which])
 
 
 class Layout:
     """What the rebuilt keys of a target's channels share (rebuilt_keys): per key frame its sample,
     the modes on either side and whether the fit left it out; the samples inside SAMPLES or STEPS
-    segments that are keys, and which of them are CONSTANT. modes: (K-1,) as mode_codes; samples hold
+    segments that are keys, and which of them are CONSTANT. modes: (K-1,) KEEP, STEP, ...; samples hold
     every key frame; fit, held: see rebuilt_keys."""
 
     def __init__(self, key_frames, modes, samples, fit=None, held=None):
@@ -137,7 +124,7 @@ class Layout:
         self.key_frames, self.samples = key_frames, samples
         self.before, self.after = np.concatenate([[-1], modes]), np.concatenate([modes, [-1]])
         self.at = np.searchsorted(samples, key_frames)
-        self.next_to_kept = (self.before == MODE_CODES[KEEP]) | (self.after == MODE_CODES[KEEP])
+        self.next_to_kept = (self.before == KEEP) | (self.after == KEEP)
         self.changed = _among(self.before, REBAKED) | _among(self.after, REBAKED)
         self.dropped = ~fit["key"][self.at] if fit is not None else np.zeros(K, bool)  # keys of sampled motion
         self.held = held if held is not None else np.zeros(len(samples), bool)
@@ -149,8 +136,8 @@ class Layout:
         if K > 1:
             inner &= _among(modes[seg], (SAMPLES, STEPS))
             if fit is not None:
-                inner &= (modes[seg] == MODE_CODES[STEPS]) | fit["key"]
-            constant[inner] = (modes[seg[inner]] == MODE_CODES[STEPS]) | self.held[inner]
+                inner &= (modes[seg] == STEPS) | fit["key"]
+            constant[inner] = (modes[seg[inner]] == STEPS) | self.held[inner]
         self.inner, self.constant = inner, constant
 
 
@@ -257,7 +244,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
     S, C = values.shape
     fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
            **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
-    modes = np.asarray(modes, dtype=object)
+    modes = np.asarray(modes)
     at = np.searchsorted(samples, key_frames)
     fit["key"][at] = True  # every key frame, unless a fit leaves it out
     sampled = sampled_segments(key_frames, step)
@@ -269,6 +256,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
                                sampled[inner] & same)
     worst = 0.0
     k = 0
+    modes = modes.tolist()  # stepped through one by one: Python's ints
     while k < len(modes):
         if modes[k] != SAMPLES:
             k += 1
@@ -320,7 +308,8 @@ def write_keys(fcurve, keys):
     old key each one keeps, -1 for a new one)."""
     kps = fcurve.keyframe_points
     source = keys["source"][:, 0]
-    for name in HANDLE_TYPES:  # the kept old keys' handle types, read before they are replaced
+    kept = (source >= 0).any()
+    for name in HANDLE_TYPES if kept else ():  # the kept old keys' handle types, read before they are replaced
         col = keys[name][:, 0]
         for i in np.flatnonzero(col == OLD_HANDLE):
             col[i] = HANDLE_NAMES.index(getattr(kps[int(source[i])], name))
@@ -329,7 +318,7 @@ def write_keys(fcurve, keys):
     kps.clear()
     kps.add(len(keys["co"]))
     for name, _, _ in BULK:
-        if name in EASING and not (source >= 0).any():
+        if name in EASING and not kept:
             continue  # all new LINEAR keys: Blender's defaults serve
         if name in ("handle_left", "handle_right") and automatic:
             continue
