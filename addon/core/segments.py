@@ -152,7 +152,13 @@ def inside_every_segment(samples, frames, where):
     k = np.searchsorted(samples, frames)
     sparse = np.flatnonzero((np.diff(k) < 3) & where)  # the keys are samples: fewer than two between them
     h = frames[sparse + 1] - frames[sparse]
-    return union(samples, frames[sparse] + h / 3, frames[sparse] + 2 * h / 3)
+    third, two_thirds = frames[sparse] + h / 3, frames[sparse] + 2 * h / 3
+    if len(sparse) == len(frames) - 1 and len(samples) == len(frames) and np.array_equal(samples, frames):
+        path = np.empty(3 * len(frames) - 2)  # every sample a key, every segment read: they interleave
+        path[0::3], path[1::3], path[2::3] = frames, third, two_thirds
+        if (np.diff(path) > 0).all():  # (unless a segment is too short for its thirds to be frames of their own)
+            return path
+    return union(samples, third, two_thirds)
 
 
 def near_keys(frames, timed, delta=1e-3):

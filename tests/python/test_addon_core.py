@@ -190,6 +190,10 @@ def test_moving_channels_and_keys_among_the_samples():
     inside = segments.inside_every_segment(np.array([0.0, 1.0, 2.0, 2.5, 3.0, 3.5]), np.array([0.0, 1.0, 2.0, 3.5]),
                                            np.array([True, False, True]))  # the middle one LINEAR: known
     assert inside.tolist() == pytest.approx([0, 1 / 3, 2 / 3, 1, 2, 2.5, 3, 3.5])
+    for keys in (np.array([0.0, 1.0, 2.0, 4.5]), np.array([1.0, np.nextafter(1.0, 2), 2.0])):  # every sample a key
+        thirds = keys[:-1] + np.diff(keys) / 3, keys[:-1] + 2 * np.diff(keys) / 3
+        assert segments.inside_every_segment(keys, keys, np.ones(len(keys) - 1, bool)).tolist() == \
+            np.union1d(keys, np.concatenate(thirds)).tolist()
     frames_ = np.array([0.0, 1.0, 2.0])
     governed = segments.governing(frames_, [(frames_, [2, 1, 1]), None, (frames_[:1], [0])])
     assert segments.curve_governed(governed, 2).tolist() == [True, False]
