@@ -75,7 +75,7 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
         # still coarse 4^7 times finer: a jump (channels through zero), read as it is
         if not coarse.any() or refined == 7:
             break
-        path, values = channel_values.also(path, values, segments.refine(path, frames, coarse))
+        path, values = channel_values.also(path, values, segments.finer_frames(path, frames, coarse))
     return path, values, quats, native.read_playback(frames, path, quats, values, short_turns=short)
 
 

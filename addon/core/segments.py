@@ -99,7 +99,8 @@ def plan_segments(kinds, reading, timing, about_one_axis):
     kept; other LINEAR segments become the arc they ask for."""
     kinds = np.asarray(kinds)
     on_arc = reading["on_arc"] & reading["tracked"]
-    kinds = np.where(reading["tracked"], kinds, "mixed")  # a turn no rotation vector holds: as Blender plays it
+    if not reading["tracked"].all():  # a turn no rotation vector holds: as Blender plays it
+        kinds = np.where(reading["tracked"], kinds, "mixed")
     still = (kinds == "constant") | (kinds == "hold")
     linear = kinds == "linear"
     mixed = ~still & ~linear & ((kinds == "mixed") | (on_arc & (timing == "keys")))
@@ -220,12 +221,13 @@ def warped_times(frames, samples, slopes, timed):
     return np.where(inside, frames[k] + h * w, samples)
 
 
-def refine(path, frames, coarse, factor=4):
-    """The path with `factor` times as many frames in each coarse segment: evenly spaced from its key to
-    the next, as np.linspace spaces them, all segments at once."""
+def finer_frames(path, frames, coarse, factor=4):
+    """The frames that read each coarse segment `factor` times as finely as the path does: evenly
+    spaced from its key to the next (the keys among them), as np.linspace spaces them, all segments at
+    once."""
     k = np.flatnonzero(coarse)
     if not len(k):
-        return path
+        return path[:0]
     start, stop = frames[k], frames[k + 1]
     num = factor * (np.searchsorted(path, stop, "right") - np.searchsorted(path, start) - 1) + 1
     seg = np.repeat(np.arange(len(k)), num)
@@ -233,5 +235,5 @@ def refine(path, frames, coarse, factor=4):
     i = np.arange(ends[-1]) - (ends - num)[seg]
     extra = i * ((stop - start) / (num - 1))[seg] + start[seg]
     extra[ends - 1] = stop
-    return union(path, extra)
+    return extra
 

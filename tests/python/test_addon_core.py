@@ -146,7 +146,7 @@ def test_what_each_segments_moving_channels_say():
     assert segments.governing(frames, [(frames, [0, 1, 2, 2, 0])])[0].tolist() == [0, 1, 2, 2]
 
 
-def test_refine_spaces_each_coarse_segment_as_linspace():
+def test_finer_frames_space_each_coarse_segment_as_linspace():
     rng = np.random.default_rng(6)
     for _ in range(30):
         frames = np.cumsum(rng.uniform(0.1, 3, rng.integers(2, 9)))
@@ -155,8 +155,8 @@ def test_refine_spaces_each_coarse_segment_as_linspace():
         extra = [np.linspace(frames[k], frames[k + 1], 4 * (np.count_nonzero((path >= frames[k]) &
                                                                              (path <= frames[k + 1])) - 1) + 1)
                  for k in np.flatnonzero(coarse)]
-        want = np.union1d(path, np.concatenate(extra)) if extra else path
-        assert segments.refine(path, frames, coarse).tolist() == want.tolist()  # bit for bit
+        want = np.concatenate(extra) if extra else []
+        assert segments.finer_frames(path, frames, coarse).tolist() == list(want)  # bit for bit
 
 
 def test_moving_channels_and_keys_among_the_samples():
