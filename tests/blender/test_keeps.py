@@ -75,6 +75,52 @@ def test_a_channel_the_action_did_not_key_is_written_only_where_the_rebake_turns
     assert {"action": "orphan", "owner": None, "why": "not an action of the chosen targets"} in r["actions"]["left_out"]
 
 
+def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays_right():
+    # a default bake (step 1) of keys on every frame: every sample is a key, the bake's own fast paths.
+    # One-axis spins (two and a half turns), steps, an eased spin, a hold, a muted channel and an NLA
+    # strip beneath play as before at quarter frames; a multi-axis quaternion is rebaked between them,
+    # and another, baked over frames 10-20, only there
+    frames = range(1, 41)
+    spin = scenes.keyed("spin", "XYZ", [(f, (0, 0, 0.4 * f)) for f in frames], index=2)
+    steps = scenes.keyed("steps", "XYZ", [(f, (0.3 * f, -0.2 * f, 0.1 * f * f)) for f in frames], "CONSTANT")
+    eased = scenes.keyed("eased", "XYZ", [(f, (0, 0.2 * f, 0)) for f in frames], "SINE", "EASE_IN_OUT", index=1)
+    held = scenes.keyed("held", "XYZ", [(f, (0.5, 0.2, -0.3) if f <= 20 else (0.5 + 0.3 * (f - 20), 0.2, -0.3))
+                                        for f in frames])
+    muted = scenes.keyed("muted", "XYZ", [(f, (0.5 * math.sin(f), 0, 0.3 * f)) for f in frames])
+    channels.of(muted).find("rotation_euler", index=0).mute = True
+    with_strip(spin, {("location", 0): [(1, 0.0), (40, 5.0)]})
+    mover = scenes.keyed_object("mover", "QUATERNION", list(map(float, frames)),
+                                [Quaternion((1, 0.4 * math.sin(f), 0.3, 0.1 * f)).normalized() for f in frames],
+                                interpolation="BEZIER", location=False)
+    ranged = scenes.keyed_object("ranged", "QUATERNION", list(map(float, frames)),
+                                 [Quaternion((1, 0.3, 0.4 * math.cos(f), 0.1 * f)).normalized() for f in frames],
+                                 interpolation="BEZIER", location=False)
+    kept = [spin, steps, eased, held, muted]
+    before = scenes.playback(kept + [mover, ranged], QUARTERS)
+    bpy.context.scene.frame_set(30)
+    located = spin.matrix_world.translation.x
+    snapshots = {o.name: scenes.snapshot(o.animation_data.action) for o in kept}
+    r = run(kept + [mover])
+    run([ranged], frame_start=10, frame_end=20)
+    after = scenes.playback(kept + [mover, ranged], QUARTERS)
+    for ob, b, a in zip(kept, before, after):
+        assert worst_deg(b, a) < 1e-6, ob.name
+        assert scenes.snapshot(ob.animation_data.action) == snapshots[ob.name], ob.name
+    assert channels.of(muted).find("rotation_euler", index=0).mute
+    bpy.context.scene.frame_set(30)
+    assert spin.matrix_world.translation.x == located and spin.animation_data.nla_tracks[0].strips[0].action
+    t = {x["target"]: x for x in r["targets"]}
+    assert all(t[o.name]["written_channels"] == 0 for o in kept)
+    assert t["mover"]["segments"]["rebaked_curve"] == 39 and t["mover"]["samples"] == 40
+    assert worst_deg(before[-2], after[-2]) > 0.01  # mended between its keys
+    at_keys = np.isin(QUARTERS, np.arange(1.0, 41.0))
+    assert worst_deg(before[-2][at_keys], after[-2][at_keys]) < 1e-4  # and still through them
+    # a frame range: the rest as it was, its keys bit for bit but for what fcurve.update() recomputes: the
+    # AUTO_CLAMPED handles of the keys next to it (9 and 21), by a float's last bit (9e-6 degrees here)
+    outside = (QUARTERS <= 10) | (QUARTERS >= 20)
+    assert worst_deg(before[-1][outside], after[-1][outside]) < 1e-4 < worst_deg(before[-1], after[-1])
+
+
 # -- NLA strips beneath the action
 
 def test_an_nla_strip_beneath_still_plays_with_the_action():
