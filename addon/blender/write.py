@@ -5,6 +5,7 @@ the native fit chose (rotblend.fit_keys); a CONSTANT key holds before each jump 
 sets (with_holds)."""
 import numpy as np
 
+from ..core.frames import search
 from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
 from .read import ENUM, key_array
 
@@ -159,10 +160,7 @@ def rebuilt_keys(old, layout, key_signs, values, pin_ends=False, fit=None):
     K = len(key_frames)
     if layout.next_to_kept.any() or not old.within(key_frames[0] - eps, key_frames[-1] + eps):
         f_old = old["co"][:, 0]
-        # the old key at each key frame, where there is one (the same frames, more than eps apart: each
-        # its own, as the search finds)
-        same = np.array_equal(f_old, key_frames) and (np.diff(f_old) > eps).all()
-        j = np.arange(K) if same else np.clip(np.searchsorted(f_old, key_frames - eps), 0, max(len(f_old) - 1, 0))
+        j = np.clip(search(f_old, key_frames, -eps), 0, max(len(f_old) - 1, 0))  # the old key at each key frame
         match = (np.abs(f_old[j] - key_frames) < eps) if len(f_old) else np.zeros(K, bool)
         ahead, behind = f_old < key_frames[0] - eps, f_old > key_frames[-1] + eps
         beyond = np.zeros(K, bool)  # the curve outside the rebaked frames still uses the end keys

@@ -25,6 +25,15 @@ def member(frames, of):
     return of[i] == frames
 
 
+def search(of, frames, shift, side="left"):
+    """np.searchsorted(of, frames + shift, side), without the search where frames are the sorted `of`
+    itself, more than |shift| apart (keys on every frame): there each frame's own index (the next one
+    where shift > 0, or is 0 on the right side), as the search finds."""
+    if len(of) == len(frames) and np.array_equal(of, frames) and (np.diff(of) > abs(shift)).all():
+        return np.arange(len(of)) + int(shift > 0 or (shift == 0 and side == "right"))
+    return np.searchsorted(of, frames + shift, side=side)
+
+
 def union_of_key_frames(per_channel):
     """Sorted union of the key frames of several channels."""
     return union(*(np.asarray(f, float) for f in per_channel))

@@ -14,7 +14,7 @@ the F-curves'. A segment is
 """
 import numpy as np
 
-from .frames import member, union
+from .frames import member, search, union
 
 # Blender's keyframe interpolation, as foreach_get reads it
 CONSTANT, LINEAR, BEZIER = 0, 1, 2
@@ -31,11 +31,7 @@ def governing(frames, channels):
             out.append(None)
             continue
         kf, codes = ch
-        # keyed at every frame (more than the 1e-9 apart that the search allows for): its own codes
-        if len(kf) == len(frames) and np.array_equal(kf, frames) and (np.diff(frames) > 1e-9).all():
-            out.append(np.asarray(codes)[:-1])
-            continue
-        i = np.clip(np.searchsorted(kf, frames[:-1] + 1e-9, side="right") - 1, 0, len(kf) - 1)
+        i = np.clip(search(kf, frames, 1e-9, side="right")[:-1] - 1, 0, len(kf) - 1)
         out.append(np.asarray(codes)[i])
     return out
 

@@ -146,6 +146,16 @@ def test_what_each_segments_moving_channels_say():
     assert segments.governing(frames, [(frames, [0, 1, 2, 2, 0])])[0].tolist() == [0, 1, 2, 2]
 
 
+def test_search_is_searchsorted_and_skips_it_for_keys_on_every_frame():
+    rng = np.random.default_rng(8)
+    keys = np.cumsum(rng.uniform(0.5, 2, 30))
+    close = np.array([0.0, 5e-10, 1.0, 2.0])  # two keys within the shift: searched
+    for of, at in ((keys, keys), (keys, rng.uniform(0, 40, 25)), (close, close), (keys[:0], keys[:0])):
+        for shift in (1e-9, -1e-6, 0.0):
+            for side in ("left", "right"):
+                assert frames.search(of, at, shift, side).tolist() == np.searchsorted(of, at + shift, side).tolist()
+
+
 def test_finer_frames_space_each_coarse_segment_as_linspace():
     rng = np.random.default_rng(6)
     for _ in range(30):
