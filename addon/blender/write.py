@@ -301,6 +301,18 @@ def _buffer(a):
     return np.ascontiguousarray(a, dtype=np.float32 if a.dtype == np.float64 else a.dtype).ravel()
 
 
+def add_keys(kps, n):
+    """Adds n keys with Blender's defaults to keyframe_points, as kps.add(n) does, without faulting in
+    fresh memory: into an empty curve Blender allocates zeroed memory, and its allocator (jemalloc)
+    zeroes a reused block by handing its pages back to the system, so that every page of the new keys
+    faults in again (about 10 us a page measured here: 0.4 s for 2.4 M keys). One key first, then the
+    rest: growing a curve reallocates without zeroing, and reuses the blocks of keys just cleared."""
+    if n:
+        kps.add(1)
+    if n > 1:
+        kps.add(n - 1)
+
+
 def write_keys(fcurve, keys):
     """Replaces every key of fcurve by keys ({property: (N, n) array}, with "source": the index of the
     old key each one keeps, -1 for a new one)."""
@@ -314,7 +326,7 @@ def write_keys(fcurve, keys):
     # every handle automatic (new keys, or old ones that were): fcurve.update() places them all
     automatic = all((keys[name][:, 0] == DEFAULT_HANDLE).all() for name in HANDLE_TYPES)
     kps.clear()
-    kps.add(len(keys["co"]))
+    add_keys(kps, len(keys["co"]))
     for name, _, _ in BULK:
         if name in EASING and not kept:
             continue  # all new LINEAR keys: Blender's defaults serve

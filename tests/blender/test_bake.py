@@ -237,3 +237,39 @@ def test_operator_is_registered_for_undo_and_in_the_menus():
     assert operators.menu_entry in bpy.types.GRAPH_MT_key._dyn_ui_initialize()
     assert bpy.types.VIEW3D_PT_rotblend.bl_category == "rotblend"
     assert bpy.types.GRAPH_PT_rotblend.bl_space_type == "GRAPH_EDITOR"
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 7])
+def test_add_keys_makes_the_keys_keyframe_points_add_makes(n):
+    """write.add_keys adds keys one and then the rest (sparing the allocator's zeroing): every property
+    of them is what one keyframe_points.add gives, into a cleared curve and after keys already there."""
+    from rotblend_addon.blender import write
+    props = [p.identifier for p in bpy.types.Keyframe.bl_rna.properties if p.identifier != "rna_type"]
+    action = channels.new_action("add_keys")
+
+    def keys(fc):
+        return [{p: (tuple(getattr(k, p)) if p in ("co", "co_ui", "handle_left", "handle_right") else getattr(k, p))
+                 for p in props} for k in fc.keyframe_points]
+
+    for before in (0, 3):
+        made = []
+        for index, add in enumerate((lambda kps: kps.add(n), lambda kps: write.add_keys(kps, n))):
+            fc = channels.of(action).new(f"location_{before}", index=index)
+            kps = fc.keyframe_points
+            kps.add(4)  # keys with other properties, then cleared
+            for i, k in enumerate(kps):
+                k.co = (i, i * 0.5)
+                k.interpolation, k.handle_left_type, k.handle_right_type = "CONSTANT", "VECTOR", "FREE"
+                k.select_control_point = False
+            kps.clear()
+            for i in range(before):
+                kps.insert(i, 0.25 * i)
+            add(kps)
+            assert len(kps) == before + n
+            made.append(keys(fc))
+        assert made[0] == made[1]
+        if n:  # what the defaults are: add's own, not the cleared keys'
+            new = made[1][before]
+            assert (new["interpolation"], new["handle_left_type"], new["handle_right_type"]) == \
+                ("BEZIER", "AUTO_CLAMPED", "AUTO_CLAMPED")
+            assert new["select_control_point"]
