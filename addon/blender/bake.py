@@ -210,9 +210,12 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                       "channel in the action, or mute the track")
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
                                         reading["arc_progress"][at], timing, use_arc, timed_by_blender)
-    sample_values = path_values[at]
+    if np.array_equal(samples, frames):  # every sample a key: the plan holds their arrays once (a large rig
+        samples, sample_values, blender_quats = frames, values, key_quats  # holds them until it is written)
+    else:
+        sample_values, blender_quats = path_values[at], path_quats[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
-                path_quats[at], order, kinds, codes, reading["turns"], progress, keep,
+                blender_quats, order, kinds, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
                 frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user)
 
@@ -252,6 +255,8 @@ def output_of(native, plan, quats, options):
     else:
         values, _, continued = native.to_channels(quats, mode)
         signs = np.ones(len(plan.key_frames))
+    if np.array_equal(continued, values):  # no jump to another branch: one array, held until it is written
+        continued = values
     modes = segment_modes(plan, same, options)
     a, b = plan.span
     if same and (modes[a:b] == write.KEEP).all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
@@ -362,6 +367,8 @@ def written_samples(plan, output):
     a, b = plan.span
     frames = plan.key_frames[a:b + 1]
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
+    if inside.all():  # views, not copies: a large rig holds these until it is written
+        inside = slice(None)
     return write.with_holds(plan.samples[inside], output.values[inside], output.continued[inside], frames,
                             output.modes[a:b])
 

@@ -53,7 +53,8 @@ def metrics_case(plan, rebaked):
         extra = dict(raw_eulers=raw)
     return dict(frames=plan.samples, blender_quats=plan.blender_quats, rebaked_quats=rebaked,
                 key_frames=plan.key_frames, key_quats=plan.key_quats, blender_at_keys=plan.key_quats,
-                rebaked_at_keys=rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
+                rebaked_at_keys=rebaked if plan.samples is plan.key_frames else
+                rebaked[np.searchsorted(plan.samples, plan.key_frames)], **extra)
 
 
 def _worst(values):
