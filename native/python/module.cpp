@@ -311,13 +311,22 @@ py::array_t<T> to_numpy(const std::vector<T>& v) {
     return a;
 }
 
-py::dict speed_dict(const rotblend::metrics::Speed& sp, const double* key_frames) {
+// The vector's own memory, handed to numpy (no copy: a bake holds every target's comparison at once,
+// and fresh memory costs a page fault per 4 KB, ~10 us in a VM).
+template <class T>
+py::array_t<T> to_numpy(std::vector<T>&& v) {
+    auto* held = new std::vector<T>(std::move(v));
+    const py::capsule owner(held, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(static_cast<py::ssize_t>(held->size()), held->data(), owner);
+}
+
+py::dict speed_dict(rotblend::metrics::Speed&& sp, const double* key_frames) {
     py::dict d;
-    d["per_interval"] = to_numpy(sp.per_interval);
-    d["max_acceleration"] = sp.max_acceleration;
-    d["segment_ratio"] = to_numpy(sp.segment_ratio);
-    d["worst_segment_ratio"] = sp.worst_segment_ratio;
     d["worst_segment_frame"] = sp.segment_ratio.empty() ? py::object(py::none()) : py::object(py::float_(key_frames[sp.worst_segment]));
+    d["per_interval"] = to_numpy(std::move(sp.per_interval));
+    d["max_acceleration"] = sp.max_acceleration;
+    d["segment_ratio"] = to_numpy(std::move(sp.segment_ratio));
+    d["worst_segment_ratio"] = sp.worst_segment_ratio;
     return d;
 }
 
@@ -361,31 +370,32 @@ CompareCase compare_case(const py::handle& frames, const py::handle& blender_qua
     return c;
 }
 
-py::dict comparison_dict(const rotblend::metrics::Comparison& c, const rotblend::metrics::CompareInput& in) {
+// Each series' memory goes to numpy as it is (to_numpy of an rvalue): c is left empty.
+py::dict comparison_dict(rotblend::metrics::Comparison&& c, const rotblend::metrics::CompareInput& in) {
     py::dict out, d;
-    d["per_frame"] = to_numpy(c.deviation.degrees);
+    d["per_frame"] = to_numpy(std::move(c.deviation.degrees));
     d["max"] = c.deviation.max;
     d["mean"] = c.deviation.mean;
     d["frame_of_max"] = in.frames[c.deviation.argmax];
     out["deviation"] = d;
-    out["speed_blender"] = speed_dict(c.speed_blender, in.key_frames);
-    out["speed_rebaked"] = speed_dict(c.speed_rebaked, in.key_frames);
-    out["corners_blender"] = to_numpy(c.corners_blender);
-    out["corners_rebaked"] = to_numpy(c.corners_rebaked);
+    out["speed_blender"] = speed_dict(std::move(c.speed_blender), in.key_frames);
+    out["speed_rebaked"] = speed_dict(std::move(c.speed_rebaked), in.key_frames);
+    out["corners_blender"] = to_numpy(std::move(c.corners_blender));
+    out["corners_rebaked"] = to_numpy(std::move(c.corners_rebaked));
     if (c.keys_on_frames) {
-        out["turns_blender"] = to_numpy(c.turns_blender);
-        out["turns_rebaked"] = to_numpy(c.turns_rebaked);
+        out["turns_blender"] = to_numpy(std::move(c.turns_blender));
+        out["turns_rebaked"] = to_numpy(std::move(c.turns_rebaked));
     }
     auto frames_of = [&](const std::vector<std::size_t>& idx, const double* at) {
         std::vector<double> v;
         for (std::size_t i : idx) v.push_back(at[i]);
-        return to_numpy(v);
+        return to_numpy(std::move(v));
     };
     if (in.key_quats) {
-        if (in.blender_at_keys) out["key_fidelity_blender"] = to_numpy(c.key_fidelity_blender);
-        if (in.rebaked_at_keys) out["key_fidelity_rebaked"] = to_numpy(c.key_fidelity_rebaked);
-        out["hold_drift_blender"] = to_numpy(c.hold_drift_blender);
-        out["hold_drift_rebaked"] = to_numpy(c.hold_drift_rebaked);
+        if (in.blender_at_keys) out["key_fidelity_blender"] = to_numpy(std::move(c.key_fidelity_blender));
+        if (in.rebaked_at_keys) out["key_fidelity_rebaked"] = to_numpy(std::move(c.key_fidelity_rebaked));
+        out["hold_drift_blender"] = to_numpy(std::move(c.hold_drift_blender));
+        out["hold_drift_rebaked"] = to_numpy(std::move(c.hold_drift_rebaked));
     }
     if (c.min_norm) out["min_norm"] = *c.min_norm;
     if (in.raw_key_quats) out["long_way_segments"] = frames_of(c.long_way_segments, in.key_frames);
@@ -434,9 +444,13 @@ public:
             wait();
         }
         if (error_) std::rethrow_exception(error_);
-        py::list out;
-        for (std::size_t n = 0; n < cases_.size(); ++n) out.append(comparison_dict(results_[n], cases_[n].in));
-        return out;
+        if (!collected_) {  // the results' memory moves into the dicts: the first call makes them, any other returns them
+            py::list out;
+            for (std::size_t n = 0; n < cases_.size(); ++n)
+                out.append(comparison_dict(std::move(results_[n]), cases_[n].in));
+            collected_ = std::move(out);
+        }
+        return py::reinterpret_borrow<py::list>(collected_);
     }
 
 private:
@@ -445,6 +459,7 @@ private:
     }
     std::vector<CompareCase> cases_;
     std::vector<rotblend::metrics::Comparison> results_;
+    py::object collected_;  // result()'s list, once made
     std::exception_ptr error_;
     std::thread worker_;  // last: it starts once the members it uses are made
 };

@@ -83,7 +83,12 @@ def test_compare_many_gives_each_case_compares_result():
     assert len(got) == len(cases)
     for case, r in zip(cases, got):
         assert _same(r, rotblend.compare(**case))
-    assert _same(pending.result()[2], got[2])  # collected again, the same
+    assert pending.result() is got  # collected again: the same list (the series moved into it once)
+    copies = [{k: (np.copy(v) if isinstance(v, np.ndarray) else v) for k, v in r["deviation"].items()} for r in got]
+    del pending
+    gc.collect()
+    for r, c in zip(got, copies):  # the series own their memory: they outlive what made them
+        assert _same(r["deviation"], c)
     for r, s in zip(rotblend.compare_many(cases, all_cores=True).result(), got):  # on all cores, the same
         assert _same(r, s)
     assert rotblend.compare_many([]).result() == []
