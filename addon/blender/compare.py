@@ -121,13 +121,26 @@ def series(plan, m):
     for name, a in numbers.items():  # 6 decimals, None where not finite (whole series of them, often)
         v = np.round(np.asarray(a, dtype=float).reshape(-1), 6)
         bad = ~np.isfinite(v)
+        if bad.all():
+            out[name] = [None] * len(v)
+            continue
         if bad.any():
             v = v.astype(object)
             v[bad] = None
-        out[name] = v.tolist()
-    out["segment_kinds"] = np.asarray(plan.channel_kinds).tolist()
+        out[name] = _as_list(v)
+    out["segment_kinds"] = _as_list(np.asarray(plan.channel_kinds))
     out["segment_kept"] = np.asarray(plan.keep, dtype=bool).tolist()
     return out
+
+
+def _as_list(v):
+    """v.tolist(); where one value fills it (a hold's drift, the fidelity at keys, a keyed frame's deviation),
+    that one Python object repeated: a large rig's series are millions of numbers, each a new object."""
+    if len(v) and v.dtype != object:
+        bits = v.view(np.uint64) if v.dtype == np.float64 else v  # bits: -0.0 is not 0.0 in the JSON
+        if (bits == bits[0]).all():
+            return [v[0].item()] * len(v)
+    return v.tolist()
 
 
 def key_rotations(native, targets):
