@@ -187,6 +187,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     use_arc &= inside
     timed_by_blender &= inside
     key_quats = path_quats[np.searchsorted(path, frames)]
+    if np.array_equal(key_quats, values):  # quaternion channels as Blender plays them: one array
+        key_quats = values
     timing = reading["path_progress"][at]
     # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
     if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
