@@ -558,10 +558,10 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     d["on_arc"] = on_arc;
     d["coarse"] = coarse;
     d["tracked"] = tracked;
-    d["arc_progress"] = to_numpy(r.arc_progress);
-    d["chord_progress"] = to_numpy(r.chord_progress);
-    d["path_progress"] = to_numpy(r.path_progress);
-    d["key_speed"] = to_numpy(r.key_speed);
+    d["arc_progress"] = to_numpy(std::move(r.arc_progress));
+    d["chord_progress"] = to_numpy(std::move(r.chord_progress));
+    d["path_progress"] = to_numpy(std::move(r.path_progress));
+    d["key_speed"] = to_numpy(std::move(r.key_speed));
     return d;
 }
 
