@@ -32,7 +32,7 @@ class Plan:
     sample_values: np.ndarray  # (S, channels) Blender's raw channel values there
     blender_quats: np.ndarray  # (S, 4) the same as quaternions: what Blender plays
     order: str
-    channel_kinds: np.ndarray  # (K-1,) per segment: hold, constant, linear, curve or mixed (core.segments)
+    kind_bits: np.ndarray  # (K-1,) per segment what its channels say, as bits (core.segments.kind_bits)
     kinds: np.ndarray  # (K-1,) rotblend.resample's kind codes
     turns: np.ndarray  # (K-1, 3) each segment's turn, from Blender's own path
     progress: np.ndarray  # (S,) Blender's timing where it is kept, else NaN
@@ -46,6 +46,11 @@ class Plan:
     partial: list  # [(from, to)] frames in the range, in segments reaching out of it: left as Blender plays them
     rotation_mode: str  # the target's, as the action was keyed for
     user: object  # what plays the action: the AnimData (the active action) or an NLA strip (fcurves.py)
+
+    @property
+    def channel_kinds(self):
+        """(K-1,) per segment: hold, constant, linear, curve or mixed (core.segments.channel_kinds)."""
+        return segments.kind_names(self.kind_bits)
 
 
 def channel_quats(native, mode, values):
@@ -172,14 +177,15 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     values = first[np.searchsorted(path, frames)]
     check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
-    kinds = segments.channel_kinds(governed, moving)
+    bits = segments.kind_bits(governed, moving)
     about_one_axis = segments.one_axis(moving, mode)
-    smooth = (kinds != "constant") & (kinds != "mixed")
+    smooth = ~segments.kind_is(bits, "constant") & ~segments.kind_is(bits, "mixed")
     short = short_turns(target, options)
     path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)
     at = np.searchsorted(path, samples)
-    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
+    codes, keep, use_arc, timed_by_blender = segments.plan_segments(segments.kind_names(bits), reading, options.timing,
+                                                                    about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
     # there is a neighbour (its key beyond shapes the curve's tangent), a step stays a step
     codes = np.where(~inside & (codes != segments.STILL), segments.LINE, codes).astype(np.int32)
@@ -217,7 +223,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     else:
         sample_values, blender_quats = path_values[at], path_quats[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
-                blender_quats, order, kinds, codes, reading["turns"], progress, keep,
+                blender_quats, order, bits, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
                 frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user)
 

@@ -6,6 +6,7 @@ import numpy as np
 
 from ..core import frames as frames_mod
 from ..core import report as report_mod
+from ..core import segments
 from ..core.checks import Refusal
 from . import bake, read
 from .targets import EULER_MODES
@@ -22,11 +23,12 @@ def analyse(native, plans, options, all_cores=False):
 
 def segment_counts(plan):
     """How many key segments the bake kept as Blender plays them, and why, and how many it rebaked."""
-    kinds, keep = np.asarray(plan.channel_kinds), np.asarray(plan.keep, dtype=bool)
-    linear = kinds == "linear"
+    keep = np.asarray(plan.keep, dtype=bool)
+    linear = segments.kind_is(plan.kind_bits, "linear")
     starts = plan.key_frames[:-1]
     return {"kept": int(keep.sum()), "rebaked_linear": int((~keep & linear).sum()),
-            "rebaked_curve": int((~keep & ~linear).sum()), "mixed_at": starts[kinds == "mixed"].tolist(),
+            "rebaked_curve": int((~keep & ~linear).sum()),
+            "mixed_at": starts[segments.kind_is(plan.kind_bits, "mixed")].tolist(),
             "untracked_turn_at": starts[~plan.tracked].tolist()}
 
 
@@ -69,7 +71,7 @@ def linear_only(plan, ratios):
     what the keys ask for; elsewhere a speed that varies is the animator's easing (or a mocap elbow
     reversing)."""
     ratios = np.asarray(ratios, dtype=float)
-    return np.where(np.asarray(plan.channel_kinds)[:len(ratios)] == "linear", ratios, np.nan)
+    return np.where(segments.kind_is(plan.kind_bits, "linear")[:len(ratios)], ratios, np.nan)
 
 
 def summary(plan, m):

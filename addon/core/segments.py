@@ -56,11 +56,26 @@ def channel_kinds(governed, moving):
     """Per segment, what its moving channels say, (K-1,) names: 'hold' (none moves), 'constant',
     'linear', 'curve' (BEZIER or easing), or 'mixed' where they disagree. governed: governing's codes
     per channel (None: no F-curve, it never moves); moving: (K-1, channels) bool."""
+    return kind_names(kind_bits(governed, moving))
+
+
+def kind_bits(governed, moving):
+    """channel_kinds as one byte a segment (kind_names names them): what a plan holds, 32 times
+    smaller than the names."""
     seen = np.zeros(len(moving), np.uint8)  # per segment the kinds its moving channels say: bits 1, 2, 4
     for c, code in enumerate(governed):
         if code is not None:  # CONSTANT 0, LINEAR 1, any other (BEZIER, easing) a curve
             seen |= moving[:, c].astype(np.uint8) << np.minimum(code, 2).astype(np.uint8)
-    return _KIND_OF_BITS[seen]
+    return seen
+
+
+def kind_names(bits):
+    return _KIND_OF_BITS[bits]
+
+
+def kind_is(bits, name):
+    """(K-1,) bool: the segments kind_bits says are `name` (no names made)."""
+    return (_KIND_OF_BITS == name)[bits]
 
 
 def moving_channels(frames, path, values):

@@ -138,6 +138,10 @@ def test_what_each_segments_moving_channels_say():
         said = [{names.get(int(codes[c][1][k]), "curve") for c in range(3) if moves[k, c]} for k in range(11)]
         want = ["hold" if not s else s.pop() if len(s) == 1 else "mixed" for s in said]
         assert list(segments.channel_kinds(segments.governing(keyed, codes), moves)) == want
+        bits = segments.kind_bits(segments.governing(keyed, codes), moves)  # what a plan holds, named alike
+        assert list(segments.kind_names(bits)) == want
+        for name in ("hold", "constant", "linear", "curve", "mixed"):
+            assert segments.kind_is(bits, name).tolist() == [w == name for w in want]
     # a channel keyed at every frame governs each segment by its own key, as the search finds, even
     # where two keys lie within the search's 1e-9 (the later one governs both)
     close = np.array([0.0, 5e-10, 1.0, 2.0])
