@@ -184,8 +184,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)
     at = np.searchsorted(path, samples)
-    codes, keep, use_arc, timed_by_blender = segments.plan_segments(segments.kind_names(bits), reading, options.timing,
-                                                                    about_one_axis)
+    kinds = segments.kind_names(bits)
+    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
     # there is a neighbour (its key beyond shapes the curve's tangent), a step stays a step
     codes = np.where(~inside & (codes != segments.STILL), segments.LINE, codes).astype(np.int32)
@@ -218,8 +218,9 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                       "channel in the action, or mute the track")
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
                                         reading["arc_progress"][at], timing, use_arc, timed_by_blender)
-    if np.array_equal(samples, frames):  # every sample a key: the plan holds their arrays once (a large rig
-        samples, sample_values, blender_quats = frames, values, key_quats  # holds them until it is written)
+    # every sample a key: the plan holds their arrays once (a large rig holds them until it is written)
+    if np.array_equal(samples, frames):
+        samples, sample_values, blender_quats = frames, values, key_quats
     else:
         sample_values, blender_quats = path_values[at], path_quats[at]
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,

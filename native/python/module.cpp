@@ -311,7 +311,7 @@ py::array_t<T> to_numpy(const std::vector<T>& v) {
     return a;
 }
 
-// The vector's own memory, handed to numpy (no copy: a bake holds every target's comparison at once,
+// The vector's own memory, handed to numpy: no copy (a bake holds every target's comparison at once,
 // and fresh memory costs a page fault per 4 KB, ~10 us in a VM).
 template <class T>
 py::array_t<T> to_numpy(std::vector<T>&& v) {
@@ -321,12 +321,14 @@ py::array_t<T> to_numpy(std::vector<T>&& v) {
 }
 
 py::dict speed_dict(rotblend::metrics::Speed&& sp, const double* key_frames) {
+    const py::object worst_frame =  // read before segment_ratio moves
+        sp.segment_ratio.empty() ? py::object(py::none()) : py::object(py::float_(key_frames[sp.worst_segment]));
     py::dict d;
-    d["worst_segment_frame"] = sp.segment_ratio.empty() ? py::object(py::none()) : py::object(py::float_(key_frames[sp.worst_segment]));
     d["per_interval"] = to_numpy(std::move(sp.per_interval));
     d["max_acceleration"] = sp.max_acceleration;
     d["segment_ratio"] = to_numpy(std::move(sp.segment_ratio));
     d["worst_segment_ratio"] = sp.worst_segment_ratio;
+    d["worst_segment_frame"] = worst_frame;
     return d;
 }
 
