@@ -184,8 +184,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)
     at = np.searchsorted(path, samples)
-    kinds = segments.kind_names(bits)
-    codes, keep, use_arc, timed_by_blender = segments.plan_segments(kinds, reading, options.timing, about_one_axis)
+    codes, keep, use_arc, timed_by_blender = segments.plan_segments(bits, reading, options.timing, about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
     # there is a neighbour (its key beyond shapes the curve's tangent), a step stays a step
     codes = np.where(~inside & (codes != segments.STILL), segments.LINE, codes).astype(np.int32)

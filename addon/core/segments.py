@@ -102,19 +102,17 @@ def one_axis(moving, mode):
     return moving.sum(axis=1) == 1
 
 
-def plan_segments(kinds, reading, timing, about_one_axis):
-    """From channel_kinds and rotblend.read_playback: (resample kinds (K-1,) codes, keep (K-1,) bool:
+def plan_segments(bits, reading, timing, about_one_axis):
+    """From kind_bits and rotblend.read_playback: (resample kinds (K-1,) codes, keep (K-1,) bool:
     the original keys stay, use_arc (K-1,) bool: timed along the arc (arc_progress),
     timed_by_blender (K-1,) bool: a curve segment on Blender's timing (path_progress)).
     about_one_axis (K-1,): see one_axis; LINEAR there is already the constant-speed great arc, and is
     kept; other LINEAR segments become the arc they ask for."""
-    kinds = np.asarray(kinds)
-    on_arc = reading["on_arc"] & reading["tracked"]
-    if not reading["tracked"].all():  # a turn no rotation vector holds: as Blender plays it
-        kinds = np.where(reading["tracked"], kinds, "mixed")
-    still = (kinds == "constant") | (kinds == "hold")
-    linear = kinds == "linear"
-    mixed = ~still & ~linear & ((kinds == "mixed") | (on_arc & (timing == "keys")))
+    tracked = reading["tracked"]  # elsewhere a turn no rotation vector holds: mixed, as Blender plays it
+    on_arc = reading["on_arc"] & tracked
+    still = (kind_is(bits, "constant") | kind_is(bits, "hold")) & tracked
+    linear = kind_is(bits, "linear") & tracked
+    mixed = ~still & ~linear & (kind_is(bits, "mixed") | ~tracked | (on_arc & (timing == "keys")))
     codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)
     keep = still | (linear & about_one_axis) | mixed
     use_arc = mixed & on_arc

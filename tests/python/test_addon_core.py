@@ -244,3 +244,25 @@ def test_key_rate_warps_ask_for_blenders_speed_at_each_key():
     slopes = segments.key_rate_warps(frames, path, progress, np.array([True]), np.array([1.0, 100.0]),
                                      np.array([[np.nan, 0.0], [2.0, np.nan]]))
     assert slopes[0] == pytest.approx([1.0, 3.0])
+
+
+def test_plan_segments_from_bits_follows_the_named_kinds():
+    """plan_segments reads kind_bits as the kinds they name would say (untracked turns mixed)."""
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        n = 30
+        bits = rng.integers(0, 8, n).astype(np.uint8)
+        reading = {"tracked": rng.random(n) < 0.8, "on_arc": rng.random(n) < 0.5}
+        one_axis = rng.random(n) < 0.5
+        for timing in ("keys", "scheme"):
+            names = np.where(reading["tracked"], segments.kind_names(bits), "mixed")
+            still = (names == "constant") | (names == "hold")
+            linear = names == "linear"
+            on_arc = reading["on_arc"] & reading["tracked"]
+            mixed = ~still & ~linear & ((names == "mixed") | (on_arc & (timing == "keys")))
+            codes = np.where(still, segments.STILL, np.where(linear | mixed, segments.LINE, segments.CURVE))
+            got = segments.plan_segments(bits, reading, timing, one_axis)
+            assert got[0].tolist() == codes.tolist()
+            assert got[1].tolist() == (still | (linear & one_axis) | mixed).tolist()
+            assert got[2].tolist() == (mixed & on_arc).tolist()
+            assert got[3].tolist() == ((codes == segments.CURVE) & (timing == "keys")).tolist()
