@@ -5,12 +5,17 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <exception>
 #include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
@@ -188,6 +193,27 @@ void read_intent(IntentArrays& ia, const py::object& turns, const py::object& ki
     }
 }
 
+// A (rows, cols) array for a native result. A large one (4 MB or more) starts on a 2 MB boundary and,
+// on Linux, asks for huge pages, so that the kernel backs all of it with 2 MB pages: 1,000,000
+// resampled rotations fault in 16 pages rather than 8,000 (~10 us each in a VM). numpy asks for huge
+// pages too, but its blocks seldom start on a boundary, and the 4 KB pages at their ends cost as
+// much as the work (linear resampling 15 -> 9 ms here).
+py::array_t<double> rows_array(py::ssize_t rows, py::ssize_t cols) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::size_t huge = std::size_t{2} << 20;
+    const std::size_t bytes = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) * sizeof(double);
+    if (bytes >= 2 * huge) {
+        const std::size_t whole = (bytes + huge - 1) / huge * huge;
+        void* p = nullptr;
+        if (posix_memalign(&p, huge, whole) != 0) throw std::bad_alloc();
+        madvise(p, whole, MADV_HUGEPAGE);  // advice: where the kernel has no huge page, 4 KB pages serve
+        const py::capsule owner(p, [](void* q) { std::free(q); });
+        return py::array_t<double>({rows, cols}, static_cast<double*>(p), owner);
+    }
+#endif
+    return py::array_t<double>({rows, cols});
+}
+
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
                              const std::string& order, const py::object& turns, const py::object& kinds,
@@ -198,7 +224,7 @@ py::array_t<double> resample(const py::handle& key_times, const py::handle& key_
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
     IntentArrays ia;
     read_intent(ia, turns, kinds, progress, cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0), 1);
-    py::array_t<double> out({static_cast<py::ssize_t>(S), py::ssize_t{4}});
+    py::array_t<double> out = rows_array(static_cast<py::ssize_t>(S), 4);
     double* o_ptr = out.mutable_data();
     {
         py::gil_scoped_release release;
@@ -261,7 +287,7 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
     IntentArrays ia;
     read_intent(ia, turns, kinds, progress, cyclic, kt.shape(0) - static_cast<py::ssize_t>(tracks), st.shape(0),
                 static_cast<py::ssize_t>(tracks));
-    py::array_t<double> out({st.shape(0), py::ssize_t{4}});
+    py::array_t<double> out = rows_array(st.shape(0), 4);
     double* o_ptr = out.mutable_data();
     {
         py::gil_scoped_release release;
@@ -742,7 +768,7 @@ PYBIND11_MODULE(rotblend, m) {
               check_finite(a, "quats");
               Array keep;
               const double* c = optional_row(compatible, "compatible", 3, keep);
-              py::array_t<double> out({a.shape(0), py::ssize_t{3}});
+              py::array_t<double> out = rows_array(a.shape(0), 3);
               rotblend::tracks::quats_to_eulers(a.data(), static_cast<std::size_t>(a.shape(0)), o, c, out.mutable_data());
               return out;
           },
@@ -754,7 +780,7 @@ PYBIND11_MODULE(rotblend, m) {
               const eu::Order o = eu::parse_order(order);
               const Array a = as_array(es, "eulers", {-1, 3});
               check_finite(a, "eulers");
-              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              py::array_t<double> out = rows_array(a.shape(0), 4);
               rotblend::tracks::eulers_to_quats(a.data(), static_cast<std::size_t>(a.shape(0)), o, out.mutable_data());
               return out;
           },
@@ -763,7 +789,7 @@ PYBIND11_MODULE(rotblend, m) {
           [](py::handle aa) {
               const Array a = as_array(aa, "axis_angles", {-1, 4});
               check_finite(a, "axis_angles");
-              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              py::array_t<double> out = rows_array(a.shape(0), 4);
               rotblend::tracks::axis_angles_to_quats(a.data(), static_cast<std::size_t>(a.shape(0)), out.mutable_data());
               return out;
           },
@@ -772,7 +798,7 @@ PYBIND11_MODULE(rotblend, m) {
           [](py::handle qs) {
               const Array a = as_array(qs, "values", {-1, 4});
               rotblend::tracks::check_channel_values(a.data(), static_cast<std::size_t>(a.shape(0)), 4, "values");
-              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              py::array_t<double> out = rows_array(a.shape(0), 4);
               rotblend::tracks::played_quats(a.data(), static_cast<std::size_t>(a.shape(0)), out.mutable_data());
               return out;
           },
@@ -784,7 +810,7 @@ PYBIND11_MODULE(rotblend, m) {
               const Array a = unit_quats(qs, "quats", -1);
               Array keep;
               const double* c = optional_row(compatible, "compatible", 4, keep);
-              py::array_t<double> out({a.shape(0), py::ssize_t{4}});
+              py::array_t<double> out = rows_array(a.shape(0), 4);
               rotblend::tracks::quats_to_axis_angles(a.data(), static_cast<std::size_t>(a.shape(0)), c, out.mutable_data());
               return out;
           },
@@ -811,9 +837,9 @@ PYBIND11_MODULE(rotblend, m) {
               const std::vector<std::size_t> at = rotblend::tracks::check_to_channels(
                   S, ch, compatible.is_none() ? nullptr : c.data(), J ? idx.data() : nullptr, J ? kv.data() : nullptr,
                   static_cast<std::size_t>(J), reference.is_none() ? nullptr : ref.data());
-              py::array_t<double> out({static_cast<py::ssize_t>(S), C});
+              py::array_t<double> out = rows_array(static_cast<py::ssize_t>(S), C);
               py::array_t<double> signs(static_cast<py::ssize_t>(at.size()));
-              py::array_t<double> continued({static_cast<py::ssize_t>(S), C});
+              py::array_t<double> continued = rows_array(static_cast<py::ssize_t>(S), C);
               rotblend::tracks::to_channels(a.data(), S, ch, compatible.is_none() ? nullptr : c.data(), at.data(),
                                             at.empty() ? nullptr : kv.data(), at.size(),
                                             out.mutable_data(), signs.mutable_data(),

@@ -1,4 +1,5 @@
 """rotblend.resample and resample_many against the independent reference (reference.py) and scipy."""
+import sys
 import threading
 
 import numpy as np
@@ -155,6 +156,25 @@ def test_resample_many_releases_the_gil():
     # with the GIL held during the call, the ticking thread would get at most a switch interval or two
     assert len(ticks) > 10_000
 
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="huge pages are asked for on Linux")
+def test_large_results_start_on_a_huge_page_and_hold_the_same_values():
+    times, q = keys(31, K=50)
+    samples = np.linspace(times[0], times[-1], 200_003)  # 6.4 MB of rotations: past the 4 MB where it starts
+    big = rotblend.resample(times, q, samples, method="geodesic", scheme="catmull_rom")
+    many = rotblend.resample_many([0, len(times)], times, q, [0, len(samples)], samples, scheme="catmull_rom")
+    eulers = rotblend.quats_to_eulers(big, "ZXY")
+    values, _, continued = rotblend.to_channels(big, "XYZ")
+    for a in (big, many, eulers, values, continued):
+        assert a.ctypes.data % (2 << 20) == 0 and a.flags.c_contiguous and a.flags.writeable
+    # the values a small result holds, which numpy allocates (to rounding: a segment with many samples
+    # is evaluated through its series)
+    part = slice(100_000, 100_100)
+    small = rotblend.resample(times, q, samples[part], method="geodesic", scheme="catmull_rom")
+    assert small.flags.owndata  # under 4 MB, numpy's own allocation
+    assert angle_between(big[part], small).max() < 1e-12
+    assert np.array_equal(many, big)
+    assert np.array_equal(eulers[part], rotblend.quats_to_eulers(big[part], "ZXY", compatible=eulers[part.start - 1]))
 
 BAD = [
     (dict(key_times=np.zeros((2, 2))), r"key_times: expected shape \(N,\), got \(2, 2\)"),
