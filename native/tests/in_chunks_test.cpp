@@ -14,8 +14,7 @@ namespace {
 
 using rotblend::detail::in_chunks;
 
-// How often in_chunks(n, min_chunk) visits each item, and whether its chunks are contiguous, in order
-// of their begin, and cover [0, n).
+// How often in_chunks(n, min_chunk) visits each item of [0, n).
 std::vector<int> visits(std::size_t n, std::size_t min_chunk) {
     std::vector<std::atomic<int>> count(n);
     in_chunks(n, min_chunk, [&](std::size_t begin, std::size_t end) {
@@ -46,6 +45,7 @@ TEST(InChunks, ChunksAreAtLeastMinChunk) {
 }
 
 TEST(InChunks, LowestChunksExceptionAfterAllRan) {
+    if (rotblend::detail::Workers::get().cores() == 1) GTEST_SKIP() << "one core: one chunk, which does not throw";
     std::atomic<std::size_t> done{0};
     try {
         in_chunks(64, 1, [&](std::size_t begin, std::size_t end) {
