@@ -176,6 +176,7 @@ def test_large_results_start_on_a_huge_page_and_hold_the_same_values():
     assert np.array_equal(many, big)
     assert np.array_equal(eulers[part], rotblend.quats_to_eulers(big[part], "ZXY", compatible=eulers[part.start - 1]))
 
+
 BAD = [
     (dict(key_times=np.zeros((2, 2))), r"key_times: expected shape \(N,\), got \(2, 2\)"),
     (dict(key_quats=np.ones((3, 3))), r"key_quats: expected shape \(N, 4\), got \(3, 3\)"),
