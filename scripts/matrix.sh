@@ -1,28 +1,69 @@
 #!/usr/bin/env bash
 # The Blender matrix: the README's test command (scripts/test.sh) on this machine's Blender, and inside
-# a Debian 13 "trixie" root (Blender 4.3.2, Python 3.13, GCC 14) and a Debian sid root (Blender 5.2.2,
-# Python 3.14, GCC 16, Eigen 5), each run there as a user of that system runs it. The roots are made
-# with debootstrap and kept in ROTBLEND_MATRIX_DIR (default /var/cache/rotblend-matrix), outside the
-# clone, for the next run; each run copies the working tree into the root afresh (no build carried
-# over). Needs root (debootstrap, chroot, bind mounts) and Debian's archive.
+# a Debian root for each of the matrix's other Blenders: Debian 12 "bookworm" (Blender 3.4.1, Python
+# 3.11), Debian 13 "trixie" (Blender 4.3.2, Python 3.13) and sid (Blender 5.2.2, Python 3.14, Eigen 5),
+# less the one this machine is (read from /etc/debian_version). Each runs there as a user of that
+# system runs it. The roots are made with debootstrap from the mirror this machine's own apt sources
+# name (ROTBLEND_DEBIAN_MIRROR overrides it) and kept in ROTBLEND_MATRIX_DIR (default
+# /var/cache/rotblend-matrix), outside the clone, for the next run; each run copies the working tree
+# into the root afresh (no build carried over). Needs root (debootstrap, chroot, bind mounts).
 #
 # It also builds the one release zip on the host (build/release/addon/rotblend-*-{extension,legacy}.zip):
-# the native module for the host's Python 3.11 and, from the roots' headers, for 3.13 and 3.14, so that
-# it installs in official Blender 4.2 to 5.0 (3.11), 5.1+ (3.13) and Debian's 4.3 and 5.2. Every
-# Blender of the matrix installs that same zip (ROTBLEND_RELEASE_ZIP, tests/cli/test_install.py).
+# the native module for the host's Python and, from the roots' headers, for theirs, so that it installs
+# in official Blender 4.2 to 5.0 (3.11), 5.1+ (3.13) and Debian's Blenders. Every Blender of the matrix
+# installs that same zip (ROTBLEND_RELEASE_ZIP, tests/cli/test_install.py).
 #
-#   scripts/matrix.sh [host] [trixie] [sid]     (default: all three; exit 1 if any fails)
-#   scripts/matrix.sh --shell sid               (a shell in the sid root, for a look around)
+#   scripts/matrix.sh [host] [bookworm] [trixie] [sid]   (default: the host and the roots it needs)
+#   scripts/matrix.sh --shell sid                         (a shell in the sid root, for a look around)
 set -euo pipefail
 src="$(cd "$(dirname "$0")/.." && pwd)"
 cache="${ROTBLEND_MATRIX_DIR:-/var/cache/rotblend-matrix}"
-mirror="${ROTBLEND_DEBIAN_MIRROR:-http://deb.debian.org/debian}"
+export PATH="$PATH:/usr/sbin:/sbin"  # debootstrap and chroot, where a user's PATH leaves them out
+all_suites=(bookworm trixie sid)
 
 say() { echo "rotblend matrix: $*" >&2; }
+
+# The suite this machine is (bookworm, trixie or sid), or "" on another system.
+host_suite() {
+  local v
+  v=$(cat /etc/debian_version 2>/dev/null || true)
+  case "$v" in
+    12.* | bookworm*) echo bookworm ;;
+    13.* | trixie*) echo trixie ;;
+    */sid | sid) echo sid ;;
+    *) echo "" ;;
+  esac
+}
+
+# The Debian mirror this machine's apt sources use for its own suite (deb822 .sources files, then
+# one-line sources.list entries), not a security or updates archive.
+apt_mirror() {
+  local files=(/etc/apt/sources.list.d/*.sources /etc/apt/sources.list /etc/apt/sources.list.d/*.list)
+  local f
+  for f in "${files[@]}"; do
+    [ -f "$f" ] || continue
+    awk '
+      function plain(list,  n, w, i) { n = split(list, w, /[ \t]+/); for (i = 1; i <= n; i++) if (w[i] != "" && w[i] !~ /-/) return 1; return 0 }
+      function emit(u) { if (u != "" && u !~ /security/ && plain(suites)) { print u; exit } }
+      FILENAME ~ /\.sources$/ {
+        if ($0 ~ /^[ \t]*$/) { if (deb) emit(uri); deb = 0; uri = ""; suites = ""; next }
+        if ($1 == "Types:" && $0 ~ / deb( |$)/) deb = 1
+        if ($1 == "URIs:") uri = $2
+        if ($1 == "Suites:") { suites = $0; sub(/^Suites:[ \t]*/, "", suites) }
+        next
+      }
+      $1 == "deb" { i = 2; if ($2 ~ /^\[/) { while ($i !~ /\]$/) i++; i++ } suites = $(i + 1); emit($i) }
+      END { if (deb) emit(uri) }
+    ' "$f" && true
+  done | head -n 1
+}
+
+mirror="${ROTBLEND_DEBIAN_MIRROR:-$(apt_mirror)}"
 
 need_root_tools() {
   [ "$(id -u)" -eq 0 ] || { say "needs root (debootstrap, chroot, bind mounts)"; exit 1; }
   command -v debootstrap >/dev/null || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq debootstrap >/dev/null
+  [ -n "$mirror" ] || { say "no Debian mirror in this machine's apt sources: set ROTBLEND_DEBIAN_MIRROR"; exit 1; }
 }
 
 # A minimal root of `suite`, made once. Its package lists may carry an expired Release date here:
@@ -57,11 +98,18 @@ unmount_all() {
 }
 trap unmount_all EXIT
 
+binds=()  # more bind mounts for enter: "SOURCE:PATH-IN-ROOT", read-only
 enter() {  # enter SUITE COMMAND...: runs COMMAND in the root, with /proc, /dev and /dev/pts bound
-  local suite="$1" root="$cache/$1"
+  local suite="$1" root="$cache/$1" b dst
   shift
   for d in proc dev dev/pts; do
     mountpoint -q "$root/$d" || { mount --bind "/$d" "$root/$d"; mounted+=("$root/$d"); }
+  done
+  for b in "${binds[@]}"; do
+    dst="$root/${b#*:}"
+    mkdir -p "$dst"
+    mount --bind "${b%%:*}" "$dst" && mounted+=("$dst")
+    mount -o remount,bind,ro "$dst" 2>/dev/null || true
   done
   cp -L /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
   [ -e "$root/etc/mtab" ] || ln -sf ../proc/self/mounts "$root/etc/mtab"
@@ -90,21 +138,49 @@ ready_root() {
   enter "$1" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh'
 }
 
-# The release zips, built on the host for its Python and for those of the roots.
+# The release zips, built in the oldest system of the matrix (the host where it is Debian 12, else the
+# Debian 12 root): its glibc is then the oldest any module inside needs, so that the zip loads in every
+# Blender of the matrix. Modules for that system's Python and, from the other systems' headers, for
+# theirs (the roots given, and the host's where the build runs in a root).
 release_zips() {
-  local extra=() s inc
-  for s in "$@"; do
-    for inc in "$cache/$s"/usr/include/python3.*; do
-      [ -f "$inc/Python.h" ] && extra+=("$inc")
+  local extra=() s inc builder=host
+  [ "$here_suite" != bookworm ] && [ -f "$cache/bookworm/.rotblend-root" ] && builder=bookworm
+  rm -rf "$src/build/release/addon"
+  if [ "$builder" = host ]; then
+    for s in "$@"; do
+      for inc in "$cache/$s"/usr/include/python3.*; do
+        [ -f "$inc/Python.h" ] && extra+=("$inc")
+      done
     done
-  done
-  say "release: the zips for Python 3.$(/usr/bin/python3 -c 'import sys; print(sys.version_info[1])') and ${extra[*]##*/}"
-  "$src/scripts/bootstrap.sh"
-  local IFS=';'
-  PATH="/usr/bin:$PATH" cmake -S "$src" -B "$src/build/release" -DROTBLEND_TESTS=OFF -DROTBLEND_BENCHMARKS=OFF \
-    -DROTBLEND_EXTRA_PYTHONS="${extra[*]}" >/dev/null
-  unset IFS
-  PATH="/usr/bin:$PATH" cmake --build "$src/build/release" -j"$(nproc)" --target addon >/dev/null
+    say "release: on the host, the zips for Python 3.$(/usr/bin/python3 -c 'import sys; print(sys.version_info[1])') and ${extra[*]##*/}"
+    "$src/scripts/bootstrap.sh"
+    local IFS=';'
+    PATH="/usr/bin:$PATH" cmake -S "$src" -B "$src/build/release" -DROTBLEND_TESTS=OFF -DROTBLEND_BENCHMARKS=OFF \
+      -DROTBLEND_EXTRA_PYTHONS="${extra[*]}" >/dev/null
+    unset IFS
+    PATH="/usr/bin:$PATH" cmake --build "$src/build/release" -j"$(nproc)" --target addon >/dev/null
+  else
+    binds=("/usr/include:/mnt/rotblend/host/usr/include")
+    for inc in /usr/include/python3.*; do [ -f "$inc/Python.h" ] && extra+=("/mnt/rotblend/host${inc}"); done
+    for s in "$@"; do
+      [ "$s" = bookworm ] && continue
+      binds+=("$cache/$s/usr/include:/mnt/rotblend/$s/usr/include")
+      for inc in "$cache/$s"/usr/include/python3.*; do
+        [ -f "$inc/Python.h" ] && extra+=("/mnt/rotblend/$s/usr/include/${inc##*/}")
+      done
+    done
+    say "release: in the bookworm root (the oldest glibc), the zips for its Python 3.11 and ${extra[*]##*/}"
+    copy_tree bookworm
+    local IFS=';' joined
+    joined="${extra[*]}"
+    unset IFS
+    enter bookworm bash -c "cd /root/rotblend && cmake -S . -B build/release -DROTBLEND_TESTS=OFF \
+      -DROTBLEND_BENCHMARKS=OFF '-DROTBLEND_EXTRA_PYTHONS=$joined' >/dev/null && \
+      cmake --build build/release -j$(nproc) --target addon >/dev/null" || { binds=(); return 1; }
+    binds=()
+    mkdir -p "$src/build/release/addon"
+    cp "$cache/bookworm/root/rotblend/build/release/addon/"rotblend-*.zip "$src/build/release/addon/"
+  fi
   release=$(ls "$src"/build/release/addon/rotblend-*-extension.zip)
 }
 
@@ -135,11 +211,16 @@ if [ "${1:-}" = "--shell" ]; then
   exit
 fi
 
+here_suite=$(host_suite)
 suites=("$@")
-[ ${#suites[@]} -gt 0 ] || suites=(host trixie sid)
+if [ ${#suites[@]} -eq 0 ]; then  # the host, and a root for each Blender of the matrix it lacks
+  suites=(host)
+  for s in "${all_suites[@]}"; do [ "$s" = "$here_suite" ] || suites+=("$s"); done
+fi
 for s in "${suites[@]}"; do
-  case "$s" in host | trixie | sid) ;; *) say "unknown suite '$s' (host, trixie or sid)"; exit 2 ;; esac
+  case "$s" in host | bookworm | trixie | sid) ;; *) say "unknown suite '$s' (host, bookworm, trixie or sid)"; exit 2 ;; esac
 done
+say "this machine: Debian $(cat /etc/debian_version 2>/dev/null || echo '?') (${here_suite:-another system}); suites: ${suites[*]}"
 [ "${suites[*]}" = host ] || need_root_tools
 results=()
 failed=0
@@ -154,8 +235,8 @@ release=""
 # the zip serves every Python of the roots made so far, not only those of the suites asked for: a run
 # of one suite tests the same zip as a run of all
 made=()
-for s in trixie sid; do [ -f "$cache/$s/.rotblend-root" ] && made+=("$s"); done
-release_zips "${made[@]}"
+for s in "${all_suites[@]}"; do [ "$s" != "$here_suite" ] && [ -f "$cache/$s/.rotblend-root" ] && made+=("$s"); done
+release_zips "${made[@]}" || { say "release: the zips could not be built"; exit 1; }
 for s in host "${roots[@]}"; do
   [[ " ${suites[*]} " == *" $s "* ]] || continue
   run_suite "$s" || failed=1
