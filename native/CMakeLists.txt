@@ -24,7 +24,7 @@ set(ROTBLEND_WARNINGS -Wall -Wextra)
 
 # The rotation math: header-only pieces plus the compiled engine.
 add_library(rotblend_core STATIC src/resample.cpp src/playback.cpp src/matrix_functions.cpp src/metrics.cpp
-            src/fcurve.cpp src/fit.cpp src/c2_spline.cpp src/tracks.cpp)
+            src/fcurve.cpp src/fit.cpp src/hermite.cpp src/c2_spline.cpp src/tracks.cpp)
 target_include_directories(rotblend_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rotblend_core PUBLIC Eigen3::Eigen)
 # errno is never read: lets sin and cos of one angle become one sincos call.
@@ -116,7 +116,7 @@ if(ROTBLEND_TESTS)
   add_executable(rotblend_tests tests/so3_test.cpp tests/quaternion_test.cpp tests/euler_test.cpp
                  tests/matrix_functions_test.cpp tests/resample_test.cpp tests/intent_test.cpp tests/metrics_test.cpp
                  tests/fit_test.cpp tests/c2_test.cpp tests/chebyshev_test.cpp tests/kernels_test.cpp
-                 tests/in_chunks_test.cpp)
+                 tests/in_chunks_test.cpp tests/hermite_test.cpp)
   target_link_libraries(rotblend_tests PRIVATE rotblend_core GTest::gtest_main)
   target_include_directories(rotblend_tests PRIVATE src)  # the AVX2 kernels' and in_chunks' own headers
   include(GoogleTest)

@@ -46,6 +46,13 @@ class Plan:
     partial: list  # [(from, to)] frames in the range, in segments reaching out of it: left as Blender plays them
     rotation_mode: str  # the target's, as the action was keyed for
     user: object  # what plays the action: the AnimData (the active action) or an NLA strip (fcurves.py)
+    fine: object = None  # (S,) bool: samples that are points between the samples, where the played curve is
+    #                      checked, not keys of a bake with a key every step (None: there are none)
+
+    @property
+    def sample_count(self):
+        """The samples, not counting the points between them (fine)."""
+        return int(len(self.samples) - (self.fine.sum() if self.fine is not None else 0))
 
     @property
     def channel_kinds(self):
@@ -88,8 +95,8 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
                    short):
     """Blender's progress through each timed segment at the samples, read at warped times so that the
     rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps). path,
-    values: Blender's playback read so far (every key frame among them); its rate at the keys is read
-    just next to them."""
+    values: Blender's playback read so far (every key frame among them, and every sample but the points
+    between them); its rate at the keys is read just next to them."""
     mode = target.rotation_mode
 
     def read_also(have, have_values, wanted):
@@ -100,7 +107,7 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
     slopes = segments.key_rate_warps(frames, at, reading["path_progress"], timed, reading["key_speed"],
                                      scheme_speeds, cyclic)
-    if (slopes == 1).all():
+    if (slopes == 1).all() and frames_mod.member(samples, at).all():
         return reading["path_progress"][np.searchsorted(at, samples)]
     warped = segments.warped_times(frames, samples, slopes, timed)
     keys = np.searchsorted(path, frames)
@@ -183,7 +190,6 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     short = short_turns(target, options)
     path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)
-    at = np.searchsorted(path, samples)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(bits, reading, options.timing, about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
     # there is a neighbour (its key beyond shapes the curve's tangent), a step stays a step
@@ -194,19 +200,16 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     key_quats = path_quats[np.searchsorted(path, frames)]
     if np.array_equal(key_quats, values):  # quaternion channels as Blender plays them: one array
         key_quats = values
-    timing = reading["path_progress"][at]
-    # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
-    if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
-        timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
-                               native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
-                                                    knots=options.knots, order=order, turns=reading["turns"],
-                                                    kinds=codes, cyclic=cyclic), cyclic, short)
     # where Blender already plays a segment right, the rebake is its playback; its keys stay only where
     # every keyed channel has a key at both its ends, and the keys alone make that playback (no modifier
-    # baked through): elsewhere it is baked, sample by sample
-    as_blender = keep.copy()
+    # baked through): elsewhere it is baked, sample by sample. A segment with no sample inside (keys a
+    # step apart or closer) has nothing for the bake to write between its keys: Blender plays it on, but
+    # where a quaternion key is stored with the other sign (Blender's long way, which that key's sign mends)
     shared = np.all([frames_mod.member(frames, kf) for kf, _ in filter(None, channels)], axis=0)
-    keep &= (shared[:-1] & shared[1:] & (not options.bake_modifiers)) | ~inside
+    ends_kept = shared[:-1] & shared[1:] & (not options.bake_modifiers)
+    keep |= segments.bare_segments(frames, samples) & ends_kept & ~(short & segments.sign_flips(values))
+    as_blender = keep.copy()
+    keep &= ends_kept | ~inside
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
     alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
     if alone and not keep.all():
@@ -215,17 +218,43 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                       f"action '{action.name}', and NLA track '{beneath[c][0]}' beneath animates it: Blender plays "
                       "their channels together, which is no rotation of the action's own to mend; key every rotation "
                       "channel in the action, or mute the track")
-    progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples),
-                                        reading["arc_progress"][at], timing, use_arc, timed_by_blender)
+    # between the samples of every segment the bake writes, points every 1/16 frame: the curve is read
+    # there too, so that the keys written play it at every instant (write.hermite_keys, the fit)
+    same = options.output_mode != "QUATERNION" or mode == "QUATERNION"
+    modes = modes_of(keep, codes, span, frames, same, options)
+    probes = segments.probe_frames(samples, frames, modes == write.SAMPLES)
+    at = np.searchsorted(path, samples)
+    arc, timing = reading["arc_progress"][at], reading["path_progress"][at]
     # every sample a key: the plan holds their arrays once (a large rig holds them until it is written)
     if np.array_equal(samples, frames):
         samples, sample_values, blender_quats = frames, values, key_quats
     else:
         sample_values, blender_quats = path_values[at], path_quats[at]
+    fine = None
+    if len(probes):  # Blender's playback there read once: the path's reading has done its work (kinds, turns)
+        if budget is not None and len(samples) + len(probes) > budget:
+            raise Refusal(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, where the "
+                          f"played curve is checked, would pass the budget of {options.max_samples:,} for the bake; "
+                          "use a larger step, fewer targets or a larger max_samples")
+        points = frames_mod.union(samples, probes)
+        fine = ~frames_mod.member(points, samples)
+        probe_values = channel_values.at(probes)
+        sample_values = segments.merged(fine, sample_values, probe_values)
+        blender_quats = segments.merged(fine, blender_quats, channel_quats(native, mode, probe_values))
+        arc, timing = (segments.merged(fine, x, np.full(len(probes), np.nan)) for x in (arc, timing))
+        samples = points
+    # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
+    if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
+        timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
+                               native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
+                                                    knots=options.knots, order=order, turns=reading["turns"],
+                                                    kinds=codes, cyclic=cyclic), cyclic, short)
+    progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, timing, use_arc,
+                                        timed_by_blender)
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 blender_quats, order, bits, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
-                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user)
+                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user, fine)
 
 
 @dataclass
@@ -263,6 +292,15 @@ def output_of(native, plan, quats, options):
     else:
         values, _, continued = native.to_channels(quats, mode)
         signs = np.ones(len(plan.key_frames))
+    if same and mode == "QUATERNION" and plan.as_blender.any():
+        # where the rebake is Blender's own playback, its channels as they are (Blender interpolates
+        # them, not the unit quaternions of their rotations), with the sign the samples continue on
+        seg = np.clip(segments.segment_of(plan.key_frames, plan.samples), 0, len(plan.key_frames) - 2)
+        own = plan.as_blender[seg]
+        if own.any():
+            raw = plan.sample_values[own]
+            sign = np.where(np.einsum("ij,ij->i", raw, values[own]) < 0, -1.0, 1.0)
+            values[own] = continued[own] = raw * sign[:, None]
     if np.array_equal(continued, values):  # no jump to another branch: one array, held until it is written
         continued = values
     modes = segment_modes(plan, same, options)
@@ -356,42 +394,70 @@ def _use(anim_data, action, out):
 
 
 def segment_modes(plan, same_channels, options):
+    """Per segment how the plan is written (modes_of)."""
+    return modes_of(plan.keep, plan.kinds, plan.span, plan.key_frames, same_channels, options)
+
+
+def modes_of(keep, kinds, span, key_frames, same_channels, options):
     """Per segment how it is written: its original keys (kept, where the channels stay the same), one
     CONSTANT key (a step), or the samples (CONSTANT ones for a step baked through modifiers, whose
     playback may not hold still). With a tolerance, kept segments of sampled motion inside the range
     are samples too (of Blender's own playback there), so that the fit thins their keys as well."""
     step = write.STEPS if options.bake_modifiers else write.STEP
-    keep = plan.keep.copy()
+    keep = keep.copy()
     if options.tolerance > 0:
-        a, b = plan.span
-        keep[a:b] &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
-    return np.where(keep & same_channels, write.KEEP, np.where(plan.kinds == segments.STILL, step, write.SAMPLES)) \
+        a, b = span
+        keep[a:b] &= ~write.sampled_segments(key_frames[a:b + 1], options.step)
+    return np.where(keep & same_channels, write.KEEP, np.where(kinds == segments.STILL, step, write.SAMPLES)) \
         .astype(np.int8)
 
 
 def written_samples(plan, output):
-    """The samples of the plan's range that its Output is written at, with their values and the holds
-    before jumps (write.with_holds)."""
+    """The samples of the plan's range that its Output is written at, with their values, the holds
+    before jumps (write.with_holds) and which are points between the samples (Plan.fine)."""
     a, b = plan.span
     frames = plan.key_frames[a:b + 1]
     inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     if inside.all():  # views, not copies: a large rig holds these until it is written
         inside = slice(None)
-    return write.with_holds(plan.samples[inside], output.values[inside], output.continued[inside], frames,
-                            output.modes[a:b])
+    samples, values, held = write.with_holds(plan.samples[inside], output.values[inside], output.continued[inside],
+                                             frames, output.modes[a:b])
+    fine = np.zeros(len(samples), bool)
+    if plan.fine is not None:
+        fine[~held] = plan.fine[inside]
+    return samples, values, held, fine
+
+
+@dataclass
+class Fitted:
+    """The keys a plan's Output is written with where it writes samples (fit_of)."""
+    keys: dict  # write.fitted_keys' form: the fit's with a tolerance, else a key every step (write.hermite_keys)
+    angle: float  # radians: the largest angle at a point between the rebake and the keys' playback
+    frame: float  # where it is (a key every step; None for a fit)
+    every: dict = None  # with a tolerance: the keys of a key every step, in the same form
 
 
 def fit_of(native, plan, output, options, sampled=None):
-    """With a tolerance, the keys the plan's Output is written with (write.fitted_keys, over the
-    written samples: `sampled`, or written_samples) and the largest angle the fit measured; else
-    (None, None)."""
-    if not (options.tolerance > 0 and output.channels):
-        return None, None
+    """The Fitted keys of the plan's Output (over the written samples: `sampled`, or written_samples):
+    with a tolerance, the fit's (write.fitted_keys), else a key every step that plays the rebake
+    between them too (write.hermite_keys). None where nothing is written, or, without a tolerance, no
+    segment from its samples."""
     a, b = plan.span
-    samples, values, held = sampled or written_samples(plan, output)
-    # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision
-    return write.fitted_keys(native, samples, values, output.modes[a:b], plan.key_frames[a:b + 1], output.mode,
-                             math.radians(options.tolerance) * (1 - 1e-3), options.step, held)
+    if not output.channels or not (options.tolerance > 0 or (output.modes[a:b] == write.SAMPLES).any()):
+        return None
+    samples, values, held, fine = sampled or written_samples(plan, output)
+    frames = plan.key_frames[a:b + 1]
+    linear = ((plan.kinds == segments.LINE) & ~plan.as_blender)[a:b]
+    every, angle, frame = write.hermite_keys(native, samples, values, output.modes[a:b], linear, frames, output.mode,
+                                             fine, held, math.radians(write.SUBFRAME_BOUND) * 0.9)
+    if not options.tolerance > 0:
+        return Fitted(every, angle, frame)
+    # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision. The fit may key
+    # what a key every step keys (the points between samples it needed where the curve turns fast)
+    fit, fit_angle = write.fitted_keys(native, samples, values, output.modes[a:b], frames, output.mode,
+                                       math.radians(options.tolerance) * (1 - 1e-3), options.step, held,
+                                       fine & ~every["key"])
+    return Fitted(fit, fit_angle, None, every)
 
 
 def samples_and_fits(native, plans, outputs, options, which=None):
@@ -416,9 +482,9 @@ def samples_and_fits(native, plans, outputs, options, which=None):
 
 def write_plan(native, plan, action, output, options, prepared):
     """Writes the plan's Output into action, with its samples and fit `prepared` (samples_and_fits);
-    returns (F-curve points written, modifiers baked away, with a tolerance the report's `fit` for the
-    target: keys, keys with a key every step, the largest angle of Blender's playback of the written
-    curves from the rebake, else None; the jumps between angle sets held, write.with_holds)."""
+    returns (F-curve points written, modifiers baked away, the report's `fit` for the target with a
+    tolerance (keys, keys with a key every step, the largest angle measured), else None; the jumps
+    between angle sets held, write.with_holds; the report's `subframe` (played), else None)."""
     target = plan.target
     if output.prop != plan.prop:
         for c, fc in enumerate(read.rotation_curves(target, action, plan.user, plan.prop)[1]):
@@ -426,12 +492,12 @@ def write_plan(native, plan, action, output, options, prepared):
                 fcurves.remove(action, plan.user, fc)  # muted ones stay as they were
     a, b = plan.span
     frames = plan.key_frames[a:b + 1]
-    inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
     path = target.data_path(output.prop)
     written, baked_away, every_step = 0, [], 0
-    (samples, values, held), (fit, fit_angle) = prepared
+    (samples, values, held, fine), fitted = prepared
+    fit, every = (fitted.keys, fitted.every) if fitted else (None, None)
     layout = write.Layout(frames, output.modes[a:b], samples, fit, held)
-    every_step_layout = write.Layout(frames, output.modes[a:b], samples, None, held) if fit is not None else None
+    every_step_layout = write.Layout(frames, output.modes[a:b], samples, every, held) if every is not None else None
     pin = plan.span != (0, len(plan.key_frames) - 1)
     for c in output.channels:
         fc = fcurves.find(action, plan.user, path, c)
@@ -448,20 +514,40 @@ def write_plan(native, plan, action, output, options, prepared):
         signs = output.signs[a:b + 1]
         written += write.write_keys(fc, write.rebuilt_keys(old, layout, signs, values[:, c], pin_ends=pin,
                                                            fit=write.channel_fit(fit, c)))
-        if fit is not None:
-            every_step += len(write.rebuilt_keys(old, every_step_layout, signs, values[:, c], pin_ends=pin)["co"])
+        if every is not None:
+            every_step += len(write.rebuilt_keys(old, every_step_layout, signs, values[:, c], pin_ends=pin,
+                                                 fit=write.channel_fit(every, c))["co"])
     if fit is None:
-        return written, baked_away, None, int(held.sum())
-    # Blender's own playback of what was written, at every sample, against the rebake: fcurve.evaluate,
-    # not the native model the fit chose the keys with, so that the bound is checked independently
-    curves = read.rotation_curves(target, action, plan.user, output.prop)[1]
-    values = read.values_at(None, target, output.prop, curves, plan.samples[inside])
-    played = channel_quats(native, output.mode, values)
-    wanted = channel_quats(native, output.mode, output.values[inside])
-    measured = float(np.degrees(native.rotation_angles(played, wanted).max()))
+        return written, baked_away, None, int(held.sum()), None
+    if every is None:  # a key every step: the placement measured its playback at every point
+        return written, baked_away, None, int(held.sum()), {
+            "max_angle_deg": round(math.degrees(fitted.angle), 6), "frame": fitted.frame,
+            "points_per_frame": segments.SUBFRAMES, "bound_deg": write.SUBFRAME_BOUND}
+    # with a tolerance, Blender's own playback of what was written, read back
+    played = played_back(native, plan, action, output, samples, values, fine)
     return written, baked_away, {"tolerance_deg": options.tolerance, "keys": int(written),
-                                 "keys_every_step": every_step, "max_angle_deg": round(measured, 6),
-                                 "fit_angle_deg": round(math.degrees(fit_angle), 6)}, int(held.sum())
+                                 "keys_every_step": every_step, "max_angle_deg": played["max_angle_deg"],
+                                 "frame_of_max": played["frame"],
+                                 "fit_angle_deg": round(math.degrees(fitted.angle), 6)}, int(held.sum()), played
+
+
+def played_back(native, plan, action, output, samples, values, fine):
+    """Blender's playback of the curves just written against the rebake, at the written samples and
+    the points between them: the keys read back from Blender and played by its own evaluation, modelled
+    natively (rotblend.evaluate_fcurve), and at the samples Blender's fcurve.evaluate itself, so that the
+    bound is checked apart from the model the keys were chosen with. The report's `subframe`: the
+    largest angle (degrees) and its frame."""
+    curves = read.rotation_curves(plan.target, action, plan.user, output.prop)[1]
+    angles = native.rotation_angles(
+        channel_quats(native, output.mode, read.values_at(native, plan.target, output.prop, curves, samples)),
+        channel_quats(native, output.mode, values))
+    real = ~fine
+    angles[real] = np.maximum(angles[real], native.rotation_angles(
+        channel_quats(native, output.mode, read.values_at(None, plan.target, output.prop, curves, samples[real])),
+        channel_quats(native, output.mode, values[real])))
+    worst = int(np.argmax(angles))
+    return {"max_angle_deg": round(float(np.degrees(angles[worst])), 6), "frame": float(samples[worst]),
+            "points_per_frame": segments.SUBFRAMES, "bound_deg": write.SUBFRAME_BOUND}
 
 
 def actions_of(owner):
@@ -586,8 +672,8 @@ def bake(native, targets, options, progress=None, truth=None):
     phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):
-        written, baked_away, fitted, held = write_plan(native, p, into[n], o, options, prepared[n]) if writes[n] \
-            else (0, [], None, 0)
+        written, baked_away, fitted, held, played = write_plan(native, p, into[n], o, options, prepared[n]) \
+            if writes[n] else (0, [], None, 0, None)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
             p.target.holder.rotation_mode = o.mode
             p.target.holder[ORIGINAL_MODE] = p.rotation_mode
@@ -599,6 +685,8 @@ def bake(native, targets, options, progress=None, truth=None):
             extra["modifiers_baked"] = baked_away
         if fitted:
             extra["fit"] = fitted
+        if played:
+            extra["subframe"] = played
         if held:
             extra["jumps_held"] = held
         if o.prop != p.prop:
@@ -628,6 +716,12 @@ def bake(native, targets, options, progress=None, truth=None):
         for a, b in t.get("left_as_blender_plays", []):
             notes.append(f"{t['target']}: frames {a:g}-{b:g} of the range lie in a key segment that reaches out of it, "
                          "and stay as Blender plays them")
+    unchanged = [p.target.name for p, o in zip(plans, outputs) if not o.channels]
+    if unchanged:
+        notes.append(f"{len(unchanged)} of {len(report['targets'])} targets have nothing to mend ("
+                     f"{', '.join(unchanged[:3])}{', ...' if len(unchanged) > 3 else ''}): Blender already plays "
+                     "their key segments right, or a segment has no sample inside it to bake (keys a step apart or "
+                     "closer: a smaller step bakes between them)")
     if not notes:
         del report["notes"]
     if options.ghost:

@@ -40,7 +40,8 @@ def count_keys(plan):
 def entry(plan, m, keys_read=None, **extra):
     """A target's line in a report; keys_read: count_keys, where the caller counted them earlier."""
     return dict(plan.target.as_dict(), rotation_mode=plan.rotation_mode, key_frames=int(len(plan.key_frames)),
-                keys_read=count_keys(plan) if keys_read is None else keys_read, samples=int(len(plan.samples)),
+                keys_read=count_keys(plan) if keys_read is None else keys_read, samples=plan.sample_count,
+                points=int(len(plan.samples)),
                 **extra, compare=summary(plan, m))
 
 
@@ -189,14 +190,15 @@ def fit_entries(native, plans, rebaked, options):
         except Refusal as e:
             outputs.append(str(e))
     fitted = bake.samples_and_fits(native, plans, outputs, options, [not isinstance(o, str) for o in outputs])
-    return [{"refused": o} if isinstance(o, str) else _fit_entry(*f[1]) for o, f in zip(outputs, fitted)]
+    return [{"refused": o} if isinstance(o, str) else _fit_entry(*f) for o, f in zip(outputs, fitted)]
 
 
-def _fit_entry(fit, angle):
-    if fit is None:  # Blender already plays it right: the bake writes nothing
+def _fit_entry(sampled, fitted):
+    if fitted is None:  # Blender already plays it right: the bake writes nothing
         return {"key_frames": 0, "samples": 0, "fit_angle_deg": 0.0}
-    return {"key_frames": int(fit["key"].sum()), "samples": int(len(fit["key"])),
-            "fit_angle_deg": round(math.degrees(angle), 6)}
+    fine = sampled[3]
+    return {"key_frames": int(fitted.keys["key"].sum()), "samples": int((~fine).sum()),
+            "fit_angle_deg": round(math.degrees(fitted.angle), 6)}
 
 
 def compare(native, targets, options, truth=None):

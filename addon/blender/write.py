@@ -5,13 +5,14 @@ the native fit chose (rotblend.fit_keys); a CONSTANT key holds before each jump 
 sets (with_holds)."""
 import numpy as np
 
-from ..core.frames import search
+from ..core.frames import member, search
 from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
 from .read import ENUM, key_array
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes
 # (read.ENUM), except the handle types, which foreach_get and foreach_set do not reach in 3.4 (garbage
-# read, nothing written): they are codes here too (HANDLE_NAMES), set key by key where not the default
+# read, nothing written): they are codes here too (HANDLE_NAMES), set in bulk as Blender's own enum
+# values where it takes them (4.3 does), else key by key where not the default
 HANDLE_TYPES = ("handle_left_type", "handle_right_type")
 KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, ENUM),
              ("easing", 1, ENUM), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
@@ -23,6 +24,7 @@ OLD_HANDLE = -1  # an old key's handle type, not read until write_keys keeps it
 FREE = 0  # a handle Blender leaves where it is when it recomputes automatic handles
 ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
 DEFAULT_HANDLE = 4  # AUTO_CLAMPED, what keyframe_points.add gives
+BLENDER_HANDLE = np.array([0, 3, 2, 1, 4], np.int8)  # HANDLE_NAMES' values in Blender (HD_FREE, HD_ALIGN, ...)
 FIT_HANDLES = ("left", "right", "left_x", "right_x")  # a fit's handle values and frames, per channel
 # how a segment is written (small integer codes, per target an array of them: masks cost no Python
 # step per segment): its old keys kept, one CONSTANT key, the samples held CONSTANT, the samples
@@ -229,16 +231,50 @@ def _fitted_handles(keys, samples, fit):
             keys["interpolation"][has, 0] = BEZIER
 
 
-def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step, held=None):
+# Pieces of the played curve between neighbouring points (rotblend.hermite_keys)
+CUBIC, LINE, NO_PIECE = 0, 1, 2
+SUBFRAME_BOUND = 0.01  # degrees: how far a bake with a key every step plays from the rebake at any instant
+
+
+def pieces_of(samples, key_frames, modes, linear, held):
+    """(S-1,) how each piece between neighbouring samples is played (rotblend.hermite_keys): cubic in
+    SAMPLES segments, linear where the segment is a great arc (`linear` (K-1,): LINEAR keys stay
+    LINEAR), none elsewhere and from a hold to its jump (with_holds: a CONSTANT key)."""
+    seg = np.clip(segment_of(key_frames, samples[:-1]), 0, max(len(key_frames) - 2, 0))
+    written = (np.asarray(modes)[seg] == SAMPLES) & ~held[:-1]
+    return np.where(written, np.where(np.asarray(linear)[seg], LINE, CUBIC), NO_PIECE).astype(np.uint8)
+
+
+def hermite_keys(native, samples, values, modes, linear, key_frames, mode, fine, held, tolerance):
+    """The keys of a bake with a key every step, in fitted_keys' form: every sample (not the points
+    between, `fine`) a key, BEZIER with the rebake's own slopes in its curve segments, LINEAR in its
+    great arcs; and keys added between where Blender's playback of them strays more than `tolerance`
+    (radians) from the rebake at any point (rotblend.hermite_keys). Returns (fit, the largest angle, the
+    frame where it is)."""
+    S, C = values.shape
+    corners = member(samples, key_frames) | held
+    corners[1:] |= held[:-1]  # the jump after a hold
+    r = native.hermite_keys(samples, values, mode, ~fine | held | corners, corners,
+                            pieces_of(samples, key_frames, modes, linear, held), tolerance, min_gap=KEY_GAP)
+    fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
+           **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
+    fit["key"][r["at"]] = True
+    for name in ("aligned", *FIT_HANDLES):
+        fit[name][r["at"]] = r[name]
+    return fit, r["max_angle"], float(samples[r["worst"]])
+
+
+def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step, held=None, fine=None):
     """The fewest BEZIER keys with which Blender plays `values` (S, channels) at `samples` within
     `tolerance` (radians) in each run of SAMPLES segments (rotblend.fit_keys; one fit for all channels
     of a target, so they share their key frames). Key frames are kept as keys, except where the keys
     are themselves samples of motion: a key at most a step (or a frame) from its neighbours on both
     sides, as motion capture and earlier bakes have, is fitted within the tolerance like any sample.
     held (see with_holds): samples that end a fit, CONSTANT up to the jump after them, where the next
-    fit starts. Returns ({"key", "aligned"}: (S,) arrays, "left", "right" (handle values) and "left_x",
-    "right_x" (their frames, each channel's own): (S, channels); the largest angle the fit measured),
-    for rebuilt_keys, one channel's column each."""
+    fit starts. fine: points between the samples, checked like them but never keys. Returns ({"key",
+    "aligned"}: (S,) arrays, "left", "right" (handle values) and "left_x", "right_x" (their frames, each
+    channel's own): (S, channels); the largest angle the fit measured), for rebuilt_keys, one channel's
+    column each."""
     S, C = values.shape
     fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
            **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
@@ -272,7 +308,12 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
         for p, q in zip([a, *(h + 1 for h in hold)], [*hold, b]):  # one fit up to each hold, one from the jump on
             if q == p:
                 continue  # a jump onto the run's last key: nothing between them to fit
-            r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance)
+            checks = None
+            if fine is not None:  # the ends of a fit are keys, even where a jump falls between samples
+                checks = fine[p:q + 1].copy()
+                checks[[0, -1]] = False
+            r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance,
+                                checks=checks)
             idx = p + r["at"]
             fit["key"][idx] = True
             for name in ("aligned", *FIT_HANDLES):
@@ -286,6 +327,12 @@ def sampled_segments(key_frames, step):
     """(K-1,) bool: key segments of sampled motion, a step (or a frame) long or less: motion capture, an
     earlier bake. A bake with a tolerance fits their keys like samples, rather than keeping each."""
     return np.diff(key_frames) <= max(step, 1.0) + 1e-6
+
+
+def keys_at(key, channels):
+    """A fit (fitted_keys' form) of keys at `key` ((S,) bool) and no handles."""
+    return {"key": key, "aligned": np.zeros(len(key), bool),
+            **{name: np.full((len(key), channels), np.nan) for name in FIT_HANDLES}}
 
 
 def channel_fit(fit, c):
@@ -313,6 +360,19 @@ def add_keys(kps, n):
         kps.add(n - 1)
 
 
+def _set_handle_types(kps, name, codes):
+    """Sets each key's handle type `name` to HANDLE_NAMES[code]: in bulk, checked on a key that is not
+    the default (Blender 3.4's foreach_set writes nothing there), else key by key where not the default."""
+    other = np.flatnonzero(codes != DEFAULT_HANDLE)
+    if not len(other):
+        return
+    kps.foreach_set(name, BLENDER_HANDLE[codes])
+    if getattr(kps[int(other[0])], name) == HANDLE_NAMES[codes[other[0]]]:
+        return
+    for i in other:
+        setattr(kps[int(i)], name, HANDLE_NAMES[codes[i]])
+
+
 def write_keys(fcurve, keys):
     """Replaces every key of fcurve by keys ({property: (N, n) array}, with "source": the index of the
     old key each one keeps, -1 for a new one)."""
@@ -335,8 +395,7 @@ def write_keys(fcurve, keys):
         kps.foreach_set(name, _buffer(keys[name]))
     if not automatic:
         for name in HANDLE_TYPES:
-            for i in np.flatnonzero(keys[name][:, 0] != DEFAULT_HANDLE):
-                setattr(kps[int(i)], name, HANDLE_NAMES[keys[name][i, 0]])
+            _set_handle_types(kps, name, keys[name][:, 0])
         for name in ("handle_left", "handle_right"):  # again: setting a handle type may have moved them
             kps.foreach_set(name, _buffer(keys[name]))
     fcurve.update()

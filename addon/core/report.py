@@ -42,6 +42,11 @@ def finish(report, phases):
                                    "keys_every_step": sum(f["keys_every_step"] for f in written),
                                    "max_angle_deg": max(f["max_angle_deg"] for f in written),
                                    "tolerance_deg": written[0]["tolerance_deg"]}
+    played = [(x["subframe"], x["target"]) for x in t if "subframe" in x]
+    if played:  # how far Blender plays the written keys from the rebake, at its worst instant
+        worst, who = max(played, key=lambda p: p[0]["max_angle_deg"])
+        report["totals"]["subframe"] = {"max_angle_deg": worst["max_angle_deg"], "target": who,
+                                        "frame": worst["frame"], "points_per_frame": worst["points_per_frame"]}
     fitted = [x["fit"] for x in t if "key_frames" in x.get("fit", {})]
     if fitted:  # a comparison with a tolerance: what the fit alone would write
         report["totals"]["fit"] = {"key_frames": sum(f["key_frames"] for f in fitted),
@@ -52,18 +57,20 @@ def finish(report, phases):
 
 def summary_line(report):
     s = report["totals"]
-    line = (f"rotblend: baked {s['targets']} target{'s' if s['targets'] != 1 else ''}, "
-            f"{s['keys_read']:,} keys read, {s['keys_written']:,} keys written in {s['seconds']:.2f} s")
-    fit = s.get("fit")
+    parts = [f"rotblend: baked {s['targets']} target{'s' if s['targets'] != 1 else ''}, "
+             f"{s['keys_read']:,} keys read, {s['keys_written']:,} keys written in {s['seconds']:.2f} s"]
+    fit, played = s.get("fit"), s.get("subframe")
     if fit:
-        line += (f" ({fit['keys_every_step']:,} with a key every step; Blender plays them within "
-                 f"{fit['max_angle_deg']:.3g} degrees of the rebake, tolerance {fit['tolerance_deg']:g})")
+        parts.append(f"{fit['keys_every_step']:,} with a key every step, tolerance {fit['tolerance_deg']:g} degrees")
+    if played:
+        parts.append(f"Blender plays them within {played['max_angle_deg']:.3g} degrees of the rebake at every "
+                     f"1/{played['points_per_frame']} frame (worst: {played['target']}, frame {played['frame']:g})")
     if report["skipped"]:
         whys = sorted({x["why"] if isinstance(x, dict) else "no rotation keys" for x in report["skipped"]})
-        line += f" ({len(report['skipped'])} skipped: {'; '.join(whys)})"
+        parts.append(f"{len(report['skipped'])} skipped: {', '.join(whys)}")
     if report.get("notes"):
-        line += f"; {len(report['notes'])} note{'s' if len(report['notes']) != 1 else ''} in the report"
-    return line
+        parts.append(f"{len(report['notes'])} note{'s' if len(report['notes']) != 1 else ''} in the report")
+    return "; ".join(parts)
 
 
 def compare_lines(report, count=10):

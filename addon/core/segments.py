@@ -246,3 +246,45 @@ def finer_frames(path, frames, coarse, factor=4):
     extra[ends - 1] = stop
     return extra
 
+
+
+def bare_segments(frames, samples):
+    """(K-1,) bool: segments with no sample strictly inside (keys a step apart or closer: motion capture,
+    an earlier bake): a bake has nothing to write between their keys."""
+    at = np.searchsorted(samples, frames)
+    return np.diff(at) <= 1
+
+
+SUBFRAMES = 16  # points per frame between samples where a bake writes: the played curve is checked there
+
+
+def probe_frames(samples, frames, written, per_frame=SUBFRAMES):
+    """The frames strictly between neighbouring samples inside each `written` segment ((K-1,) bool)
+    where the played curve is read and checked: each interval cut into max(2, ceil(h * per_frame))
+    equal parts, so that no two points are more than 1 / per_frame frame apart and every interval has
+    its middle. samples: sorted, every key frame among them."""
+    if not written.any() or len(samples) < 2:
+        return samples[:0]
+    seg = np.clip(segment_of(frames, samples[:-1]), 0, len(frames) - 2)
+    lo, hi = samples[:-1], samples[1:]
+    use = written[seg] & (lo >= frames[0]) & (hi <= frames[-1])
+    lo, hi = lo[use], hi[use]
+    parts = np.maximum(2, np.ceil((hi - lo) * per_frame - 1e-9)).astype(int)
+    inner = parts - 1
+    which = np.repeat(np.arange(len(lo)), inner)
+    j = np.arange(len(which)) - np.repeat(np.cumsum(inner) - inner, inner) + 1
+    return lo[which] + (hi - lo)[which] * (j / parts[which])
+
+
+def sign_flips(key_values):
+    """(K-1,) bool: quaternion keys (K, 4) whose next key is stored with the other sign: Blender blends
+    their components and turns the long way between them."""
+    return np.einsum("ij,ij->i", key_values[:-1], key_values[1:]) < 0
+
+
+def merged(fine, rows, fine_rows):
+    """The rows of the samples (where fine is False, in order) and of the points between them (where it
+    is True, in order) as one array, in the order of fine."""
+    out = np.empty((len(fine),) + rows.shape[1:], dtype=np.result_type(rows, fine_rows))
+    out[~fine], out[fine] = rows, fine_rows
+    return out

@@ -21,6 +21,7 @@
 #include "rotblend/euler.hpp"
 #include "rotblend/fcurve.hpp"
 #include "rotblend/fit.hpp"
+#include "rotblend/hermite.hpp"
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/metrics.hpp"
 #include "rotblend/playback.hpp"
@@ -611,28 +612,20 @@ std::vector<unsigned char> optional_mask(const py::object& obj, const char* name
     return std::vector<unsigned char>(a.data(), a.data() + n);
 }
 
-py::dict fit_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& fixed,
-                  double tolerance, bool smooth) {
-    const rotblend::tracks::Channels ch = channels_of(mode);
-    const Array t = as_array(times, "times", {-1});
-    const py::ssize_t N = t.shape(0), C = ch.count();
-    const Array v = as_array(values, "values", {N, C});
-    const std::vector<unsigned char> fx = optional_mask(fixed, "fixed", N);
-    rotblend::fit::Keys k;
-    {
-        py::gil_scoped_release release;
-        k = rotblend::fit::fit(t.data(), v.data(), static_cast<std::size_t>(N), ch, fx.empty() ? nullptr : fx.data(),
-                               tolerance, smooth);
-    }
-    const auto M = static_cast<py::ssize_t>(k.at.size());
+// A dict of keys as fit_keys and hermite_keys give them: the keys' indexes, their handles (values and
+// frames, keys x C), which are aligned, the largest angle measured.
+py::dict keys_dict(const std::vector<std::size_t>& at_, const std::vector<char>& aligned_, const std::vector<double>& l,
+                   const std::vector<double>& r, const std::vector<double>& lx, const std::vector<double>& rx,
+                   py::ssize_t C, double max_angle) {
+    const auto M = static_cast<py::ssize_t>(at_.size());
     py::array_t<long long> at(M);
     py::array_t<bool> aligned(M);
-    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
+    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(at_[m]), aligned.mutable_data()[m] = aligned_[m];
     py::array_t<double> left({M, C}), right({M, C}), left_x({M, C}), right_x({M, C});
-    std::copy(k.left.begin(), k.left.end(), left.mutable_data());
-    std::copy(k.right.begin(), k.right.end(), right.mutable_data());
-    std::copy(k.left_x.begin(), k.left_x.end(), left_x.mutable_data());
-    std::copy(k.right_x.begin(), k.right_x.end(), right_x.mutable_data());
+    std::copy(l.begin(), l.end(), left.mutable_data());
+    std::copy(r.begin(), r.end(), right.mutable_data());
+    std::copy(lx.begin(), lx.end(), left_x.mutable_data());
+    std::copy(rx.begin(), rx.end(), right_x.mutable_data());
     py::dict d;
     d["at"] = at;
     d["left"] = left;
@@ -640,7 +633,46 @@ py::dict fit_keys(const py::handle& times, const py::handle& values, const std::
     d["left_x"] = left_x;
     d["right_x"] = right_x;
     d["aligned"] = aligned;
-    d["max_angle"] = k.max_angle;
+    d["max_angle"] = max_angle;
+    return d;
+}
+
+py::dict fit_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& fixed,
+                  double tolerance, bool smooth, const py::object& checks) {
+    const rotblend::tracks::Channels ch = channels_of(mode);
+    const Array t = as_array(times, "times", {-1});
+    const py::ssize_t N = t.shape(0), C = ch.count();
+    const Array v = as_array(values, "values", {N, C});
+    const std::vector<unsigned char> fx = optional_mask(fixed, "fixed", N), ck = optional_mask(checks, "checks", N);
+    rotblend::fit::Keys k;
+    {
+        py::gil_scoped_release release;
+        k = rotblend::fit::fit(t.data(), v.data(), static_cast<std::size_t>(N), ch, fx.empty() ? nullptr : fx.data(),
+                               tolerance, smooth, ck.empty() ? nullptr : ck.data());
+    }
+    return keys_dict(k.at, k.aligned, k.left, k.right, k.left_x, k.right_x, C, k.max_angle);
+}
+
+py::dict hermite_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& keys,
+                      const py::object& corners, const py::handle& pieces, double tolerance, double min_gap) {
+    const rotblend::tracks::Channels ch = channels_of(mode);
+    const Array t = as_array(times, "times", {-1});
+    const py::ssize_t P = t.shape(0), C = ch.count();
+    const Array v = as_array(values, "values", {P, C});
+    std::vector<unsigned char> k = optional_mask(keys, "keys", P), c = optional_mask(corners, "corners", P);
+    if (k.empty()) throw InputError("keys: expected (" + std::to_string(P) + ",) booleans");
+    if (c.empty()) c.assign(static_cast<std::size_t>(P), 0);
+    const auto pc = py::array_t<unsigned char, py::array::c_style | py::array::forcecast>::ensure(pieces);
+    if (!pc || pc.ndim() != 1 || pc.shape(0) != std::max<py::ssize_t>(P - 1, 0))
+        throw InputError("pieces: expected (" + std::to_string(std::max<py::ssize_t>(P - 1, 0)) + ",) codes");
+    rotblend::hermite::Keys h;
+    {
+        py::gil_scoped_release release;
+        h = rotblend::hermite::place(t.data(), v.data(), static_cast<std::size_t>(P), ch, k.data(), c.data(), pc.data(),
+                                     tolerance, min_gap);
+    }
+    py::dict d = keys_dict(h.at, h.aligned, h.left, h.right, h.left_x, h.right_x, C, h.max_angle);
+    d["worst"] = static_cast<long long>(h.worst);
     return d;
 }
 
@@ -909,19 +941,33 @@ cyclic: the keys loop (the last key is the first again): tangents wrap around th
 The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
     m.def("fit_keys", &fit_keys, py::arg("times"), py::arg("values"), py::arg("mode"), py::arg("fixed") = py::none(),
-          py::arg("tolerance"), py::arg("smooth") = true,
+          py::arg("tolerance"), py::arg("smooth") = true, py::arg("checks") = py::none(),
           R"(The fewest Bezier keys with which Blender plays a sampled rotation curve within `tolerance` radians.
 
 times (N,) strictly increasing; values (N, channels) the channels of rotation mode `mode`
 ('QUATERNION', 'AXIS_ANGLE' or an Euler order) at those times, continuous; fixed (N,) samples that
-must be keys (the first and last always are; the slope may change there). Keys are shared by all
-channels. Returns a dict: at (M,) the sample indices of the keys; left, right (M, channels) their
-handle values and left_x, right_x (M, channels) the handles' frames, each channel's own (a third of
-the way to the neighbouring key, or where the fit moved them to shape a segment's timing; NaN for
-the first key's left and the last key's right); aligned (M,) keys whose handles lie on
-one line (the inserted ones: write them ALIGNED, the others FREE); max_angle the largest angle
-(radians) between a sample's rotation and Blender's playback of the keys, in Blender's own
+must be keys (the first and last always are; the slope may change there); checks (N,) points between
+the samples, checked like them but never keys (the curve between its samples). Keys are shared by
+all channels; a quaternion curve never leaves the hemisphere of the samples it passes. Returns a
+dict: at (M,) the sample indices of the keys; left, right (M, channels) their handle values and
+left_x, right_x (M, channels) the handles' frames, each channel's own (a third of the way to the
+neighbouring key, or where the fit moved them to shape a segment's timing; NaN for the first key's
+left and the last key's right); aligned (M,) keys whose handles lie on one line (the inserted ones:
+write them ALIGNED, the others FREE); max_angle the largest angle (radians) between a sample's
+rotation and Blender's playback of the keys, in Blender's own
 single-precision evaluation of the keys as it stores them.)");
+    m.def("hermite_keys", &hermite_keys, py::arg("times"), py::arg("values"), py::arg("mode"), py::arg("keys"),
+          py::arg("corners") = py::none(), py::arg("pieces"), py::arg("tolerance"), py::arg("min_gap") = 0.0,
+          R"(The keys with which Blender plays a densely given rotation curve within `tolerance` radians at every point.
+
+times (P,) strictly increasing; values (P, channels) the channels of rotation mode `mode` there,
+continuous; keys (P,) the points that must be keys (the first and last must); corners (P,) keys where
+the slope may change (one-sided slopes); pieces (P-1,) per piece between neighbouring points 0 cubic
+(BEZIER keys, handles a third of the way to the neighbouring key, the curve's own slopes), 1 linear
+(LINEAR keys), 2 none (not written: no key added there), changing only at keys. A key is added at a
+point (nearest the middle, at least min_gap frames from both keys) wherever the playback strays past
+the tolerance at a point between two keys. Returns fit_keys' dict (at, left, right, left_x, right_x,
+aligned, max_angle: the largest angle at a point, in double precision) and worst, the point where it is.)");
     m.def("evaluate_fcurve", &evaluate_fcurve, py::arg("co"), py::arg("handle_left"), py::arg("handle_right"),
           py::arg("interpolation"), py::arg("frames"), py::arg("extrapolation") = "CONSTANT",
           R"(Blender's playback of F-curve keys at frames (F,), as Blender computes it (single precision).

@@ -22,26 +22,7 @@ using quat::Quat;
 using so3::Vec3;
 using tracks::Channels;
 
-// The rotation Blender plays for these channel values (a quaternion is normalized first); NaN where a
-// value is not finite (Blender's evaluation overflowed), never a rotation that would pass for one.
-Quat rotation(const double* v, const Channels& ch) {
-    for (int c = 0; c < ch.count(); ++c)
-        if (!std::isfinite(v[c])) return Quat::Constant(std::numeric_limits<double>::quiet_NaN());
-    switch (ch.kind) {
-        case Channels::quaternion: {
-            const Quat q(v[0], v[1], v[2], v[3]);
-            // the plain norm where it cannot overflow or underflow (the fit's hot path), else the stable one
-            double n = q.norm();
-            if (!(n > 1e-150 && n < 1e150)) n = q.stableNorm();
-            return n > 0.0 ? Quat(q / n) : quat::identity();
-        }
-        case Channels::axis_angle:
-            return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
-        case Channels::euler:
-            break;
-    }
-    return euler::to_quat(Vec3(v[0], v[1], v[2]), ch.order);
-}
+Quat rotation(const double* v, const Channels& ch) { return tracks::played_rotation(v, ch); }
 
 // How far apart two rotations are, as tan(angle / 4): |a - b| / |a + b| for the sign of b nearer a.
 // It grows with the angle (4 atan of it is the angle, accurate for tiny ones), so the fit compares it
@@ -52,6 +33,15 @@ double apart(const Quat& a, const Quat& b) {
     const Quat c = quat::aligned(b, a);
     const double x = (a - c).norm() / (a + c).norm();
     return std::isnan(x) ? std::numeric_limits<double>::infinity() : x;
+}
+
+// `apart` for a curve's channel values v and a sample's (their rotations a and b); for quaternion
+// channels infinitely far where v has left the sample's hemisphere: between there and the sample,
+// Blender's normalized channels pass near zero length and spin.
+double apart(const double* v, const Quat& a, const double* sample, const Quat& b, const Channels& ch) {
+    if (ch.kind == Channels::quaternion && !(v[0] * sample[0] + v[1] * sample[1] + v[2] * sample[2] + v[3] * sample[3] > 0.0))
+        return std::numeric_limits<double>::infinity();
+    return apart(a, b);
 }
 
 // Where a segment with its handles' starting frames strays past the tolerance by at most this factor,
@@ -99,10 +89,68 @@ struct Segment {
     double error = 0.0;
 };
 
+// Blender's own playback of a segment's keys, as it will store them, at every point of the curve
+// between them: the check a segment passes before it is taken.
+class Checker {
+public:
+    Checker(const double* t, const double* f, std::size_t N, const Channels& ch)
+        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N) {
+        for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
+    }
+
+    // The largest angle off the points inside a..b, as Blender plays the keys it will store (or the
+    // first one above `stop`: that is enough to reject the segment); infinite where a quaternion
+    // handle leaves the hemisphere of its key.
+    void measure(std::size_t a, std::size_t b, Segment& s, double stop) const {
+        const double h = t_[b] - t_[a];
+        std::vector<fcurve::Key> keys(2 * C_);
+        for (std::size_t c = 0; c < C_; ++c)
+            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
+        std::vector<double> played(C_);
+        s.error = 0.0;
+        if (ch_.kind == Channels::quaternion) {
+            double ua = 0.0, vb = 0.0;
+            for (std::size_t c = 0; c < C_; ++c)
+                ua += (f_[C_ * a + c] + s.u[c] / 3.0) * f_[C_ * a + c], vb += (f_[C_ * b + c] - s.v[c] / 3.0) * f_[C_ * b + c];
+            if (!(ua > 0.0 && vb > 0.0)) {
+                s.error = std::numeric_limits<double>::infinity();
+                return;
+            }
+        }
+        for (std::size_t i = a + 1; i < b; ++i) {
+            for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
+            const double e = apart(played.data(), rotation(played.data(), ch_), f_ + C_ * i, ref_[i], ch_);
+            s.error = std::max(s.error, e);
+            if (e > stop) break;
+        }
+    }
+
+private:
+    // Point i's key in channel c: its left handle `left` frames before it and v / 3 below, its right
+    // one `right` frames after it and u / 3 above.
+    fcurve::Key key(std::size_t i, std::size_t c, double left, double v, double right, double u) const {
+        fcurve::Key k;
+        k.x = static_cast<float>(t_[i]);
+        k.y = static_cast<float>(f_[C_ * i + c]);
+        k.left_x = static_cast<float>(t_[i] - left), k.left_y = static_cast<float>(f_[C_ * i + c] - v / 3.0);
+        k.right_x = static_cast<float>(t_[i] + right), k.right_y = static_cast<float>(f_[C_ * i + c] + u / 3.0);
+        return k;
+    }
+
+    const double* t_;
+    const double* f_;
+    std::size_t C_;
+    Channels ch_;
+    std::vector<Quat> ref_;
+};
+
 class Fitter {
 public:
-    Fitter(const double* t, const double* f, std::size_t N, const Channels& ch)
-        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N), slope_(N * C_), metric_(N * C_ * C_), jac_(N * 3 * C_) {
+    // The points t, f are the checker's at `at` (its indexes, one per point here)
+    Fitter(const double* t, const double* f, std::size_t N, const Channels& ch, const Checker& checker,
+           std::vector<std::size_t> at)
+        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), checker_(checker), at_(std::move(at)),
+          ref_(N), slope_(N * C_), metric_(N * C_ * C_), jac_(N * 3 * C_) {
         for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
         // per sample, G = J^T J for J the channels' effect on the rotation (its rotation vector per unit
         // of each channel, by central differences): |J d| is the angle a small change d of the values
@@ -331,7 +379,7 @@ public:
                 for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * (v[c] - value(i, c));
                 r[static_cast<Eigen::Index>(3 * j + k)] = sw * x;
             }
-            if (errors) f.error = std::max(f.error, apart(rotation(v, ch_), ref_[i]));  // as curve_error, from v
+            if (errors) f.error = std::max(f.error, apart(v, rotation(v, ch_), f_ + C_ * i, ref_[i], ch_));  // as curve_error
         }
         return r.squaredNorm();
     }
@@ -395,36 +443,13 @@ public:
             const Basis e = basis(a, b, p[c], c);
             v[c] = e.rest + e.hu * s.u[c] + e.hv * s.v[c];
         }
-        return apart(rotation(v, ch_), ref_[i]);
+        return apart(v, rotation(v, ch_), f_ + C_ * i, ref_[i], ch_);
     }
 
-    // The largest angle off the samples inside a..b, as Blender plays the keys it will store (or the
-    // first one above `stop`: that is enough to reject the segment).
-    void measure(std::size_t a, std::size_t b, Segment& s, double stop) const {
-        const double h = t_[b] - t_[a];
-        std::vector<fcurve::Key> keys(2 * C_);
-        for (std::size_t c = 0; c < C_; ++c)
-            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
-        std::vector<double> played(C_);
-        s.error = 0.0;
-        for (std::size_t i = a + 1; i < b; ++i) {
-            for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
-            const double e = apart(rotation(played.data(), ch_), ref_[i]);
-            s.error = std::max(s.error, e);
-            if (e > stop) break;
-        }
-    }
-
-    // Sample i's key in channel c: its left handle `left` frames before it and v / 3 below, its right
-    // one `right` frames after it and u / 3 above.
-    fcurve::Key key(std::size_t i, std::size_t c, double left, double v, double right, double u) const {
-        fcurve::Key k;
-        k.x = static_cast<float>(t_[i]);
-        k.y = static_cast<float>(f_[C_ * i + c]);
-        k.left_x = static_cast<float>(t_[i] - left), k.left_y = static_cast<float>(f_[C_ * i + c] - v / 3.0);
-        k.right_x = static_cast<float>(t_[i] + right), k.right_y = static_cast<float>(f_[C_ * i + c] + u / 3.0);
-        return k;
-    }
+    // The largest angle off every point of the checker's inside a..b, as Blender plays the keys it
+    // will store (or the first one above `stop`).
+    void measure(std::size_t a, std::size_t b, Segment& s, double stop) const { checker_.measure(at_[a], at_[b], s, stop); }
+    std::size_t point(std::size_t i) const { return at_[i]; }
     double time(std::size_t i) const { return t_[i]; }
 
 private:
@@ -432,31 +457,53 @@ private:
     const double* f_;
     std::size_t C_;
     Channels ch_;
+    const Checker& checker_;
+    std::vector<std::size_t> at_;
     std::vector<Quat> ref_;
     std::vector<double> slope_;
     std::vector<double> metric_;  // N x C x C: each sample's G (column-major)
     std::vector<double> jac_;     // N x 3 x C: each sample's J (column-major)
 };
 
-// Greedy: from each key, the farthest sample (up to the next fixed one) that a segment with free
-// handles reaches within the tolerance: doubling the reach, then halving back.
-std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::function<bool(std::size_t)>& is_fixed,
-                            double tolerance, std::vector<std::size_t>& at) {
+// Greedy: from each key, the farthest candidate (up to the next fixed one) that a segment with free
+// handles reaches within the tolerance: doubling the reach, then halving back. cand: the points that
+// may be keys, in order (the first and the last among them); positions below count in it.
+// The segment a..b of the fitter's points, its handles solved on them (from `from`'s frames), then
+// checked at every point; where that strays past the tolerance, solved again on every point inside it
+// (the fitter sees between its samples only their middles), the nearer of the two kept.
+Segment checked_segment(const Fitter& fitter, const Checker& checker, const double* t, const double* f,
+                        const Channels& ch, std::size_t a, std::size_t b, double tolerance, const Segment* from) {
+    Segment s = fitter.free_segment(a, b, tolerance, true, from);
+    const std::size_t A = fitter.point(a), B = fitter.point(b), C = static_cast<std::size_t>(ch.count());
+    if (s.error <= tolerance || B - A == b - a) return s;
+    std::vector<std::size_t> all(B - A + 1);
+    for (std::size_t j = 0; j < all.size(); ++j) all[j] = A + j;
+    const Fitter every(t + A, f + C * A, all.size(), ch, checker, all);
+    Segment e = every.free_segment(0, all.size() - 1, tolerance, true, &s);
+    return e.error < s.error ? e : s;
+}
+
+std::vector<Segment> greedy(const Fitter& fitter, const Checker& checker, const double* t, const double* f,
+                            const Channels& ch, const std::vector<std::size_t>& cand,
+                            const std::function<bool(std::size_t)>& is_fixed, double tolerance,
+                            std::vector<std::size_t>& at) {
+    const std::size_t M = cand.size();
     std::vector<Segment> segs;
-    at.assign(1, 0);
-    std::vector<std::size_t> next_fixed(N, N - 1);  // the first fixed sample after each
-    for (std::size_t i = N - 1; i-- > 0;) next_fixed[i] = is_fixed(i + 1) ? i + 1 : next_fixed[i + 1];
-    for (std::size_t a = 0; a + 1 < N;) {
-        const std::size_t limit = next_fixed[a];
+    at.assign(1, cand[0]);
+    std::vector<std::size_t> next_fixed(M, M - 1);  // the first fixed candidate after each
+    for (std::size_t i = M - 1; i-- > 0;) next_fixed[i] = is_fixed(cand[i + 1]) ? i + 1 : next_fixed[i + 1];
+    for (std::size_t ap = 0; ap + 1 < M;) {
+        const std::size_t limit = next_fixed[ap], a = cand[ap];
         // the reach is searched on the double-precision curve with handle frames at thirds, doubling
-        // and halving back; then on from there one sample at a time with them free, each search starting
-        // where the last one passed (it is the costly part: it runs only near the reach); the one chosen
-        // is then checked by Blender's evaluation, and shortened where single precision tips it over
-        auto reaches = [&](std::size_t b) { return fitter.free_segment(a, b, tolerance, false).error <= tolerance; };
-        std::size_t good = a + 1, bad = 0;
+        // and halving back; then on from there one candidate at a time with them free, each search
+        // starting where the last one passed (it is the costly part: it runs only near the reach); the
+        // one chosen is then checked by Blender's evaluation, and shortened where single precision tips
+        // it over
+        auto reaches = [&](std::size_t bp) { return fitter.free_segment(a, cand[bp], tolerance, false).error <= tolerance; };
+        std::size_t good = ap + 1, bad = 0;
         for (std::size_t span = 1; good < limit;) {
             span *= 2;
-            const std::size_t b = std::min(a + span, limit);
+            const std::size_t b = std::min(ap + span, limit);
             if (!reaches(b)) {
                 bad = b;
                 break;
@@ -467,17 +514,21 @@ std::vector<Segment> greedy(const Fitter& fitter, std::size_t N, const std::func
             const std::size_t b = good + (bad - good) / 2;
             (reaches(b) ? good : bad) = b;
         }
-        Segment best = fitter.free_segment(a, good, tolerance, false);
+        Segment best = fitter.free_segment(a, cand[good], tolerance, false);
         for (Segment next; good < limit; best = std::move(next), ++good)
-            if ((next = fitter.free_segment(a, good + 1, tolerance, false, &best)).error > tolerance) break;
-        fitter.measure(a, good, best, tolerance);
-        while (best.error > tolerance) {  // a + 1 always passes
+            if ((next = fitter.free_segment(a, cand[good + 1], tolerance, false, &best)).error > tolerance) break;
+        best = checked_segment(fitter, checker, t, f, ch, a, cand[good], tolerance, &best);
+        // the next candidate always passes where nothing lies between; with points checked between
+        // them it may not: then it is the segment, and its error is reported
+        while (best.error > tolerance && good > ap + 1) {
             const Segment last = best;
-            best = fitter.free_segment(a, --good, tolerance, true, &last);
+            best = checked_segment(fitter, checker, t, f, ch, a, cand[--good], tolerance, &last);
         }
-        at.push_back(good);
+        if (best.error > tolerance)  // the closest found: its largest error, not the first past the tolerance
+            fitter.measure(a, cand[good], best, std::numeric_limits<double>::infinity());
+        at.push_back(cand[good]);
         segs.push_back(std::move(best));
-        a = good;
+        ap = good;
     }
     return segs;
 }
@@ -573,16 +624,43 @@ void check(const double* t, const double* f, std::size_t N, std::size_t C, doubl
 }  // namespace
 
 Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, const unsigned char* fixed,
-         double tolerance, bool smooth) {
+         double tolerance, bool smooth, const unsigned char* checks) {
     const std::size_t C = static_cast<std::size_t>(ch.count());
     check(t, f, N, C, tolerance);
+    if (checks && (checks[0] || checks[N - 1]))
+        throw InputError("checks: the first and the last sample must be able to be keys");
+    for (std::size_t i = 0; checks && fixed && i < N; ++i)
+        if (checks[i] && fixed[i]) throw InputError("checks[" + std::to_string(i) + "]: a fixed key cannot be a point only checked");
     tolerance = std::tan(std::min(tolerance, so3::pi) / 4.0);  // as `apart` measures it
-    const Fitter fitter(t, f, N, ch);
-    const std::function<bool(std::size_t)> is_fixed = [&](std::size_t i) { return i == 0 || i + 1 == N || (fixed && fixed[i]); };
+    // the search runs on the samples and, between each two, the point nearest their middle; every
+    // segment it takes is then checked at every point
+    std::vector<std::size_t> sub, cand;  // the search's points (indexes of all), and of them the samples
+    for (std::size_t i = 0; i < N; ++i) {
+        if (checks && checks[i]) continue;
+        if (!sub.empty() && i > sub.back() + 1) {
+            const double middle = 0.5 * (t[sub.back()] + t[i]);
+            std::size_t m = sub.back() + 1;
+            for (std::size_t j = m + 1; j < i; ++j)
+                if (std::abs(t[j] - middle) < std::abs(t[m] - middle)) m = j;
+            sub.push_back(m);
+        }
+        cand.push_back(sub.size());
+        sub.push_back(i);
+    }
+    std::vector<double> ts(sub.size()), fs(sub.size() * C);
+    for (std::size_t j = 0; j < sub.size(); ++j) {
+        ts[j] = t[sub[j]];
+        std::copy_n(f + C * sub[j], C, &fs[C * j]);
+    }
+    const Checker checker(t, f, N, ch);
+    const Fitter fitter(ts.data(), fs.data(), sub.size(), ch, checker, sub);
+    const std::function<bool(std::size_t)> is_fixed = [&](std::size_t j) {
+        return j == 0 || j + 1 == sub.size() || (fixed && fixed[sub[j]]);
+    };
     // the fewest keys, with free handles; then each inserted key smooth (C1: ALIGNED handles) where
     // the tolerance allows, without a key more
     std::vector<std::size_t> at;
-    std::vector<Segment> segs = greedy(fitter, N, is_fixed, tolerance, at);
+    std::vector<Segment> segs = greedy(fitter, checker, t, f, ch, cand, is_fixed, tolerance, at);
     std::vector<char> aligned(at.size(), 0);
     if (smooth)
         for (std::size_t j = 1; j + 1 < at.size(); ++j) aligned[j] = !is_fixed(at[j]) && align(fitter, at, j, aligned[j - 1], segs, tolerance);
@@ -590,6 +668,7 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
     Keys k;
     const std::size_t M = at.size();
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t& i : at) i = sub[i];
     k.at = at;
     k.left.assign(M * C, nan), k.right.assign(M * C, nan), k.left_x.assign(M * C, nan), k.right_x.assign(M * C, nan);
     k.aligned.assign(M, 0);

@@ -57,8 +57,8 @@ def cmu_file(tmp):
     return path
 
 
-def rotblend_bake():
-    return bake.bake(rb, targets.from_names(), BakeOptions())
+def rotblend_bake(step=1.0):
+    return bake.bake(rb, targets.from_names(), BakeOptions(step=step, max_samples=10**8))
 
 
 def nla_bake():
@@ -114,13 +114,20 @@ def main():
         load = lambda: bpy.ops.wm.open_mainfile(filepath=path)  # noqa: E731
         times, reports = median_times(load, rotblend_bake, a.repeat)
         t_ours, keys_ours = statistics.median(times), reports[-1]["totals"]["keys_written"]
+        halves, halved = median_times(load, lambda: rotblend_bake(0.5), a.repeat)
         t_nla, keys_nla = median_time(load, nla_bake, a.nla_repeat)
     print(f"CMU 131_01 (31 bones, 994 frames), median of {a.repeat} / {a.nla_repeat} runs:")
-    print(f"  rotblend bake   {t_ours * 1e3:9.1f} ms  {keys_ours:9,} rotation keys")
+    print(f"  rotblend bake   {t_ours * 1e3:9.1f} ms  {keys_ours:9,} rotation keys (a key every frame: nothing "
+          "to bake between them)")
     print(f"    where its time goes (medians): {phases(reports)}")
+    t_half, keys_half = statistics.median(halves), halved[-1]["totals"]["keys_written"]
+    print(f"  ... step 0.5    {t_half * 1e3:9.1f} ms  {keys_half:9,} rotation keys (each frame baked between its keys, "
+          f"checked every 1/16 frame)")
+    print(f"    where its time goes (medians): {phases(halved)}")
     print(f"  bpy.ops.nla.bake {t_nla * 1e3:8.1f} ms  {keys_nla:9,} keys (location, rotation and scale: 3.4 has no "
           "channel filter)")
-    print(f"  ratio: {t_nla / t_ours:.0f}x faster; per key written: {(t_nla / keys_nla) / (t_ours / keys_ours):.0f}x")
+    print(f"  ratio: {t_nla / t_ours:.0f}x faster; at step 0.5 {t_nla / t_half:.0f}x, per key written "
+          f"{(t_nla / keys_nla) / (t_half / keys_half):.0f}x")
     print(f"synthetic rig, 100 quaternion bones keyed every 10 frames, median of {a.repeat} runs:")
     base = None
     for frames in (2500, 5000, 10000, 20000):

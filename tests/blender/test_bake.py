@@ -10,6 +10,8 @@ from mathutils import Quaternion
 
 import channels
 import scenes
+from rotblend_addon.blender import bake, targets
+from rotblend_addon.core.options import BakeOptions
 from scenes import MODES, angle, holder_quaternion
 
 FRAMES, QUATS = scenes.key_rotations()
@@ -109,20 +111,64 @@ def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
         for i in range(3):
             assert after[(path, i)] == before[(path, i)]
     steps = int(FRAMES[-1] - FRAMES[0]) + 1
+    written = 0
     for i in range(3):
         keys = after[("rotation_euler", i)]
-        on_steps = [k for k in keys if float.fromhex(k[0]).is_integer()]
-        assert len(on_steps) == steps and all(k[-1] == "LINEAR" for k in on_steps)
+        x = [float.fromhex(k[0]) for k in keys]
+        assert sum(f.is_integer() for f in x) == steps  # every step a key, and keys between where it turns fast
+        # BEZIER keys with the curve's own slopes: each handle a third of the way to the neighbouring key
+        for before, k, (prev, here, nxt) in zip(keys, keys[1:-1], zip(x, x[1:], x[2:])):
+            if k[-1] == "BEZIER":
+                assert abs(float.fromhex(k[4]) - (here + (nxt - here) / 3)) < 1e-4
+            if before[-1] == "BEZIER":
+                assert abs(float.fromhex(k[2]) - (here - (here - prev) / 3)) < 1e-4
         # and where Blender's curve passes Y = 90 degrees (in 4.x here, with its handles), a CONSTANT
         # key just before the jump between angle sets (test_fit)
-        held = [k for k in keys if k not in on_steps]
-        assert all(k[-1] == "CONSTANT" and abs(float.fromhex(k[0]) - round(float.fromhex(k[0])) + 0.0125) < 1e-5
-                   for k in held)
-        holds = len(held)
+        held = [f for k, f in zip(keys, x) if k[-1] == "CONSTANT"]
+        assert all(abs(f - round(f) + 0.0125) < 1e-5 for f in held)
+        assert sum(k[-1] == "BEZIER" for k in keys) == len(keys) - 1 - len(held)
+        written += len(keys)
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["totals"]["targets"] == 1 and report["targets"][0]["key_frames"] == len(FRAMES)
     assert report["targets"][0]["keys_read"] == 3 * len(FRAMES)  # F-curve points, as those written
-    assert report["targets"][0]["keys_written"] == 3 * (steps + holds)
+    assert report["targets"][0]["keys_written"] == written
+    subframe = report["targets"][0]["subframe"]
+    assert subframe["max_angle_deg"] < 0.01 and subframe["points_per_frame"] == 16
+
+
+def test_between_its_samples_a_default_bake_plays_rotblends_curve(native):
+    # Blender plays the keys between them too (motion blur renders sub-frames): at every point of the
+    # plan (1/16 frame apart where it writes) Blender's playback of the bake (frame_set, the matrix) is
+    # within 0.01 degrees of the rebake there, and the report says how far it is
+    holders = all_targets()
+    for ob in {o for o, _ in holders}:
+        for fc in channels.of(ob):
+            for kp in fc.keyframe_points:
+                kp.interpolation = "BEZIER"
+    plans = bake.prepare(native, targets.from_names(), BakeOptions(), {"skipped": [], "actions": {}})
+    rebaked = bake.resample(native, plans, BakeOptions())
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    report = {t["target"]: t for t in json.loads(bpy.data.texts["rotblend report"].as_string())["targets"]}
+    assert len(plans) == len(holders) == len(report)
+    for plan, q in zip(plans, rebaked):
+        played = scenes.playback([plan.target.holder], plan.samples)[0]
+        worst = max(math.degrees(angle(a, b)) for a, b in zip(played, q))
+        assert worst < 0.01, (plan.target.name, worst)
+        assert abs(report[plan.target.name]["subframe"]["max_angle_deg"] - worst) < 1e-4
+        gaps = np.diff(plan.samples)
+        assert plan.fine.sum() > 15 * plan.sample_count * 0.9 and gaps.max() <= 1 / 16 + 1e-9
+    # the keys' handles are the bake's own: FREE or ALIGNED, so that Blender, recomputing automatic
+    # handles (fcurve.update(), an edit in the Graph Editor), leaves them where they are
+    for ob in {o for o, _ in holders}:
+        for fc in channels.of(ob.animation_data.action):
+            if "rotation" not in fc.data_path:
+                continue
+            bezier = [kp for kp in fc.keyframe_points if kp.interpolation == "BEZIER"]
+            assert bezier and all(kp.handle_right_type in ("FREE", "ALIGNED") for kp in bezier), fc.data_path
+            before = [tuple(kp.handle_left) + tuple(kp.handle_right) for kp in fc.keyframe_points]
+            fc.update()
+            after = [tuple(kp.handle_left) + tuple(kp.handle_right) for kp in fc.keyframe_points]
+            assert max(abs(a - b) for x, y in zip(before, after) for a, b in zip(x, y)) < 1e-6
 
 
 def test_pose_mode_bakes_the_selected_bones_only():
@@ -208,7 +254,9 @@ def test_in_place_writes_into_the_original_action():
     scenes.select_only(ob)
     assert bpy.ops.rotblend.bake(in_place=True) == {"FINISHED"}
     assert ob.animation_data.action is original and len(bpy.data.actions) == n_actions
-    assert len(channels.of(original).find("rotation_axis_angle", index=0).keyframe_points) == 36
+    # a key every step (36), and LINEAR keys between where a step turns too far for Blender's chord
+    keys = [kp.co[0] for kp in channels.of(original).find("rotation_axis_angle", index=0).keyframe_points]
+    assert set(range(1, 37)) <= set(keys) and len(keys) > 36
 
 
 def test_bake_modifiers_bakes_through_them():
@@ -221,7 +269,8 @@ def test_bake_modifiers_bakes_through_them():
     assert bpy.ops.rotblend.bake(bake_modifiers=True, scheme="linear") == {"FINISHED"}
     baked = ob.animation_data.action
     assert not any(len(c.modifiers) for c in channels.of(baked))
-    assert len(channels.of(ob).find("rotation_euler", index=1).keyframe_points) == len(frames)
+    keys = [kp.co[0] for kp in channels.of(ob).find("rotation_euler", index=1).keyframe_points]
+    assert set(frames) <= set(keys)  # every sample a key (and keys between, where the noise turns fast)
     assert len(channels.of(bpy.data.actions["obAction"]).find("rotation_euler", index=1).modifiers) == 1
     # keys were read at the union of key frames, through the noise: those frames come back exactly
     got = shown([(ob, ob)], FRAMES)[id(ob)]

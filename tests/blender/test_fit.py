@@ -251,16 +251,26 @@ def test_tolerance_zero_is_a_key_every_step(native):
     obs, _ = hand_keyed()
     report = bake_copy(obs, tolerance=0.0)
     assert "fit" not in report["totals"]
-    assert len(channels.of(obs[1].animation_data.action).find("rotation_quaternion", index=0).keyframe_points) == 80
+    # every step a key (80), and keys between where a step turns too fast for Blender's cubic
+    keys = [kp.co.x for kp in channels.of(obs[1].animation_data.action).find("rotation_quaternion", index=0)
+            .keyframe_points]
+    steps = np.arange(keys[0], keys[-1] + 0.5)
+    assert len(steps) == 80 and set(steps) <= set(keys) and len(keys) < 1.2 * 80
+    assert all(t["subframe"]["max_angle_deg"] < 0.01 for t in report["targets"])
 
 
 def test_motion_capture_fits_in_a_tenth_of_its_keys(native):
+    # the keys a default bake leaves (a key every frame, as imported, but where it mends a quaternion
+    # key stored with the other sign: keys between there too, where that frame turns fast)
+    importers.open_input(os.path.join(DATA, "cmu_131_01.bvh"), "QUATERNION")
+    every_step = bake.bake(native, targets.from_names(), BakeOptions())["totals"]["keys_after"]
+    bpy.ops.wm.read_homefile(use_empty=True)
     importers.open_input(os.path.join(DATA, "cmu_131_01.bvh"), "QUATERNION")
     rig = next(o for o in bpy.data.objects if o.pose)
     report = bake.bake(native, targets.from_names(), BakeOptions(tolerance=0.1))
     fit = report["totals"]["fit"]
     per_frame = sum(t["keys_read"] for t in report["targets"])  # a key every frame, as imported
-    assert fit["keys_every_step"] == per_frame
+    assert fit["keys_every_step"] == every_step and per_frame <= every_step < 1.01 * per_frame
     assert fit["keys"] * 10 <= per_frame
     # Blender's own playback of every rotation channel written, against the imported keys
     original = bpy.data.actions[report["targets"][0]["original_action"]]
@@ -323,8 +333,17 @@ def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, toleranc
             # times the frame's turn off it), and the jump's rotation held just before it
             off = max(scenes.angle(q, w[f]) + scenes.angle(q, w[f + 1]) - turn for q in played)
             assert off < 0.25 * turn
-            just_before = scenes.playback([o], [frames[f + 1] - 0.005])[0][0]
-            assert math.degrees(scenes.angle(just_before, w[f + 1])) < 1e-3
-        assert held[o.name] == jumps - before  # the report counts them
+            # the jump's rotation held just before it (a CONSTANT key 0.0125 frame before the point
+            # where the angles jump: a sample, or a point between, where the curves of the two sets meet)
+            keys = [kp for kp in curves[0].keyframe_points if frames[f] < kp.co.x < frames[f + 1]]
+            hold = [n for n, kp in enumerate(keys) if kp.interpolation == "CONSTANT"]
+            jump_at = keys[hold[0] + 1].co.x if hold and hold[0] + 1 < len(keys) else frames[f + 1]
+            at_jump = scenes.playback([o], [jump_at])[0][0]
+            just_before = scenes.playback([o], [jump_at - 0.005])[0][0]
+            assert math.degrees(scenes.angle(just_before, at_jump)) < 1e-3
+        # the report counts them: each is a CONSTANT key (and there are others between samples, where
+        # a path passing beside gimbal lock swings its channels a half turn within a fraction of a frame)
+        holds = sum(kp.interpolation == "CONSTANT" for kp in curves[0].keyframe_points)
+        assert held[o.name] == holds >= jumps - before
     assert jumps >= 5
     assert any("jump(s) between Euler angle sets" in n for n in report["notes"])

@@ -76,10 +76,11 @@ def test_a_channel_the_action_did_not_key_is_written_only_where_the_rebake_turns
 
 
 def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays_right():
-    # a default bake (step 1) of keys on every frame: every sample is a key, the bake's own fast paths.
-    # One-axis spins (two and a half turns), steps, an eased spin, a hold, a muted channel and an NLA
-    # strip beneath play as before at quarter frames; a multi-axis quaternion is rebaked between them,
-    # and another, baked over frames 10-20, only there
+    # a default bake (step 1) of keys on every frame: every sample is a key, and no segment has a sample
+    # inside, so there is nothing to write between keys: one-axis spins (two and a half turns), steps,
+    # an eased spin, a hold, a muted channel, an NLA strip beneath and a multi-axis quaternion play as
+    # before at quarter frames, their keys bit for bit. With a step of 0.25 the multi-axis one is
+    # rebaked between its keys, and another, baked over frames 10-20, only there
     frames = range(1, 41)
     spin = scenes.keyed("spin", "XYZ", [(f, (0, 0, 0.4 * f)) for f in frames], index=2)
     steps = scenes.keyed("steps", "XYZ", [(f, (0.3 * f, -0.2 * f, 0.1 * f * f)) for f in frames], "CONSTANT")
@@ -95,14 +96,13 @@ def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays
     ranged = scenes.keyed_object("ranged", "QUATERNION", list(map(float, frames)),
                                  [Quaternion((1, 0.3, 0.4 * math.cos(f), 0.1 * f)).normalized() for f in frames],
                                  interpolation="BEZIER", location=False)
-    kept = [spin, steps, eased, held, muted]
-    before = scenes.playback(kept + [mover, ranged], QUARTERS)
+    kept = [spin, steps, eased, held, muted, mover]
+    before = scenes.playback(kept + [ranged], QUARTERS)
     bpy.context.scene.frame_set(30)
     located = spin.matrix_world.translation.x
     snapshots = {o.name: scenes.snapshot(o.animation_data.action) for o in kept}
-    r = run(kept + [mover])
-    run([ranged], frame_start=10, frame_end=20)
-    after = scenes.playback(kept + [mover, ranged], QUARTERS)
+    r = run(kept)
+    after = scenes.playback(kept + [ranged], QUARTERS)
     for ob, b, a in zip(kept, before, after):
         assert worst_deg(b, a) < 1e-6, ob.name
         assert scenes.snapshot(ob.animation_data.action) == snapshots[ob.name], ob.name
@@ -111,14 +111,19 @@ def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays
     assert spin.matrix_world.translation.x == located and spin.animation_data.nla_tracks[0].strips[0].action
     t = {x["target"]: x for x in r["targets"]}
     assert all(t[o.name]["written_channels"] == 0 for o in kept)
-    assert t["mover"]["segments"]["rebaked_curve"] == 39 and t["mover"]["samples"] == 40
-    assert worst_deg(before[-2], after[-2]) > 0.01  # mended between its keys
+    assert t["mover"]["segments"]["kept"] == 39 and t["mover"]["samples"] == 40
+    r = run([mover], step=0.25)
+    run([ranged], frame_start=10, frame_end=20, step=0.25)
+    after = scenes.playback([mover, ranged], QUARTERS)
+    t = r["targets"][0]
+    assert t["segments"]["rebaked_curve"] == 39 and t["samples"] == 157 and t["subframe"]["max_angle_deg"] < 0.01
+    assert worst_deg(before[-2], after[0]) > 0.01  # mended between its keys
     at_keys = np.isin(QUARTERS, np.arange(1.0, 41.0))
-    assert worst_deg(before[-2][at_keys], after[-2][at_keys]) < 1e-4  # and still through them
+    assert worst_deg(before[-2][at_keys], after[0][at_keys]) < 1e-4  # and still through them
     # a frame range: the rest as it was, its keys bit for bit but for what fcurve.update() recomputes: the
     # AUTO_CLAMPED handles of the keys next to it (9 and 21), by a float's last bit (9e-6 degrees here)
     outside = (QUARTERS <= 10) | (QUARTERS >= 20)
-    assert worst_deg(before[-1][outside], after[-1][outside]) < 1e-4 < worst_deg(before[-1], after[-1])
+    assert worst_deg(before[-1][outside], after[1][outside]) < 1e-4 < worst_deg(before[-1], after[1])
 
 
 # -- NLA strips beneath the action
@@ -422,9 +427,11 @@ def test_the_report_counts_f_curve_points_read_and_written():
     r = run([ob], step=0.5)
     t = r["targets"][0]
     points = sum(len(fc.keyframe_points) for fc in channels.of(ob))
-    # a key at each sample, and a CONSTANT one just before each jump between Euler angle sets
-    holds = sum(kp.co.x % 0.5 != 0 for kp in channels.of(ob)[0].keyframe_points)
-    assert t["key_frames"] == 5 and t["keys_read"] == 15
-    assert t["keys_written"] == t["keys_after"] == points == 3 * (t["samples"] + holds)
+    # a key at each sample (and keys between where a step turns too fast for Blender's cubic, and a
+    # CONSTANT one just before each jump between Euler angle sets), the same frames in every channel
+    keys = [kp.co.x for kp in channels.of(ob)[0].keyframe_points]
+    assert {1 + 0.5 * n for n in range(t["samples"])} <= set(keys)
+    assert t["key_frames"] == 5 and t["keys_read"] == 15 and t["samples"] == 79
+    assert t["keys_written"] == t["keys_after"] == points == 3 * len(keys)
     assert r["totals"]["keys_written"] == points
     json.dumps(r)  # the report is JSON as it is

@@ -1,6 +1,6 @@
 """Run in Blender on a baked .blend: prints RESULT {json} with what the tests check, computed with
 mathutils (an oracle independent of rotblend): per target the rotation the original action shows at
-each baked key frame, against the baked one."""
+each of its key frames, against the baked one."""
 import json
 import os
 import sys
@@ -29,7 +29,8 @@ for ob in bpy.data.objects:
         continue
     baked = ad.action
     original = bpy.data.actions.get(baked.name[:-len(".rotblend")]) if baked.name.endswith(".rotblend") else None
-    frames = sorted({kp.co[0] for fc in channels.of(baked) if "rotation" in fc.data_path for kp in fc.keyframe_points})
+    keyed = original or baked  # the original's key frames: between them a bake may change the motion
+    frames = sorted({kp.co[0] for fc in channels.of(keyed) if "rotation" in fc.data_path for kp in fc.keyframe_points})
     frames = frames[:max_frames]
     worst, steps, sign_flips = {}, {}, 0
     for which, action in (("baked", baked), ("original", original)):

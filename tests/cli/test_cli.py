@@ -9,24 +9,33 @@ from conftest import run_blender, run_cli
 
 
 def test_cmu_bvh_bakes_and_interpolating_scheme_keeps_every_key(tmp_path, data):
+    # keys on every frame, a step of 1: no segment has a sample inside, nothing to write, and it says so
     out, report = str(tmp_path / "cmu.blend"), str(tmp_path / "cmu.json")
     status, text = run_cli("bake", os.path.join(data, "cmu_131_01.bvh"), "-o", out, "--report", report)
+    r = json.load(open(report))
+    assert r["totals"]["keys_written"] == 0 and "31 of 31 targets have nothing to mend" in text
+    # a step of 0.5: each frame baked between its keys
+    status, text = run_cli("bake", os.path.join(data, "cmu_131_01.bvh"), "-o", out, "--report", report,
+                           "--step", "0.5")
     assert "baked 31 targets" in text
     r = json.load(open(report))
     assert r["totals"]["targets"] == 31
-    # keys counted in one unit, F-curve points: 994 frames of three Euler channels, read and written
-    assert all(t["key_frames"] == 994 and t["keys_read"] == 3 * 994 and t["samples"] == 994 for t in r["targets"])
-    assert r["totals"]["keys_read"] == r["totals"]["keys_after"] == 31 * 3 * 994
+    # keys counted in one unit, F-curve points: 994 frames of three Euler channels read
+    assert all(t["key_frames"] == 994 and t["keys_read"] == 3 * 994 and t["samples"] == 1987 for t in r["targets"])
+    assert r["totals"]["keys_read"] == 31 * 3 * 994
     assert f"{31 * 3 * 994:,} keys read, {r['totals']['keys_written']:,} keys written" in text
-    # channels the bake had nothing to change in (end bones that never move) are not rewritten
-    assert 0 < r["totals"]["keys_written"] == sum(t["written_channels"] * 994 for t in r["targets"])
+    # channels the bake had nothing to change in (end bones that never move) are not rewritten; those it
+    # rewrites play the rebake at every 1/16 frame
+    written = [t for t in r["targets"] if t["written_channels"]]
+    assert written and all(t["keys_written"] > 0 and t["subframe"]["max_angle_deg"] < 0.01 for t in written)
+    assert r["totals"]["subframe"]["max_angle_deg"] < 0.01 and "at every 1/16 frame" in text
     assert {t["rotation_mode"] for t in r["targets"]} <= {"ZYX", "ZXY"}
     assert r["options"]["method"] == "geodesic" and r["options"]["scheme"] == "catmull_rom"
-    facts = run_blender("blend_facts.py", "200", blend=out)
+    facts = run_blender("blend_facts.py", "400", blend=out)
     assert facts["actions"]["cmu_131_01"]["fake_user"]  # the original is kept
     ob = facts["objects"]["cmu_131_01"]
     assert ob["action"] == "cmu_131_01.rotblend" and ob["original"] == "cmu_131_01"
-    # keys on every frame and an interpolating scheme: the baked rig shows the original at every key
+    # an interpolating scheme: the baked rig shows the original at every key
     assert max(ob["worst_angle_to_original"].values()) < 1e-5
 
 
@@ -53,7 +62,9 @@ def test_fox_glb_bakes_its_quaternion_keys(tmp_path, data):
     # every segment is either kept as keyed or rebaked, and a rebaked one has a key on every sample
     assert all(sum(t["segments"][k] for k in ("kept", "rebaked_linear", "rebaked_curve")) == t["key_frames"] - 1
                for t in bones)
-    assert all(t["keys_written"] <= 4 * t["samples"] for t in bones)
+    # a key at each sample, and keys between only where a half frame turns too far for Blender's chord
+    assert all(t["keys_written"] <= 4 * 1.5 * t["samples"] for t in bones)
+    assert r["totals"]["subframe"]["max_angle_deg"] < 0.01
     assert sum(t["segments"]["rebaked_linear"] for t in bones) > 0
     facts = run_blender("blend_facts.py", "400", blend=out)
     fox = [o for o in facts["objects"].values() if o["original"]]
@@ -110,7 +121,8 @@ def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra
         # millionth of a segment that its float32 curves hold) are kept as they are
         ratio = t["compare"]["linear_speed_ratio_rebaked"]  # None: no LINEAR segment
         assert ratio is None or ratio == pytest.approx(1.0, abs=1e-4)
-        assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["samples"]
+        # per point: the samples, and 1/16 frame apart between them where a bake would write
+        assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["points"] >= t["samples"]
     facts = run_blender("compare_facts.py", os.path.join(data, name), report,
                         extra[1] if extra[0] == "--bvh-rotate-mode" else "-", extra[3] if "--rekey" in extra else "0")
     for t, f in zip(r["targets"], facts):

@@ -112,8 +112,11 @@ def test_a_sample_budget_instead_of_running_out_of_memory(tmp_path, data):
             match="samples (frames 1-994 every 0.02) would pass the budget of 1,000,000")
     refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
             "--max-samples", "1000", match="budget of 1,000")
+    # and the points between the samples where the played curve is checked count too (8 to a sample here)
+    refused(tmp_path, "bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
+            "--max-samples", "2000", match="samples and points between them, where the played curve is checked")
     status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), "--bones", "Hips", "--step", "0.5",
-                           "--max-samples", "2000")
+                           "--max-samples", "16000")
     assert "baked 1 target" in text and listing(tmp_path) == ["x.blend"]
 
 

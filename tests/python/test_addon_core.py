@@ -90,6 +90,20 @@ def fake_report():
     return report.finish(r, phases)
 
 
+def test_the_worst_instant_played_is_in_the_totals_and_the_line():
+    r = fake_report()
+    r["targets"][0]["subframe"] = {"max_angle_deg": 0.004, "frame": 2.5, "points_per_frame": 16, "bound_deg": 0.01}
+    r["targets"][1]["subframe"] = {"max_angle_deg": 0.0091, "frame": 7.0625, "points_per_frame": 16, "bound_deg": 0.01}
+    r["skipped"] = [{"target": "x", "why": "no action"}]
+    phases = report.Phases()
+    phases.start, phases.last = 10.0, 10.25
+    r = report.finish(r, phases)
+    assert r["totals"]["subframe"] == {"max_angle_deg": 0.0091, "target": "t1", "frame": 7.0625, "points_per_frame": 16}
+    assert report.summary_line(r) == ("rotblend: baked 2 targets, 4 keys read, 24 keys written in 0.25 s; Blender "
+                                      "plays them within 0.0091 degrees of the rebake at every 1/16 frame (worst: t1, "
+                                      "frame 7.0625); 1 skipped: no action")
+
+
 def test_report_lines_and_json(tmp_path):
     r = fake_report()
     assert r["totals"] == {"targets": 2, "keys_read": 4, "keys_written": 24, "keys_after": 4,

@@ -32,8 +32,12 @@ struct Keys {
 // times (N >= 2) strictly increasing, finite; values (N x ch.count()) the channels at those times,
 // continuous (Euler unwrapped, quaternions sign-continuous); fixed (N): samples that must be keys (the
 // first and the last always are). At a fixed key the slope may change (the curve may have a corner
-// there), so its handles are free. tolerance: radians, > 0. Throws InputError on bad input.
+// there), so its handles are free. checks (N, optional): points between the samples, checked like
+// them but never keys (the curve between its samples: a segment must play it there too; where no
+// segment between two neighbouring samples does, the nearest found stays, and max_angle says how far). A
+// quaternion curve never leaves the hemisphere of the samples it passes, nor do its handles that of
+// their keys. tolerance: radians, > 0. Throws InputError on bad input.
 Keys fit(const double* times, const double* values, std::size_t N, const tracks::Channels& ch,
-         const unsigned char* fixed, double tolerance, bool smooth = true);
+         const unsigned char* fixed, double tolerance, bool smooth = true, const unsigned char* checks = nullptr);
 
 }  // namespace rotblend::fit

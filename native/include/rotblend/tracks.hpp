@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "rotblend/euler.hpp"
@@ -90,6 +91,28 @@ struct Channels {
     euler::Order order = euler::Order::XYZ;
     int count() const { return kind == euler ? 3 : 4; }
 };
+
+// The rotation Blender plays for one set of channel values (a quaternion normalized first; a zero one
+// plays as the identity); NaN where a value is not finite (an evaluation overflowed), never a rotation
+// that would pass for one.
+inline Quat played_rotation(const double* v, const Channels& ch) {
+    for (int c = 0; c < ch.count(); ++c)
+        if (!std::isfinite(v[c])) return Quat::Constant(std::numeric_limits<double>::quiet_NaN());
+    switch (ch.kind) {
+        case Channels::quaternion: {
+            const Quat q(v[0], v[1], v[2], v[3]);
+            // the plain norm where it cannot overflow or underflow (the hot path), else the stable one
+            double n = q.norm();
+            if (!(n > 1e-150 && n < 1e150)) n = q.stableNorm();
+            return n > 0.0 ? Quat(q / n) : quat::identity();
+        }
+        case Channels::axis_angle:
+            return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
+        case Channels::euler:
+            break;
+    }
+    return euler::to_quat(Vec3(v[0], v[1], v[2]), ch.order);
+}
 
 // n unit quaternions as the channel values of `ch`, each continuous with the previous (Euler angles
 // and axis-angle the equivalent closest to it, quaternions the sign closer to it), the first with
