@@ -13,6 +13,10 @@ echo "== bake against bpy.ops.nla.bake"
 blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- "$@" 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
 echo "== a large rig: 300 bones keyed on every frame of 2,000 (open, bake, compare with its plot)"
 blender -b --factory-startup --python tests/bench/large_rig.py -- --profile 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
+echo "== smooth at every instant: Blender against the rebake, and the keys' playback between samples"
+for timing in keys scheme; do
+  blender -b --factory-startup --python tests/bench/smoothness.py -- --timing "$timing" 2>&1 | grep -E "^(\||Blender [0-9])"
+done
 echo "== editable bakes: keys and error at a tolerance"
 blender -b --factory-startup --python tests/bench/fit_keys.py -- 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
 if command -v xvfb-run >/dev/null; then

@@ -48,6 +48,7 @@ class Plan:
     user: object  # what plays the action: the AnimData (the active action) or an NLA strip (fcurves.py)
     fine: object = None  # (S,) bool: samples that are points between the samples, where the played curve is
     #                      checked, not keys of a bake with a key every step (None: there are none)
+    velocities: object = None  # (K, 3) where the rebake continues a kept segment's motion (junction_velocities)
 
     @property
     def sample_count(self):
@@ -92,11 +93,16 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
 
 
 def blender_timing(native, target, channel_values, frames, samples, path, values, timed, scheme_speeds, cyclic,
-                   short):
+                   short, key_speeds=None, long_way=None):
     """Blender's progress through each timed segment at the samples, read at warped times so that the
-    rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps). path,
-    values: Blender's playback read so far (every key frame among them, and every sample but the points
-    between them); its rate at the keys is read just next to them."""
+    rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps): at a key
+    where a kept segment meets it, the speed Blender plays there (`key_speeds`, junction_velocities;
+    NaN elsewhere). A segment Blender plays the long way
+    (`long_way` (K-1,): quaternion keys of the other sign, which the rebake mends) is timed by the
+    scheme, not by the spin Blender plays (nor by its channels' easing, which that spin shapes too),
+    warped so that it meets the segments on either side at their speeds. path, values: Blender's
+    playback read so far (every key frame among them, and every sample but the points between them);
+    its rate at the keys is read just next to them."""
     mode = target.rotation_mode
 
     def read_also(have, have_values, wanted):
@@ -104,15 +110,60 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
         at, v = channel_values.also(have, have_values, wanted)
         return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
 
+    def progress(at, reading):  # Blender's, but the scheme's own along a long way: the time
+        if long_way is None or not long_way.any():
+            return reading["path_progress"]
+        seg = np.clip(segments.segment_of(frames, at), 0, len(frames) - 2)
+        time = (at - frames[seg]) / np.diff(frames)[seg]
+        return np.where(long_way[seg] & (at < frames[-1]), time, reading["path_progress"])
+
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
-    slopes = segments.key_rate_warps(frames, at, reading["path_progress"], timed, reading["key_speed"],
-                                     scheme_speeds, cyclic)
+    speed = reading["key_speed"]
+    if long_way is not None and long_way.any():  # the other side's speed, where one side spins the long way
+        into, out = (np.linalg.norm(reading[f"velocity_{n}"], axis=1) for n in ("into", "out"))
+        before, after = np.r_[False, long_way], np.r_[long_way, False]
+        other = np.where(before & ~after, out, np.where(after & ~before, into, np.nan))
+        speed = np.where(np.isfinite(other), other, speed)  # at the track's ends there is no other side
+    if key_speeds is not None:
+        speed = np.where(np.isfinite(key_speeds), key_speeds, speed)
+    slopes = segments.key_rate_warps(frames, at, progress(at, reading), timed, speed, scheme_speeds, cyclic)
     if (slopes == 1).all() and frames_mod.member(samples, at).all():
-        return reading["path_progress"][np.searchsorted(at, samples)]
+        return progress(at, reading)[np.searchsorted(at, samples)]
     warped = segments.warped_times(frames, samples, slopes, timed)
     keys = np.searchsorted(path, frames)
     at, reading = read_also(frames, values[keys], warped)
-    return reading["path_progress"][np.searchsorted(at, warped)]
+    return progress(at, reading)[np.searchsorted(at, warped)]
+
+
+def junction_velocities(native, target, channel_values, frames, codes, as_blender, short, natural):
+    """Where a segment Blender plays on meets a rebaked curve, at their key: (K, 3) the velocity the
+    rebake takes there (rotblend.resample's velocities): the direction Blender's motion has on the side
+    it plays, at the scheme's own speed there (`natural`, scheme_speeds without velocities: a cubic's
+    tangent shapes its path, Blender's eased speed would bend it); and (K,) Blender's speed there, which
+    the timing then meets (blender_timing): C1 across the key. NaN elsewhere, and where Blender stands
+    still there (no direction to take; the timing meets it at rest). (None, None) where there is no such
+    key. Read from Blender's playback 1/64 and 1/32 frame from the key (second order)."""
+    kept = as_blender & (codes != segments.STILL)
+    curve = ~as_blender & (codes == segments.CURVE)
+    into, out = np.zeros(len(frames), bool), np.zeros(len(frames), bool)
+    into[1:-1], out[1:-1] = kept[:-1] & curve[1:], curve[:-1] & kept[1:]
+    if not (into.any() or out.any()):
+        return None, None
+    h = np.diff(frames)
+    d_in, d_out = np.minimum(1 / 64, h[:-1] / 4)[into[1:-1]], np.minimum(1 / 64, h[1:] / 4)[out[1:-1]]
+    near = frames_mod.union(frames, frames[into] - d_in, frames[into] - 2 * d_in, frames[out] + d_out,
+                            frames[out] + 2 * d_out)
+    values = channel_values.at(near)
+    r = native.read_playback(frames, near, channel_quats(native, target.rotation_mode, values), values,
+                             short_turns=short)
+    v = np.full((len(frames), 3), np.nan)
+    v[into], v[out] = r["velocity_into"][into], r["velocity_out"][out]
+    speed = np.linalg.norm(v, axis=1)
+    own = np.where(into, natural[:, 1], natural[:, 0])  # the run's own speed out of, into the key
+    moving = (into | out) & (speed > 1e-9) & np.isfinite(own)
+    v[~moving] = np.nan
+    v[moving] *= (own[moving] / speed[moving])[:, None]
+    return v, np.where(into | out, speed, np.nan)
 
 
 def cycles(target, prop, curves):
@@ -207,9 +258,19 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # where a quaternion key is stored with the other sign (Blender's long way, which that key's sign mends)
     shared = np.all([frames_mod.member(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     ends_kept = shared[:-1] & shared[1:] & (not options.bake_modifiers)
-    keep |= segments.bare_segments(frames, samples) & ends_kept & ~(short & segments.sign_flips(values))
+    bare = segments.bare_segments(frames, samples) & ends_kept & ~(short & segments.sign_flips(values)) & ~keep
+    keep |= bare
     as_blender = keep.copy()
     keep &= ends_kept | ~inside
+    # to the scheme a kept curve is a neighbour, as one beyond the range is; where it meets a rebaked
+    # curve, the rebake continues its motion
+    codes[bare & (codes == segments.CURVE)] = segments.LINE
+    timed_by_blender &= ~bare
+    speeds = dict(method=options.method, scheme=options.scheme, knots=options.knots, order=order,
+                  turns=reading["turns"], kinds=codes, cyclic=cyclic)
+    velocities, junction_speeds = junction_velocities(native, target, channel_values, frames, codes,
+                                                      as_blender | ~inside, short,
+                                                      native.scheme_speeds(frames, key_quats, **speeds))
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
     alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
     if alone and not keep.all():
@@ -245,16 +306,18 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         samples = points
     # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
     if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
+        if fine is not None:  # Blender's path as finely as the timing will be read: one arc length for both
+            path, path_values = frames_mod.merged(path, path_values, probes, probe_values)
         timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
-                               native.scheme_speeds(frames, key_quats, method=options.method, scheme=options.scheme,
-                                                    knots=options.knots, order=order, turns=reading["turns"],
-                                                    kinds=codes, cyclic=cyclic), cyclic, short)
+                               native.scheme_speeds(frames, key_quats, velocities=velocities, **speeds),
+                               cyclic, short, junction_speeds, short & segments.sign_flips(values))
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, timing, use_arc,
                                         timed_by_blender)
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 blender_quats, order, bits, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
-                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user, fine)
+                frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user, fine,
+                velocities)
 
 
 @dataclass
@@ -638,7 +701,9 @@ def resample(native, plans, options):
         np.vstack([p.key_quats for p in plans]), offsets, np.concatenate([p.samples for p in plans]),
         method=options.method, scheme=options.scheme, knots=options.knots, order=[p.order for p in plans],
         turns=np.vstack([p.turns for p in plans]), kinds=np.concatenate([p.kinds for p in plans]),
-        progress=np.concatenate([p.progress for p in plans]), cyclic=[p.cyclic for p in plans])
+        progress=np.concatenate([p.progress for p in plans]), cyclic=[p.cyclic for p in plans],
+        velocities=None if all(p.velocities is None for p in plans) else np.vstack(
+            [p.velocities if p.velocities is not None else np.full((len(p.key_frames), 3), np.nan) for p in plans]))
     out = []
     for n, p in enumerate(plans):
         r = q[offsets[n]: offsets[n + 1]]

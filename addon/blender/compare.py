@@ -75,19 +75,41 @@ def linear_only(plan, ratios):
     return np.where(segments.kind_is(plan.kind_bits, "linear")[:len(ratios)], ratios, np.nan)
 
 
+ROUGHER = 1.05, 0.01  # a rebake is rougher than Blender past this factor and margin (degrees per frame)
+
+
+def rougher(plan, m):
+    """Where the rebake plays rougher than Blender where it changes Blender's playback: the key frames
+    whose corner (the turn of the angular velocity across the key, over intervals 1/16 frame long) is
+    sharper, and the segments (their first key frame) whose largest acceleration is larger."""
+    changed = ~np.asarray(plan.as_blender, bool)
+    at_key = np.zeros(len(plan.key_frames), bool)
+    at_key[:-1] |= changed
+    at_key[1:] |= changed
+    factor, margin = ROUGHER
+    with np.errstate(invalid="ignore"):
+        corner = at_key & (np.asarray(m["corners_rebaked"]) > factor * np.asarray(m["corners_blender"]) + margin)
+        accel = changed & (m["speed_rebaked"]["segment_acceleration"] >
+                           factor * m["speed_blender"]["segment_acceleration"] + margin)
+    return plan.key_frames[corner].tolist(), plan.key_frames[:-1][accel].tolist()
+
+
 def summary(plan, m):
     """The numbers a person reads first (what the panel's table and the bake report show). Each is
     better smaller, except the deviation, which says how much the bake changes."""
     def r6(x):
         return round(float(x), 6)
+    corners_at, segments_at = rougher(plan, m)
     return {
         "max_deviation_deg": r6(m["deviation"]["max"]),
         "frame_of_max_deviation": float(m["deviation"]["frame_of_max"]),
         "mean_deviation_deg": r6(m["deviation"]["mean"]),
         "max_corner_blender": _worst(m["corners_blender"]),
         "max_corner_rebaked": _worst(m["corners_rebaked"]),
-        "max_acceleration_blender": r6(m["speed_blender"]["max_acceleration"]),
-        "max_acceleration_rebaked": r6(m["speed_rebaked"]["max_acceleration"]),
+        "max_acceleration_blender": r6(np.max(m["speed_blender"]["segment_acceleration"], initial=0.0)),
+        "max_acceleration_rebaked": r6(np.max(m["speed_rebaked"]["segment_acceleration"], initial=0.0)),
+        "rougher_corners_at": corners_at,
+        "rougher_acceleration_at": segments_at,
         "hold_drift_blender_deg": _worst(m["hold_drift_blender"]),
         "hold_drift_rebaked_deg": _worst(m["hold_drift_rebaked"]),
         "linear_speed_ratio_blender": _worst(linear_only(plan, m["speed_blender"]["segment_ratio"])),
@@ -115,6 +137,8 @@ def series(plan, m):
         "hold_drift_rebaked_deg": m["hold_drift_rebaked"],
         "corners_blender_deg_per_frame": m["corners_blender"],
         "corners_rebaked_deg_per_frame": m["corners_rebaked"],
+        "segment_acceleration_blender": m["speed_blender"]["segment_acceleration"],
+        "segment_acceleration_rebaked": m["speed_rebaked"]["segment_acceleration"],
         "key_fidelity_blender_deg": m["key_fidelity_blender"],
         "key_fidelity_rebaked_deg": m["key_fidelity_rebaked"],
         "long_way_segments_at": m.get("long_way_segments", ()),

@@ -25,6 +25,18 @@ def member(frames, of):
     return of[i] == frames
 
 
+def merged(frames, values, more, more_values, apart=1e-9):
+    """The sorted frames and `more` (sorted) as one, with their rows of values, but for those of `more`
+    within `apart` of one of `frames` (the same frame by other arithmetic)."""
+    if not len(more):
+        return frames, values
+    i = np.clip(np.searchsorted(frames, more), 1, len(frames) - 1) if len(frames) > 1 else np.zeros(len(more), int)
+    near = np.minimum(np.abs(frames[i] - more), np.abs(frames[np.maximum(i - 1, 0)] - more)) <= apart
+    more, more_values = more[~near], more_values[~near]
+    where = np.searchsorted(frames, more)
+    return np.insert(frames, where, more), np.insert(values, where, more_values, axis=0)
+
+
 def search(of, frames, shift, side="left"):
     """np.searchsorted(of, frames + shift, side), without the search where frames are the sorted `of`
     itself, more than |shift| apart (keys on every frame): there each frame's own index (the next one

@@ -75,20 +75,23 @@ def summary_line(report):
 
 def compare_lines(report, count=10):
     """A short table: per target, Blender's worst deviation from the rebake, then what a smaller value
-    makes better, Blender's and the rebake's: the sharpest corner at a key, the largest acceleration,
-    the drift during holds, and Blender's long-way segments."""
+    makes better, Blender's and the rebake's: the sharpest corner at a key, the largest acceleration
+    inside a segment, the drift during holds; Blender's long-way segments, and how many keys and
+    segments the rebake plays rougher than Blender where it changes it (compare.rougher)."""
     def num(x, width, fmt=".2f"):
         return f"{'-' if x is None else format(x, fmt):>{width}}"
     lines = [f"{'target':36} {'max dev':>8} {'at':>7} {'corner':>7} {'->':>2} {'rebaked':>7} "
-             f"{'accel':>7} {'->':>2} {'rebaked':>7} {'hold':>6} {'->':>2} {'rebaked':>7} {'long way':>8}",
+             f"{'accel':>7} {'->':>2} {'rebaked':>7} {'hold':>6} {'->':>2} {'rebaked':>7} {'long way':>8} "
+             f"{'rougher':>7}",
              f"{'':36} {'(deg)':>8} {'(frame)':>7} {'(deg/frame)':>18} {'(deg/frame^2)':>18} {'(drift, deg)':>17}"]
     for t in sorted(report["targets"], key=lambda t: -t["compare"]["max_deviation_deg"])[:count]:
         c = t["compare"]
+        worse = len(c.get("rougher_corners_at", ())) + len(c.get("rougher_acceleration_at", ()))
         lines.append(f"{t['target'][:36]:36} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
                      f"{num(c['max_corner_blender'], 7)} {'->':>2} {num(c['max_corner_rebaked'], 7)} "
                      f"{num(c['max_acceleration_blender'], 7)} {'->':>2} {num(c['max_acceleration_rebaked'], 7)} "
                      f"{num(c['hold_drift_blender_deg'], 6)} {'->':>2} {num(c['hold_drift_rebaked_deg'], 7)} "
-                     f"{c['long_way_segments']:8d}")
+                     f"{c['long_way_segments']:8d} {worse:7d}")
     more = len(report["targets"]) - count
     if more > 0:
         lines.append(f"... and {more} more")

@@ -262,9 +262,23 @@ def probe_frames(samples, frames, written, per_frame=SUBFRAMES):
     """The frames strictly between neighbouring samples inside each `written` segment ((K-1,) bool)
     where the played curve is read and checked: each interval cut into max(2, ceil(h * per_frame))
     equal parts, so that no two points are more than 1 / per_frame frame apart and every interval has
-    its middle. samples: sorted, every key frame among them."""
+    its middle; and where a written segment meets one that is not, points 1 / per_frame and 2 / per_frame
+    frame into that one, so that the corner at their key is measured alike on both sides. samples:
+    sorted, every key frame among them."""
     if not written.any() or len(samples) < 2:
         return samples[:0]
+    d = 1.0 / per_frame
+    h = np.diff(frames)
+    k = np.arange(1, len(frames) - 1)
+    before = k[written[k] & ~written[k - 1] & (h[k - 1] > 3 * d)]  # into the segment before key k
+    after = k[written[k - 1] & ~written[k] & (h[k] > 3 * d)]  # into the segment after it
+    beside = union(frames[before] - d, frames[before] - 2 * d, frames[after] + d, frames[after] + 2 * d)
+    beside = beside[~member(beside, samples)]
+    return union(_between(samples, frames, written, per_frame), beside)
+
+
+def _between(samples, frames, written, per_frame):
+    """probe_frames' points between neighbouring samples of the written segments."""
     seg = np.clip(segment_of(frames, samples[:-1]), 0, len(frames) - 2)
     lo, hi = samples[:-1], samples[1:]
     use = written[seg] & (lo >= frames[0]) & (hi <= frames[-1])

@@ -141,14 +141,19 @@ std::pair<Array, Array> key_arrays(const py::handle& key_times, const py::handle
 // The optional intent arrays of a track or of many end to end: turns (segments, 3), kinds
 // (segments,) of kind codes or names, progress (samples,). `keep` holds the converted arrays.
 struct IntentArrays {
-    Array turns, progress;
+    Array turns, progress, velocities;
     py::array_t<int, py::array::c_style | py::array::forcecast> kinds;
     std::vector<unsigned char> cyclic;
     rotblend::Intent intent;
 };
 
 void read_intent(IntentArrays& ia, const py::object& turns, const py::object& kinds, const py::object& progress,
-                 const py::object& cyclic, py::ssize_t segments, py::ssize_t samples, py::ssize_t tracks) {
+                 const py::object& cyclic, py::ssize_t segments, py::ssize_t samples, py::ssize_t tracks,
+                 const py::object& velocities = py::none()) {
+    if (!velocities.is_none()) {
+        ia.velocities = as_array(velocities, "velocities", {segments + tracks, 3});
+        ia.intent.velocities = ia.velocities.data();
+    }
     if (!cyclic.is_none()) {
         if (py::isinstance<py::bool_>(cyclic)) {
             ia.cyclic.assign(static_cast<std::size_t>(tracks), cyclic.cast<bool>());
@@ -218,13 +223,14 @@ py::array_t<double> rows_array(py::ssize_t rows, py::ssize_t cols) {
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
                              const std::string& order, const py::object& turns, const py::object& kinds,
-                             const py::object& progress, const py::object& cyclic) {
+                             const py::object& progress, const py::object& cyclic, const py::object& velocities) {
     const rotblend::Options o = options(method, scheme, knots, order);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
     IntentArrays ia;
-    read_intent(ia, turns, kinds, progress, cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0), 1);
+    read_intent(ia, turns, kinds, progress, cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), st.shape(0), 1,
+                velocities);
     py::array_t<double> out = rows_array(static_cast<py::ssize_t>(S), 4);
     double* o_ptr = out.mutable_data();
     {
@@ -259,7 +265,7 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
                                   const std::string& knots, const py::object& order, unsigned threads,
                                   const py::object& turns, const py::object& kinds, const py::object& progress,
-                                  const py::object& cyclic) {
+                                  const py::object& cyclic, const py::object& velocities) {
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
@@ -287,7 +293,7 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
     }
     IntentArrays ia;
     read_intent(ia, turns, kinds, progress, cyclic, kt.shape(0) - static_cast<py::ssize_t>(tracks), st.shape(0),
-                static_cast<py::ssize_t>(tracks));
+                static_cast<py::ssize_t>(tracks), velocities);
     py::array_t<double> out = rows_array(st.shape(0), 4);
     double* o_ptr = out.mutable_data();
     {
@@ -354,6 +360,7 @@ py::dict speed_dict(rotblend::metrics::Speed&& sp, const double* key_frames) {
     d["per_interval"] = to_numpy(std::move(sp.per_interval));
     d["max_acceleration"] = sp.max_acceleration;
     d["segment_ratio"] = to_numpy(std::move(sp.segment_ratio));
+    d["segment_acceleration"] = to_numpy(std::move(sp.segment_acceleration));
     d["worst_segment_ratio"] = sp.worst_segment_ratio;
     d["worst_segment_frame"] = worst_frame;
     return d;
@@ -527,12 +534,13 @@ std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool a
 
 py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
                                   const std::string& scheme, const std::string& knots, const std::string& order,
-                                  const py::object& turns, const py::object& kinds, const py::object& cyclic) {
+                                  const py::object& turns, const py::object& kinds, const py::object& cyclic,
+                                  const py::object& velocities) {
     const rotblend::Options o = options(method, scheme, knots, order);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const auto K = static_cast<std::size_t>(kt.shape(0));
     IntentArrays ia;
-    read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1);
+    read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1, velocities);
     py::array_t<double> out({kt.shape(0), py::ssize_t{2}});
     rotblend::scheme_speeds(kt.data(), kq.data(), K, o, ia.intent, out.mutable_data());
     return out;
@@ -591,6 +599,12 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     d["chord_progress"] = to_numpy(std::move(r.chord_progress));
     d["path_progress"] = to_numpy(std::move(r.path_progress));
     d["key_speed"] = to_numpy(std::move(r.key_speed));
+    for (auto [name, v] : {std::pair<const char*, std::vector<double>*>{"velocity_into", &r.velocity_into},
+                           {"velocity_out", &r.velocity_out}}) {
+        py::array_t<double> a({static_cast<py::ssize_t>(K), py::ssize_t{3}});
+        std::copy(v->begin(), v->end(), a.mutable_data());
+        d[name] = a;
+    }
     return d;
 }
 
@@ -901,6 +915,7 @@ frames (S,) increasing; blender_quats, rebaked_quats (S, 4), any non-zero norm (
 Blender normalizes when it builds the matrix); key_frames (K,) increasing. Returns a dict:
 deviation {per_frame, max, mean, frame_of_max}; speed_blender and speed_rebaked {per_interval (degrees
 per frame), max_acceleration, segment_ratio (max/min speed per key segment, 1 = constant),
+segment_acceleration (the largest acceleration inside each key segment, its keys' corners apart),
 worst_segment_ratio, worst_segment_frame}; and where given: key_fidelity_blender / _rebaked (angle at
 each key to key_quats), min_norm of raw_quats (S, 4), long_way_segments (key frames k whose raw keys
 k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees);
@@ -925,7 +940,7 @@ Returns a PendingComparisons: its result() is the list of compare's dicts.)");
     m.def("resample", &resample, py::arg("key_times"), py::arg("key_quats"), py::arg("sample_times"),
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
-          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(),
+          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(),
           R"(Rotations between keys, blended properly.
 
 key_times (K,) strictly increasing frames; key_quats (K, 4) (w, x, y, z), any non-zero norm and sign;
@@ -937,7 +952,10 @@ What the animator meant, each optional: turns (K-1, 3) rotation vectors, key k t
 angle (default: the short way); kinds (K-1,) 'curve', 'linear' or 'constant' (or codes 0, 1, 2;
 default curve; equal keys with no turn hold); progress (S,) the fraction of its segment each sample
 has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback);
-cyclic: the keys loop (the last key is the first again): tangents wrap around the seam.
+cyclic: the keys loop (the last key is the first again): tangents wrap around the seam;
+velocities (K, 3) the angular velocity (radians per frame, the key's own frame) a run of curve
+segments starts or ends with at a key where it meets another kind (C1 with a segment kept as Blender
+plays it), NaN rows where free (catmull_rom, squad and c2 take it; bspline does not).
 The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
     m.def("fit_keys", &fit_keys, py::arg("times"), py::arg("values"), py::arg("mode"), py::arg("fixed") = py::none(),
@@ -998,10 +1016,13 @@ segment's, counted back where the channels move back along their chord beyond a 
 returning): Blender's timing. All NaN
 outside the keys, at the last key and where undefined; at a key a path frame starts the next segment (0);
 key_speed (K,) Blender's angular speed at each key, radians per frame, from the path frames next to
-it (add frames close to the keys for a close reading).)");
+it (add frames close to the keys for a close reading); velocity_into, velocity_out (K, 3) its angular
+velocity at each key on each side (radians per frame, the key's own frame), from the two path frames
+next to it there, NaN where there is none.)");
     m.def("scheme_speeds", &scheme_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
+          py::arg("velocities") = py::none(),
           R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
 each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
 segment on that side.)");
@@ -1009,11 +1030,11 @@ segment on that side.)");
           py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("threads") = 0, py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
-          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(),
+          py::arg("progress") = py::none(), py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(),
           R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
 threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
 sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track; turns
-and kinds have K_n - 1 rows per track, progress one per sample, end to end; cyclic one flag for
-all or one per track.
+and kinds have K_n - 1 rows per track, velocities K_n, progress one per sample, end to end; cyclic
+one flag for all or one per track.
 Returns (len(sample_times), 4).)");
 }

@@ -48,7 +48,7 @@ Speed speed(const double* frames, const double* quats, std::size_t S, const doub
     }
     // intervals [frames[s], frames[s+1]] that lie inside key segment [key_frames[k], key_frames[k+1]]
     const double eps = 1e-9;
-    if (K >= 2) out.segment_ratio.assign(K - 1, 0.0);
+    if (K >= 2) out.segment_ratio.assign(K - 1, 0.0), out.segment_acceleration.assign(K - 1, 0.0);
     std::size_t s = 0;
     for (std::size_t k = 0; k + 1 < K; ++k) {
         double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
@@ -57,6 +57,9 @@ Speed speed(const double* frames, const double* quats, std::size_t S, const doub
         for (; n + 1 < S && frames[n + 1] <= key_frames[k + 1] + eps; ++n, ++count) {
             lo = std::min(lo, out.per_interval[n]);
             hi = std::max(hi, out.per_interval[n]);
+            if (count)  // the pair of intervals n - 1, n: both inside the segment
+                out.segment_acceleration[k] = std::max(out.segment_acceleration[k],
+                    std::abs(out.per_interval[n] - out.per_interval[n - 1]) / (0.5 * (frames[n + 1] - frames[n - 1])));
         }
         if (count == 0) continue;
         const double ratio = hi < Speed::still ? 1.0 : hi / std::max(lo, Speed::still);
@@ -115,12 +118,20 @@ std::vector<double> corners(const double* frames, const double* quats, std::size
                             std::size_t K) {
     using quat::Quat;
     std::vector<double> out(K, std::numeric_limits<double>::quiet_NaN());
-    auto velocity = [&](std::size_t a, std::size_t b) {  // body frame of a (= of b: the axis is its own)
-        const Quat rel = quat::mul(quat::conjugate(Eigen::Map<const Quat>(quats + 4 * a)), Eigen::Map<const Quat>(quats + 4 * b));
-        return so3::Vec3(quat::to_rotvec(rel) / (frames[b] - frames[a]));
+    // the angular velocity at key sample s (its body frame) from samples on one side of it (dir -1 or
+    // +1) inside the segment there, up to the frame `limit`: from two of them to second order (r(t) =
+    // log(q_s^-1 q(t)) = w t + c t^2 through both), from one the chord's
+    auto velocity = [&](std::size_t s, int dir, double limit) {
+        const Quat key = quat::conjugate(Eigen::Map<const Quat>(quats + 4 * s));
+        auto r = [&](std::size_t n) { return so3::Vec3(quat::to_rotvec(quat::mul(key, Eigen::Map<const Quat>(quats + 4 * n)))); };
+        const std::size_t s1 = dir > 0 ? s + 1 : s - 1;
+        const double t1 = frames[s1] - frames[s];
+        const bool two = dir > 0 ? s + 2 < S && frames[s + 2] <= limit : s >= 2 && frames[s - 2] >= limit;
+        if (!two) return so3::Vec3(r(s1) / t1);
+        const std::size_t s2 = dir > 0 ? s + 2 : s - 2;
+        const double t2 = frames[s2] - frames[s];
+        return so3::Vec3((r(s1) * (t2 * t2) - r(s2) * (t1 * t1)) / (t1 * t2 * (t2 - t1)));
     };
-    so3::Vec3 after = so3::Vec3::Zero();  // the velocity out of the key before, at sample `after_at`
-    std::size_t after_at = S;
     for (std::size_t k = 0, s = 0; k < K; ++k) {
         while (s < S && frames[s] < key_frames[k]) ++s;
         if (s == S || frames[s] != key_frames[k]) continue;
@@ -128,10 +139,9 @@ std::vector<double> corners(const double* frames, const double* quats, std::size
             out[k] = 0.0;
             continue;
         }
-        // keys on neighbouring samples share the interval between them: its velocity is taken once
-        const so3::Vec3 before = after_at + 1 == s ? after : velocity(s - 1, s);
-        after = velocity(s, s + 1), after_at = s;
-        out[k] = degrees_per_radian * (after - before).norm();
+        const double before = k > 0 ? key_frames[k - 1] : -std::numeric_limits<double>::infinity();
+        const double after = k + 1 < K ? key_frames[k + 1] : std::numeric_limits<double>::infinity();
+        out[k] = degrees_per_radian * (velocity(s, 1, after) - velocity(s, -1, before)).norm();
     }
     return out;
 }

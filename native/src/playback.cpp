@@ -92,6 +92,37 @@ std::vector<char> coarse_segments(const double* kt, std::size_t K, const double*
     return coarse_of(normalized(pq, P), key_path_frames(kt, K, pt, P));
 }
 
+namespace {
+
+// The arcs of the steps a..b of a path (arc[i]: from path frame a + i - 1 to a + i; arc[0] = 0), from
+// their chords (step[p]: the angle from p - 1 to p) and the chords over two steps (skip[p]: from p - 1
+// to p + 1). Where a smooth path curves (kappa its curvature on the sphere) a chord s falls short of
+// its arc by kappa^2 s^3 / 24; three frames say kappa^2 = 8 (s1 + s2 - c) / (s1 s2 (s1 + s2)). Each
+// step takes the mean of the estimates at its ends inside the segment, where the path bends as an arc
+// does (kappa s below sqrt 2: a sharper turn, a reversal, is none); the others stay chords.
+void arc_length(const std::vector<double>& step, const std::vector<double>& skip, std::size_t a, std::size_t b,
+                std::vector<double>& arc) {
+    arc.assign(b - a + 1, 0.0);
+    auto curvature2 = [&](std::size_t p) {  // at inner frame p of the segment, or NaN
+        const double s1 = step[p], s2 = step[p + 1], c = skip[p];
+        // steps of very unlike lengths (a frame read next to a key) say little: rounding in the short one
+        if (!(s1 > 1e-12 && s2 > 1e-12 && std::min(s1, s2) > 0.05 * std::max(s1, s2)))
+            return std::numeric_limits<double>::quiet_NaN();
+        const double k2 = std::max(0.0, 8.0 * (s1 + s2 - c) / (s1 * s2 * (s1 + s2)));
+        return k2 * std::max(s1, s2) * std::max(s1, s2) < 2.0 ? k2 : std::numeric_limits<double>::quiet_NaN();
+    };
+    double before = std::numeric_limits<double>::quiet_NaN();  // the estimate at the step's first frame
+    for (std::size_t p = a + 1; p <= b; ++p) {
+        const double after = p < b ? curvature2(p) : std::numeric_limits<double>::quiet_NaN();
+        const double k2 = std::isnan(before) ? after : std::isnan(after) ? before : 0.5 * (before + after);
+        const double s = step[p];
+        arc[p - a] = std::isnan(k2) ? s : s * (1.0 + k2 * s * s / 24.0);
+        before = after;
+    }
+}
+
+}  // namespace
+
 Reading read(const double* kt, std::size_t K, const double* pt, const double* pq, const double* pc, std::size_t C,
              std::size_t P, bool short_turns) {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -111,10 +142,28 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     const std::vector<Quat> units = normalized(pq, P);
     r.coarse = coarse_of(units, at);
     // step[p]: the angle from path frame p - 1 to p (metrics::rotation_angles, in bulk)
-    std::vector<double> step(P, 0.0);
+    std::vector<double> step(P, 0.0), skip(P, 0.0);  // skip[p]: the angle from p - 1 to p + 1
     if (P > 1) metrics::rotation_angles(units[0].data(), units[1].data(), P - 1, step.data() + 1);
+    if (P > 2) metrics::rotation_angles(units[0].data(), units[2].data(), P - 2, skip.data() + 1);
     r.key_speed.assign(K, 0.0);
+    r.velocity_into.assign(3 * K, nan), r.velocity_out.assign(3 * K, nan);
     for (std::size_t k = 0; k < K; ++k) {
+        // r(t) = log(key^-1 q(t)) = w t + c t^2 through the two path frames on one side, in the segment
+        const std::size_t s = at[k];
+        auto velocity = [&](std::size_t s1, std::size_t s2, bool two, double* out) {
+            const Quat key = quat::conjugate(units[s]);
+            const Vec3 r1 = quat::to_rotvec(quat::mul(key, units[s1]));
+            const double t1 = pt[s1] - pt[s];
+            Vec3 v = r1 / t1;
+            if (two) {
+                const double t2 = pt[s2] - pt[s];
+                v = (r1 * (t2 * t2) - quat::to_rotvec(quat::mul(key, units[s2])) * (t1 * t1)) / (t1 * t2 * (t2 - t1));
+            }
+            Eigen::Map<Vec3> to(out);
+            to = v;
+        };
+        if (k > 0 && s > at[k - 1]) velocity(s - 1, s - 2, s >= 2 && s - 2 >= at[k - 1], &r.velocity_into[3 * k]);
+        if (k + 1 < K && s < at[k + 1]) velocity(s + 1, s + 2, s + 2 <= at[k + 1], &r.velocity_out[3 * k]);
         double sum = 0.0;
         int sides = 0;
         if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1]))
@@ -126,7 +175,7 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     detail::in_chunks(segs, std::max<std::size_t>(1, segs * 1024 / std::max<std::size_t>(P, 1)),
                       [&](std::size_t first, std::size_t last) {
         std::vector<Vec3> rv;  // per segment, reused
-        std::vector<double> travelled;
+        std::vector<double> travelled, arc;
         for (std::size_t k = first; k < last; ++k) {
             const std::size_t a = at[k], b = at[k + 1];
             follow(units, a, b, rv, r.tracked[k]);
@@ -156,13 +205,17 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
                 }
             // the angle travelled, counted back where the channels go back along their chord beyond a key
             // (an overshoot returning, an anticipation): between the keys a path that turns aside while
-            // some channels already settle still moves on
+            // some channels already settle still moves on. Each step is the arc, not its chord: the chord
+            // of a path that curves falls short of it by kappa^2 s^3 / 24 (kappa its curvature on the
+            // sphere), and the chord over two steps says how much (arc_length), so that a path read a
+            // frame apart gives the timing one read finely gives
+            arc_length(step, skip, a, b, arc);
             travelled.assign(b - a + 1, 0.0);
             for (std::size_t p = a + 1; p <= b; ++p) {
                 const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
                 const double now = p == b ? 1.0 : r.chord_progress[p];
                 const bool back = now < before && (before > 1.0 || now < 0.0);
-                travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * step[p];
+                travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * arc[p - a];
             }
             if (travelled.back() > 0.0)
                 for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();

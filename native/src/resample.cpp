@@ -97,9 +97,9 @@ struct Track {
 
 // How a run of curve segments starts or ends: at the track's end (phantom keys continue the end
 // segment), at a step or hold (zero angular velocity), next to a linear segment (its far key is the
-// neighbour), or at the seam of a cycle (the neighbour is the key across the seam: the last segment
-// continues into the first).
-enum class End { natural, still, neighbour, wrap };
+// neighbour), at the seam of a cycle (the neighbour is the key across the seam: the last segment
+// continues into the first), or with a given angular velocity (Intent::velocities).
+enum class End { natural, still, neighbour, wrap, velocity };
 
 // The keys of one run (track keys a .. b, b > a: a one-key track never gets here), with their knots
 // and the phantom keys past both ends.
@@ -107,7 +107,10 @@ enum class End { natural, still, neighbour, wrap };
 // for knots.
 class Keys {
 public:
-    Keys(const Track& tr, std::size_t a, std::size_t b, const Options& o, End start, End end)
+    // velocity_start, velocity_end: with End::velocity there, the angular velocity (radians per frame,
+    // the key's frame) the run starts or ends with
+    Keys(const Track& tr, std::size_t a, std::size_t b, const Options& o, End start, End end,
+         const Vec3& velocity_start = Vec3::Zero(), const Vec3& velocity_end = Vec3::Zero())
         : K(b - a + 1), t(tr.t.data() + a), start_end(start), end_end(end), knot_(K + 4), q_(K + 2), w_(K + 1) {
         const std::vector<double>& kn = o.knots == Knots::time ? tr.t : tr.uniform;
         for (std::size_t k = 0; k < K; ++k) {
@@ -117,8 +120,8 @@ public:
         }
         const bool bspline = o.scheme == Scheme::bspline;
         if (bspline) {  // approximating: it starts on its key only as below, so a neighbour is no help
-            if (start == End::neighbour) start = End::natural;
-            if (end == End::neighbour) end = End::natural;
+            if (start == End::neighbour || start == End::velocity) start = End::natural;
+            if (end == End::neighbour || end == End::velocity) end = End::natural;
         }
         start_end = start, end_end = end;
         const std::size_t E = tr.w.size();  // the track's last key; at the seam, key E is key 0
@@ -130,6 +133,10 @@ public:
         const double h1 = end == End::neighbour ? kn[b + 1] - knot(K - 1)
                           : end == End::wrap    ? kn[1] - kn[0]
                                                 : knot(K - 1) - knot(K - 2);
+        // a velocity end's tangent, in quaternion-log units per knot unit (half the rotation vector's
+        // rate, times the frames per knot unit of the end segment)
+        rate_start = velocity_start * (0.5 * (t[1] - t[0]) / (knot(1) - knot(0)));
+        rate_end = velocity_end * (0.5 * (t[K - 1] - t[K - 2]) / (knot(K - 1) - knot(K - 2)));
         // bspline at a step or hold: clamped (triple knot) with the end key doubled, so it starts on the
         // key with zero velocity
         const bool clamp_start = bspline && start == End::still, clamp_end = bspline && end == End::still;
@@ -147,18 +154,20 @@ public:
             if (end == End::still) lambda_end = -1.0;
         }
         // Phantom keys on the sphere, for geodesic; vector methods make their own from their points.
+        // At a velocity end, the phantom one knot interval out whose Catmull-Rom tangent at the end key
+        // (w(-1) + w(0)) / 2h is the rate asked for (catmull_rom_tangents)
         if (near_start) {
             w_[0] = start == End::wrap ? tr.w[E - 1] : tr.w[a - 1];
             q_[0] = start == End::wrap ? quat::mul(q(0), quat::exp(-w_[0])) : tr.q[a - 1];
         } else {
-            w_[0] = lambda_start * w(0);
+            w_[0] = start == End::velocity ? Vec3(2.0 * h0 * rate_start - w(0)) : Vec3(lambda_start * w(0));
             q_[0] = quat::mul(q(0), quat::exp(-w_[0]));
         }
         if (near_end) {
             w_[K] = end == End::wrap ? tr.w[0] : tr.w[b];
             q_[K + 1] = end == End::wrap ? quat::mul(q(K - 1), quat::exp(w_[K])) : tr.q[b + 1];
         } else {
-            w_[K] = lambda_end * w(K - 2);
+            w_[K] = end == End::velocity ? Vec3(2.0 * h1 * rate_end - w(K - 2)) : Vec3(lambda_end * w(K - 2));
             q_[K + 1] = quat::mul(q(K - 1), quat::exp(w_[K]));
         }
     }
@@ -171,6 +180,7 @@ public:
     const double* const t;
     End start_end, end_end;
     double lambda_start = 1.0, lambda_end = 1.0;
+    Vec3 rate_start = Vec3::Zero(), rate_end = Vec3::Zero();  // at velocity ends: the tangents asked for
 
 private:
     std::vector<double> knot_;
@@ -439,6 +449,18 @@ void with_vector(const Keys& keys, const Options& o, ToPoint&& to_point, FromPoi
         const auto near = [](End e) { return e == End::neighbour || e == End::wrap; };
         p[0] = near(keys.start_end) ? to_point(keys.q(-1), &p[1]) : Point(p[1] + keys.lambda_start * (p[1] - p[2]));
         p[K + 1] = near(keys.end_end) ? to_point(keys.q(K), &p[K]) : Point(p[K] + keys.lambda_end * (p[K] - p[K - 1]));
+        // a velocity end: the phantom point one knot interval out whose Catmull-Rom tangent (p[2] -
+        // p[0]) / 2h is the point's own rate along the rotation asked for (its derivative, by central
+        // differences: each method's map from rotations to points is smooth)
+        const auto rate = [&](long k, const Vec3& v, const Point& near_point) {
+            const double e = 1e-5;
+            return Point((to_point(quat::mul(keys.q(k), quat::exp(e * v)), &near_point) -
+                          to_point(quat::mul(keys.q(k), quat::exp(-e * v)), &near_point)) / (2.0 * e));
+        };
+        if (keys.start_end == End::velocity)
+            p[0] = p[2] - 2.0 * (keys.knot(1) - keys.knot(0)) * rate(0, keys.rate_start, p[1]);
+        if (keys.end_end == End::velocity)
+            p[K + 1] = p[K - 1] + 2.0 * (keys.knot(K - 1) - keys.knot(K - 2)) * rate(K - 1, keys.rate_end, p[K]);
     }
     f([&](long i, double u, double tau) {
         const weights::W4 w = scheme_weights(o.scheme, &keys.knot(i), tau);
@@ -600,17 +622,18 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
             for (long k = 0; k < K; ++k) q[k] = keys.q(k);
             for (long i = 0; i + 1 < K; ++i) turn[i] = 2.0 * keys.w(i), h[i] = keys.knot(i + 1) - keys.knot(i);
             auto mean = [&](long i) { return Vec3(2.0 * keys.w(i) / (keys.knot(i + 1) - keys.knot(i))); };
-            auto rate = [&](End e, long inside, long across) {
+            auto rate = [&](End e, long inside, long across, const Vec3& given) {
                 switch (e) {
                     case End::still: return Vec3(Vec3::Zero());
                     case End::neighbour: return mean(across);
                     case End::wrap: return Vec3(0.5 * (mean(inside) + mean(across)));
+                    case End::velocity: return Vec3(2.0 * given);  // a rotation vector's rate
                     case End::natural: break;
                 }
                 return mean(inside);
             };
-            const c2::Spline spline(q.data(), turn.data(), h.data(), keys.K, rate(keys.start_end, 0, -1),
-                                    rate(keys.end_end, K - 2, K - 1));
+            const c2::Spline spline(q.data(), turn.data(), h.data(), keys.K, rate(keys.start_end, 0, -1, keys.rate_start),
+                                    rate(keys.end_end, K - 2, K - 1, keys.rate_end));
             return f([&](long i, double u, double) { return spline(static_cast<std::size_t>(i), u); });
         }
 
@@ -722,7 +745,8 @@ bool resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
 // intent's progress gives; constant and linear segments are evaluated where they are, curve
 // segments by the scheme over their run.
 void resample_segments(const Track& tr, const double* kt, std::size_t K, const double* st, std::size_t S,
-                       const Options& o, const double* progress, bool cyclic, double* out) {
+                       const Options& o, const double* progress, bool cyclic, double* out,
+                       const double* velocities = nullptr) {
     const std::size_t E = tr.w.size();
     // runs of curve segments: run r is segments run_a[r] .. run_b[r] - 1 (keys run_a[r] .. run_b[r])
     std::vector<std::size_t> run_a, run_b, run_of(E, 0);
@@ -787,7 +811,19 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
             if (tr.kind[at_end ? across_seam : e] == Kind::constant) return End::still;
             return at_end ? End::wrap : End::neighbour;
         };
-        const Keys keys(tr, a, b, o, end_at(a == 0, a - 1, E - 1), end_at(b == E, b, 0));
+        // a velocity asked for at the run's end key (runs end at keys: a split turn's sub-keys are curve
+        // on both sides), where it is not a step, a hold or a cycle's seam
+        auto velocity_at = [&](std::size_t sub, End e, Vec3& v) {
+            if (!velocities || e == End::still || e == End::wrap) return e;
+            const std::size_t k = static_cast<std::size_t>(std::lower_bound(tr.first.begin(), tr.first.end(), sub) - tr.first.begin());
+            if (k >= K || tr.first[k] != sub || !std::isfinite(velocities[3 * k])) return e;
+            v = Eigen::Map<const Vec3>(velocities + 3 * k);
+            return End::velocity;
+        };
+        Vec3 v_start = Vec3::Zero(), v_end = Vec3::Zero();
+        const End start = velocity_at(a, end_at(a == 0, a - 1, E - 1), v_start);
+        const End end = velocity_at(b, end_at(b == E, b, 0), v_end);
+        const Keys keys(tr, a, b, o, start, end, v_start, v_end);
         with_evaluator(keys, o, [&](auto&& eval) {
             for (const Job& job : jobs[n]) {
                 const double* kn = &keys.knot(job.i);
@@ -808,10 +844,10 @@ void resample_track(const double* kt, const double* kq, std::size_t K, const dou
     const bool all_curve = std::all_of(tr.kind.begin(), tr.kind.end(), [](Kind k) { return k == Kind::curve; });
     const bool cyclic = intent.cyclic && *intent.cyclic;
     bool unit = false;
-    if (all_curve && !tr.split && !intent.progress && !cyclic)
+    if (all_curve && !tr.split && !intent.progress && !cyclic && !intent.velocities)
         unit = resample_plain(tr, st, S, o, out);
     else
-        resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out);
+        resample_segments(tr, kt, K, st, S, o, intent.progress, cyclic, out, intent.velocities);
     if (unit) return;
     for (std::size_t s = 0; s < S; ++s) {
         Eigen::Map<Quat> q(out + 4 * s);
@@ -917,6 +953,13 @@ void validate_intent(const Intent& in, const double* kq, std::size_t K, std::siz
             throw InputError(at + "turns[" + idx + "] does not take key_quats[" + idx + "] to the next key (" +
                              number(off * 180.0 / so3::pi) + " degrees off)");
     }
+    for (std::size_t k = 0; in.velocities && k < K; ++k) {
+        const Eigen::Map<const Vec3> v(in.velocities + 3 * k);
+        const bool free = std::isnan(v[0]) && std::isnan(v[1]) && std::isnan(v[2]);
+        if (!free && !(v.allFinite() && v.norm() <= max_turn))
+            throw InputError(at + "velocities[" + std::to_string(key_base + k) + "] is neither finite (at most " +
+                             number(max_turn) + " radians a frame) nor NaN in every component");
+    }
     for (std::size_t s = 0; in.progress && s < S; ++s) {
         if (std::isinf(in.progress[s]))
             throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] is infinite (NaN: the time fraction)");
@@ -939,7 +982,7 @@ void scheme_speeds(const double* kt, const double* kq, std::size_t K, const Opti
     check_options(o);
     validate_track(kt, kq, K, nullptr, 0);  // the keys; the samples are made here, next to them
     validate_intent(intent, kq, K, 0);
-    const Intent shape{intent.turns, intent.kinds, nullptr, intent.cyclic};
+    const Intent shape{intent.turns, intent.kinds, nullptr, intent.cyclic, intent.velocities};
     const Track tr(kt, kq, K, shape);
     std::vector<double> st;  // t_k - e, t_k, t_k + e for every key, e a millionth of the segment
     for (std::size_t k = 0; k < K; ++k) {
@@ -966,7 +1009,8 @@ namespace {
 Intent intent_of(const Intent& in, std::size_t n, const std::size_t* ko, const std::size_t* so) {
     const std::size_t seg = ko[n] - n;  // segments before track n: every track has at least one key
     return {in.turns ? in.turns + 3 * seg : nullptr, in.kinds ? in.kinds + seg : nullptr,
-            in.progress ? in.progress + so[n] : nullptr, in.cyclic ? in.cyclic + n : nullptr};
+            in.progress ? in.progress + so[n] : nullptr, in.cyclic ? in.cyclic + n : nullptr,
+            in.velocities ? in.velocities + 3 * ko[n] : nullptr};
 }
 }  // namespace
 

@@ -79,6 +79,31 @@ TEST(Metrics, SpeedRatioIsPerKeySegment) {
     EXPECT_NEAR(s.segment_ratio[1], 1.0, 1e-9);
     EXPECT_EQ(s.worst_segment, 0u);
     EXPECT_NEAR(s.max_acceleration, 0.2 * 180 / so3::pi, 1e-9);
+    // inside each segment: 0.1 -> 0.3 in the first; the corner at key 2 (0.3 -> 0.1) is not the second's
+    ASSERT_EQ(s.segment_acceleration.size(), 2u);
+    EXPECT_NEAR(s.segment_acceleration[0], 0.2 * 180 / so3::pi, 1e-9);
+    EXPECT_NEAR(s.segment_acceleration[1], 0.0, 1e-9);
+}
+
+TEST(Metrics, ACornerIsTheTurnOfTheVelocityAtItsKeyNotTheAcceleration) {
+    // about Z: speeding up to key 4 (angle t^2 / 20), then steady at 0.1 radians a frame; then, from
+    // key 8, about X: the velocity turns a right angle there
+    std::vector<double> frames, q;
+    for (int n = 0; n <= 48; ++n) {
+        const double t = n / 4.0;
+        frames.push_back(t);
+        const double z = t <= 4.0 ? t * t / 20.0 : 0.8 + 0.1 * (t - 4.0), x = t <= 8.0 ? 0.0 : 0.3 * (t - 8.0);
+        const rotblend::quat::Quat r = rotblend::quat::mul(rotblend::quat::from_axis_angle(so3::Vec3(0, 0, 1), std::min(z, 1.2)),
+                                                           rotblend::quat::from_axis_angle(so3::Vec3(1, 0, 0), x));
+        q.insert(q.end(), r.data(), r.data() + 4);
+    }
+    const std::vector<double> keys = {0, 4, 8, 12};
+    const std::vector<double> c = metrics::corners(frames.data(), q.data(), frames.size(), keys.data(), 4);
+    const double deg = 180 / so3::pi;
+    EXPECT_NEAR(c[1], deg * (0.4 - 0.1), 1e-9);  // into key 4 at t / 10 = 0.4, out at 0.1
+    EXPECT_NEAR(c[2], deg * std::hypot(0.1, 0.3), 1e-9);  // from 0.1 about Z to 0.3 about X
+    EXPECT_EQ(c[0], 0.0);
+    EXPECT_EQ(c[3], 0.0);
 }
 
 TEST(Metrics, RoundingIsNotMotion) {
@@ -149,9 +174,9 @@ TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
     for (std::size_t k = 0; k + 1 < keys.size(); ++k) {
         EXPECT_NEAR(c.turns_blender[k], deg * (a_blender[(k + 1) * every] - a_blender[k * every]), 1e-9);
         EXPECT_NEAR(c.turns_rebaked[k], deg * 3e-4 * every, 1e-9);
-        // the velocity before and after an inner key differs by the acceleration over one frame
+        // both curves are smooth through every key: each side's velocity there, to second order, the same
         if (k > 0) {
-            EXPECT_NEAR(c.corners_blender[k], deg * 4e-7, 1e-9) << k;
+            EXPECT_NEAR(c.corners_blender[k], 0.0, 1e-7) << k;
             EXPECT_NEAR(c.corners_rebaked[k], 0.0, 1e-9) << k;
         }
     }

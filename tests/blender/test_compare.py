@@ -163,13 +163,18 @@ def test_the_intent_measures_turns_holds_and_corners():
     # Blender turns the long way into and out of the flipped key; the rebake the short way
     s = t["flip"]["series"]
     assert min(s["turns_blender_deg"]) > 180 and max(s["turns_rebaked_deg"]) < 40
-    # corners at LINEAR keys, recomputed with scipy from Blender's own playback
+    # corners at LINEAR keys, recomputed with scipy from Blender's own playback: each side's velocity at the
+    # key from the two frames next to it there (to second order: r(t) = log(key^-1 q(t)) = w t + c t^2)
     s = t["corner"]["series"]
     frames = s["frames"]
+
+    def velocity(key, near):
+        r = Rotation.from_quat(np.array(scenes.playback([corner], [key, *near])[0])[:, [1, 2, 3, 0]])
+        (t1, t2), r1, r2 = np.subtract(near, key), (r[0].inv() * r[1]).as_rotvec(), (r[0].inv() * r[2]).as_rotvec()
+        return (r1 * t2 ** 2 - r2 * t1 ** 2) / (t1 * t2 * (t2 - t1))
     for n, key in enumerate((9.0, 13.0), start=1):
         i = frames.index(key)
-        r = Rotation.from_quat(np.array(scenes.playback([corner], [frames[i - 1], key, frames[i + 1]])[0])[:, [1, 2, 3, 0]])
-        jump = (r[1].inv() * r[2]).as_rotvec() / (frames[i + 1] - key) - (r[0].inv() * r[1]).as_rotvec() / (key - frames[i - 1])
+        jump = velocity(key, frames[i + 1:i + 3]) - velocity(key, [frames[i - 1], frames[i - 2]])
         assert s["corners_blender_deg_per_frame"][n] == pytest.approx(math.degrees(np.linalg.norm(jump)), rel=1e-3)
     assert s["corners_blender_deg_per_frame"][0] == 0
     ratios = s["linear_speed_ratio_rebaked"]  # LINEAR segments only: the middle one is a hold

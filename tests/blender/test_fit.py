@@ -347,3 +347,33 @@ def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, toleranc
         assert held[o.name] == holds >= jumps - before
     assert jumps >= 5
     assert any("jump(s) between Euler angle sets" in n for n in report["notes"])
+
+
+@pytest.mark.parametrize("tolerance", [0.0, 0.05])
+def test_fox_plays_the_rebake_between_its_samples(native, tolerance):
+    # Khronos' Fox, its three animations (Survey, Walk, Run: quaternion keys at 24 fps, off the frame
+    # grid), baked at the default step and with a tolerance: Blender's own evaluation of the keys written
+    # (fcurve.evaluate), at every point of the plan, 1/16 frame apart between the samples where it
+    # writes, within 0.01 degrees (or the tolerance) of the rebake; and where it keeps Blender's keys,
+    # they play as before (before: 150 degrees off at frame 7.06 of Walk, with a tolerance of 0.05)
+    importers.open_input(os.path.join(DATA, "Fox.glb"), None)
+    options = BakeOptions(tolerance=tolerance, all_actions=True)
+    chosen = targets.from_names()
+    plans = bake.prepare(native, chosen, options, {"skipped": [], "actions": {}})
+    rebaked = bake.resample(native, plans, options)
+    bound = tolerance or 0.01
+    report = bake.bake(native, chosen, options)
+    entries = {(t["target"], t["original_action"]): t for t in report["targets"]}
+    assert len({p.action.name for p in plans}) == 3  # Survey, Walk and Run
+    worst = 0.0
+    for p, q in zip(plans, rebaked):
+        t = entries[(p.target.name, p.action.name)]
+        action = bpy.data.actions[t["action"]]
+        curves = [channels.of(action).find(p.target.data_path("rotation_quaternion"), index=c) for c in range(4)]
+        a, b = p.span
+        inside = (p.samples >= p.key_frames[a]) & (p.samples <= p.key_frames[b])
+        played = np.array([[fc.evaluate(f) for fc in curves] for f in p.samples[inside]])
+        worst = max(worst, float(np.degrees(native.rotation_angles(played, q[inside]).max())))
+    assert worst <= bound
+    measured = report["totals"]["fit" if tolerance else "subframe"]["max_angle_deg"]
+    assert measured <= bound and abs(measured - worst) < 1e-3

@@ -347,3 +347,44 @@ def test_keys_on_every_frame_are_read_between_them_too():
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     mocap_segments = next(x for x in report["targets"] if x["target"] == "mocap")["segments"]
     assert mocap_segments["rebaked_linear"] == 11 and mocap_segments["kept"] == 0
+
+
+def side_velocities(ob, key, d=1 / 16):
+    """Blender's angular velocity (radians per frame, the key's frame) into and out of `key` as it plays
+    ob, each from the frames d and 2d away on that side (second order)."""
+    q = scenes.playback([ob], [key, key - d, key - 2 * d, key + d, key + 2 * d])[0]
+    r = Rotation.from_quat(np.asarray(q)[:, [1, 2, 3, 0]])
+    return [(4 * (r[0].inv() * r[n]).as_rotvec() - (r[0].inv() * r[n + 1]).as_rotvec()) / (2 * d * s)
+            for n, s in ((1, -1), (3, 1))]
+
+
+def test_a_rebaked_segment_leaves_a_kept_one_with_its_motion():
+    # one axis (Z, kept as Blender plays it), then multi-axis (rebaked): at their key the rebake leaves
+    # with the velocity the kept segment arrives with, as Blender's own curves do (before: 2.75 degrees
+    # a frame apart there). (With timing 'scheme' the one-axis segment is re-timed: no junction.)
+    d = math.radians
+    ob = keyed("junction", "XYZ", [(1, (0, 0, 0)), (10, (0, 0, d(90))), (20, (d(40), d(20), d(120))),
+                                   (30, (d(10), d(-30), d(200)))])
+    into, _ = side_velocities(ob, 10.0)
+    (worst,) = bake_keeps_playback([ob], [ob], quarters(1, 10, margin=0))
+    assert worst < 1e-6  # the kept segment plays as before
+    into_after, out = side_velocities(ob, 10.0)
+    assert np.linalg.norm(into_after - into) < 1e-6
+    assert math.degrees(np.linalg.norm(out - into)) < 0.02, math.degrees(np.linalg.norm(out - into))
+
+
+def test_a_mended_long_way_meets_its_neighbours_in_motion_too():
+    # a quaternion key stored with the other sign between a segment Blender plays on the arc (kept) and
+    # a multi-axis one: the mended short way is timed by the scheme, warped to meet both at their speeds
+    d = math.radians
+    q = [Quaternion((0, 0, 1), 0.0), Quaternion((0, 0, 1), d(60)), -Quaternion((0, 0, 1), d(120)),
+         -Quaternion((0, 0, 1), d(170)) @ Quaternion((1, 0, 0), d(30))]
+    ob = scenes.keyed_object("longway", "QUATERNION", [1.0, 10.0, 20.0, 30.0], q, "BEZIER", location=False)
+    scenes.select_only(ob)
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    for key in (10.0, 20.0):
+        into, out = side_velocities(ob, key)
+        assert math.degrees(np.linalg.norm(out - into)) < 0.02, (key, math.degrees(np.linalg.norm(out - into)))
+    t = np.arange(10.0, 20.0, 0.25)
+    steps = [angle(a, b) for a, b in zip(*(scenes.playback([ob], x)[0] for x in (t, t + 0.25)))]
+    assert sum(steps) < 1.01 * angle(tuple(q[1]), tuple(q[2]))  # the short way, no detour

@@ -316,16 +316,33 @@ def test_a_frame_range_leaves_everything_outside_it_as_it_was(in_place):
     no_two_keys_on_a_frame(baked)
 
 
+def corner_deg(ob, key, d=1 / 16):
+    """The turn of the angular velocity across `key` as Blender plays ob (degrees per frame): each
+    side's velocity at the key from the frames d and 2d away on that side (second order)."""
+    from scipy.spatial.transform import Rotation
+    q = scenes.playback([ob], [key, key - d, key - 2 * d, key + d, key + 2 * d])[0]
+    r = Rotation.from_quat(np.asarray(q)[:, [1, 2, 3, 0]])
+    side = [(4 * (r[0].inv() * r[n]).as_rotvec() - (r[0].inv() * r[n + 1]).as_rotvec()) / (2 * d) for n in (1, 3)]
+    return math.degrees(np.linalg.norm(side[1] + side[0]))  # out of it (+d) minus into it (-d)
+
+
 @pytest.mark.parametrize("scheme", ["catmull_rom", "squad", "linear"])
 def test_a_frame_range_shapes_the_curve_with_the_keys_beyond_it(scheme):
-    # an interpolating scheme: inside the range the rebake is the whole bake's, its ends taking their
-    # tangents (and Blender's speed there) from the keys outside
+    # inside the range the rebake meets Blender's playback outside it at the range's ends, in pose and,
+    # for an interpolating cubic, in motion too (C1: it takes its velocity there from what stays);
+    # linear, whose slerps have no tangents to take, is the whole bake's curve there
     ob = scenes.keyed("whole", "XYZ", MULTI)
     part = scenes.keyed("part", "XYZ", MULTI)
+    before = {k: corner_deg(part, k) for k in (20.0, 30.0)}
     run([ob], scheme=scheme), run([part], frame_start=20, frame_end=30, scheme=scheme)
     inner = np.arange(20.0, 30.01, 0.25)
     pw, pp = scenes.playback([ob, part], inner)
-    assert worst_deg(pw, pp) < 0.01
+    if scheme == "linear":
+        assert worst_deg(pw, pp) < 0.01
+        return
+    for k in (20.0, 30.0):  # (before, the whole bake's curve there: 5.0 and 9.4 degrees a frame, catmull_rom)
+        assert corner_deg(part, k) < before[k] + 0.03, (k, corner_deg(part, k), before[k])
+    assert worst_deg(pw, pp) > 0.5  # the whole bake's curve leaves key 20 its own way, not Blender's
 
 
 def test_a_frame_range_bspline_meets_blender_at_the_range_ends():

@@ -117,10 +117,11 @@ def test_compare_on_real_data_checked_with_mathutils(tmp_path, data, name, extra
     assert devs == sorted(devs, reverse=True) and devs[0] > 0
     assert r["targets"][0]["target"] in text  # the printed table starts with the worst
     for t in r["targets"]:
-        # slerp: constant speed; segments that Blender already plays at constant speed on the arc (to the
-        # millionth of a segment that its float32 curves hold) are kept as they are
-        ratio = t["compare"]["linear_speed_ratio_rebaked"]  # None: no LINEAR segment
-        assert ratio is None or ratio == pytest.approx(1.0, abs=1e-4)
+        # slerp: constant speed in every LINEAR segment rebaked; those kept as they are (Blender already
+        # plays them at constant speed on the arc, or keys a frame apart leave nothing between to bake)
+        # play as Blender plays them
+        ratios, kept = t["series"]["linear_speed_ratio_rebaked"], t["series"]["segment_kept"]
+        assert all(x is None or x == pytest.approx(1.0, abs=1e-4) for x, k in zip(ratios, kept) if not k)
         # per point: the samples, and 1/16 frame apart between them where a bake would write
         assert len(t["series"]["deviation_deg"]) == len(t["series"]["frames"]) == t["points"] >= t["samples"]
     facts = run_blender("compare_facts.py", os.path.join(data, name), report,

@@ -35,6 +35,8 @@ def test_deviation_and_speed_against_scipy():
         for k in range(3):  # intervals wholly inside each key segment
             inside = (frames[:-1] >= key_frames[k] - 1e-9) & (frames[1:] <= key_frames[k + 1] + 1e-9)
             assert r[name]["segment_ratio"][k] == pytest.approx(speed[inside].max() / speed[inside].min())
+            pairs = inside[:-1] & inside[1:]  # two intervals inside the segment: its acceleration, no corner
+            assert r[name]["segment_acceleration"][k] == pytest.approx(accel[pairs].max())
         assert r[name]["worst_segment_ratio"] == pytest.approx(max(r[name]["segment_ratio"]))
 
 

@@ -178,3 +178,70 @@ def test_keys_spanning_past_what_the_arithmetic_holds_are_a_clear_error(key_time
     kq = wxyz(Rotation.from_rotvec(np.outer(np.arange(len(key_times)), [0.1, 0.2, 0.3])))
     with pytest.raises(ValueError, match="key_times: the keys span .* too wide to place the phantom keys"):
         rotblend.resample(key_times, kq, [0.0], method=method, scheme=scheme)
+
+
+@pytest.mark.parametrize("method,scheme,knots", [("geodesic", "catmull_rom", "time"), ("geodesic", "squad", "time"),
+                                                 ("geodesic", "c2", "time"), ("geodesic", "catmull_rom", "uniform"),
+                                                 ("quaternion", "catmull_rom", "time"), ("expmap", "catmull_rom", "time")])
+def test_a_run_takes_the_velocity_asked_for_where_it_meets_a_kept_segment(method, scheme, knots):
+    # linear | curve | curve | linear: the runs' ends at keys 1 and 3 continue the velocities given
+    # there (radians per frame, in each key's own frame), as scipy reads them off the curve on either side
+    rng = np.random.default_rng(12)
+    keys = Rotation.from_rotvec(rng.normal(0, 0.8, (5, 3)))
+    kt = np.array([0.0, 4.0, 9.0, 15.0, 20.0])
+    velocities = np.full((5, 3), np.nan)
+    velocities[1], velocities[3] = [0.05, -0.1, 0.2], [-0.15, 0.02, 0.08]
+    kinds = ["linear", "curve", "curve", "linear"]
+    e = 1e-5
+    st = np.array([4.0, 4.0 + e, 4.0 + 2 * e, 15.0 - 2 * e, 15.0 - e, 15.0])
+    r = rot(rotblend.resample(kt, wxyz(keys), st, method=method, scheme=scheme, knots=knots, kinds=kinds,
+                              velocities=velocities))
+    out = ((r[0].inv() * r[1]).as_rotvec() * 4 - (r[0].inv() * r[2]).as_rotvec()) / (2 * e)  # second order
+    into = ((r[5].inv() * r[4]).as_rotvec() * 4 - (r[5].inv() * r[3]).as_rotvec()) / (-2 * e)
+    tol = 1e-6
+    assert np.allclose(out, velocities[1], atol=tol * 0.3) and np.allclose(into, velocities[3], atol=tol * 0.3)
+    # and the scheme's speed there, as scheme_speeds gives it, is theirs
+    speeds = rotblend.scheme_speeds(kt, wxyz(keys), method=method, scheme=scheme, knots=knots, kinds=kinds,
+                                    velocities=velocities)
+    assert speeds[1, 1] == pytest.approx(np.linalg.norm(velocities[1]), rel=max(tol, 1e-4))  # its differences: first order
+    assert speeds[3, 0] == pytest.approx(np.linalg.norm(velocities[3]), rel=max(tol, 1e-4))
+    # without them, the key across the linear segment shapes the tangent: another velocity
+    free = rot(rotblend.resample(kt, wxyz(keys), st, method=method, scheme=scheme, knots=knots, kinds=kinds))
+    assert not np.allclose((free[0].inv() * free[1]).as_rotvec() / e, velocities[1], atol=0.02)
+
+
+def test_velocities_are_checked():
+    kt, keys = np.array([0.0, 1.0]), np.array([[1.0, 0, 0, 0], [0.9, 0.1, 0, 0]])
+    with pytest.raises(ValueError, match=r"velocities\[1\] is neither finite"):
+        rotblend.resample(kt, keys, [0.5], velocities=[[np.nan] * 3, [np.nan, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="velocities"):
+        rotblend.resample(kt, keys, [0.5], velocities=np.zeros((3, 3)))
+
+
+def test_read_playback_gives_the_velocity_on_each_side_of_a_key():
+    # about Z speeding up into key 1 (t^2 / 10 radians, 0.4 a frame there), then about X at 0.3 a frame
+    t = np.linspace(0, 4, 161)
+    path = Rotation.from_rotvec(np.outer(np.minimum(t, 2) ** 2 / 10, [0, 0, 1])) * \
+        Rotation.from_rotvec(np.outer(np.maximum(t - 2, 0) * 0.3, [1, 0, 0]))
+    r = rotblend.read_playback(np.array([0.0, 2.0, 4.0]), t, wxyz(path), np.zeros((len(t), 1)))
+    assert np.allclose(r["velocity_into"][1], [0, 0, 0.4], atol=1e-9)
+    assert np.allclose(r["velocity_out"][1], [0.3, 0, 0], atol=1e-9)
+    assert np.isnan(r["velocity_into"][0]).all() and np.isnan(r["velocity_out"][2]).all()
+    assert np.allclose(r["velocity_out"][0], [0, 0, 0], atol=1e-9)
+
+
+def test_blenders_timing_read_a_frame_apart_is_the_timing_read_finely():
+    # a path that curves (its axis turns as it goes, its speed eases in and out): path_progress is the
+    # angle travelled, and a reading a frame apart, its chords shorter than the arcs, gives the timing of
+    # one read at 1/64 frame: each step taken as its arc (the chords over two steps say how far it bends)
+    t_fine, t_coarse = np.linspace(0, 10, 641), np.linspace(0, 10, 11)
+
+    def path(t):
+        s = 0.5 - 0.5 * np.cos(np.pi * t / 10)
+        return Rotation.from_rotvec(np.outer(3.0 * s, [0, 0, 1])) * Rotation.from_rotvec(np.outer(2.0 * s, [1, 0, 0]))
+    fine = rotblend.read_playback(np.array([0.0, 10.0]), t_fine, wxyz(path(t_fine)), np.zeros((641, 1)))
+    coarse = rotblend.read_playback(np.array([0.0, 10.0]), t_coarse, wxyz(path(t_coarse)), np.zeros((11, 1)))
+    at = np.arange(0, 641, 64)[:-1]
+    assert np.abs(coarse["path_progress"][:-1] - fine["path_progress"][at]).max() < 2e-5
+    chords = np.cumsum(np.r_[0, (path(t_coarse)[:-1].inv() * path(t_coarse)[1:]).magnitude()])
+    assert np.abs(chords[:-1] / chords[-1] - fine["path_progress"][at]).max() > 1e-4  # the chords alone: not so

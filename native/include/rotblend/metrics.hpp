@@ -23,6 +23,8 @@ struct Speed {
     // that stops on the way is max / still (large, finite), one with no interval inside it is 0.
     static constexpr double still = 1e-6;  // degrees per frame: rounding, not motion
     std::vector<double> segment_ratio;
+    // per key segment: the largest acceleration between two intervals inside it (a key's corner apart)
+    std::vector<double> segment_acceleration;
     double worst_segment_ratio = 1.0;
     std::size_t worst_segment = 0;
 };
@@ -46,10 +48,10 @@ double min_norm(const double* raw_quats, std::size_t S);
 std::vector<std::size_t> long_way_segments(const double* raw_key_quats, std::size_t K);
 
 // Per key, how sharply the curve turns there: the change of angular velocity (degrees per frame)
-// between the sample intervals just before and just after the key, as vectors, so that a change of
-// direction counts as well as one of speed. Blender's LINEAR keys show such corners; a smooth scheme
-// leaves only what its acceleration makes over one interval. 0 at the end keys, NaN for a key that
-// is not one of the frames.
+// across the key, as vectors, so that a change of direction counts as well as one of speed, each
+// side's velocity at the key read from the two samples next to it on that side (to second order,
+// within its own segment; from one, the chord's). Blender's LINEAR keys show such corners; a C1 curve
+// has none. 0 at the end keys, NaN for a key that is not one of the frames.
 std::vector<double> corners(const double* frames, const double* quats, std::size_t S, const double* key_frames,
                             std::size_t K);
 

@@ -20,6 +20,10 @@ struct Reading {
     std::vector<double> path_progress;   // P: the angle Blender's path has travelled, a fraction of its segment's
     std::vector<double> key_speed;       // K: Blender's angular speed at each key (radians per frame), from
                                          // the path frames next to it (the mean of the sides it has)
+    std::vector<double> velocity_into, velocity_out;  // K x 3: Blender's angular velocity at each key
+                                         // (radians per frame, the key's own frame) on each side, from the
+                                         // two path frames next to it there (second order; one: the chord's);
+                                         // NaN where there is none
 };
 
 // key_times (K) strictly increasing, each also one of path_times (P, strictly increasing);

@@ -47,11 +47,17 @@ inline constexpr std::array<std::string_view, 3> kind_names = {"curve", "linear"
 // cyclic: the keys loop (a walk cycle; the last key is the first again): the runs' tangents wrap
 // around the seam, so the loop is seamless. Where Intents run over many tracks end to end, cyclic has
 // one flag per track.
+// velocities: K x 3, per key the angular velocity (radians per frame, in the key's own frame: a
+// rotation vector's rate) a run of curve segments starts or ends with there, where it meets a segment
+// that is not a curve (a segment kept as Blender plays it, whose motion it continues: C1 across the
+// key); NaN rows leave it to the scheme. catmull_rom and squad reach it through the phantom key past
+// the run's end, c2 through its end rate; bspline, approximating, does not take it.
 struct Intent {
     const double* turns = nullptr;
     const int* kinds = nullptr;
     const double* progress = nullptr;
     const unsigned char* cyclic = nullptr;
+    const double* velocities = nullptr;
 };
 
 Method parse_method(std::string_view name);
@@ -85,7 +91,8 @@ void resample(const double* key_times, const double* key_quats, std::size_t K, c
 // reported (the track's offset in a batch), `where` prefixes the message ("track 3: ").
 void validate_track(const double* key_times, const double* key_quats, std::size_t K, const double* sample_times,
                     std::size_t S, std::size_t key_base = 0, std::size_t sample_base = 0, std::string_view where = "");
-// The same for an Intent: finite turns, known kinds, progress finite or NaN.
+// The same for an Intent: finite turns, known kinds, progress finite or NaN, velocities finite or NaN
+// rows.
 void validate_intent(const Intent& intent, const double* key_quats, std::size_t K, std::size_t S, std::size_t key_base = 0,
                      std::size_t sample_base = 0, std::string_view where = "");
 
