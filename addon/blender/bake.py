@@ -12,7 +12,7 @@ from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Refusal, check_key_values
-from . import fcurves, read, write
+from . import fcurves, read, timing, write
 from .targets import CHANNELS, EULER_MODES
 
 ORIGINAL_MODE = "rotblend_original_rotation_mode"  # a custom property: the mode a quaternion bake switched from
@@ -59,111 +59,6 @@ class Plan:
     def channel_kinds(self):
         """(K-1,) per segment: hold, constant, linear, curve or mixed (core.segments.channel_kinds)."""
         return segments.kind_names(self.kind_bits)
-
-
-def channel_quats(native, mode, values):
-    """Blender's rotation channel values (N, channels) in rotation mode `mode` as (N, 4) quaternions."""
-    if mode == "QUATERNION":  # as they are, but where Blender finds no length and plays its fallback
-        return native.played_quats(values)
-    if mode == "AXIS_ANGLE":
-        return native.axis_angles_to_quats(values)
-    return native.eulers_to_quats(values, mode)
-
-
-def short_turns(target, options):
-    """Whether the target's turns are the short way between its keys (quaternion targets, unless asked
-    for the turns Blender plays) rather than those of Blender's path."""
-    return target.rotation_mode == "QUATERNION" and options.quaternion_turns == "short"
-
-
-def read_path(native, target, channel_values, frames, path, values, smooth, short):
-    """Blender's playback (read.ChannelValues) along the path (its raw channel values there given),
-    finer where it turns more than 45 degrees between two path frames (so that no turn is missed;
-    only in `smooth` segments: a step's jump stays a jump however finely it is read): (path, raw
-    channel values there, the same as quaternions, rotblend.read_playback)."""
-    mode = target.rotation_mode
-    for refined in range(8):
-        quats = channel_quats(native, mode, values)
-        coarse = native.coarse_segments(frames, path, quats) & smooth
-        # still coarse 4^7 times finer: a jump (channels through zero), read as it is
-        if not coarse.any() or refined == 7:
-            break
-        path, values = channel_values.also(path, values, segments.finer_frames(path, frames, coarse))
-    return path, values, quats, native.read_playback(frames, path, quats, values, short_turns=short)
-
-
-def blender_timing(native, target, channel_values, frames, samples, path, values, timed, scheme_speeds, cyclic,
-                   short, key_speeds=None, long_way=None):
-    """Blender's progress through each timed segment at the samples, read at warped times so that the
-    rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps): at a key
-    where a kept segment meets it, the speed Blender plays there (`key_speeds`, junction_velocities;
-    NaN elsewhere). A segment Blender plays the long way
-    (`long_way` (K-1,): quaternion keys of the other sign, which the rebake mends) is timed by the
-    scheme, not by the spin Blender plays (nor by its channels' easing, which that spin shapes too),
-    warped so that it meets the segments on either side at their speeds. path, values: Blender's
-    playback read so far (every key frame among them, and every sample but the points between them);
-    its rate at the keys is read just next to them."""
-    mode = target.rotation_mode
-
-    def read_also(have, have_values, wanted):
-        """(frames, rotblend.read_playback) along have and wanted, Blender read at the new ones."""
-        at, v = channel_values.also(have, have_values, wanted)
-        return at, native.read_playback(frames, at, channel_quats(native, mode, v), v, short_turns=short)
-
-    def progress(at, reading):  # Blender's, but the scheme's own along a long way: the time
-        if long_way is None or not long_way.any():
-            return reading["path_progress"]
-        seg = np.clip(segments.segment_of(frames, at), 0, len(frames) - 2)
-        time = (at - frames[seg]) / np.diff(frames)[seg]
-        return np.where(long_way[seg] & (at < frames[-1]), time, reading["path_progress"])
-
-    at, reading = read_also(path, values, segments.near_keys(frames, timed))
-    speed = reading["key_speed"]
-    if long_way is not None and long_way.any():  # the other side's speed, where one side spins the long way
-        into, out = (np.linalg.norm(reading[f"velocity_{n}"], axis=1) for n in ("into", "out"))
-        before, after = np.r_[False, long_way], np.r_[long_way, False]
-        other = np.where(before & ~after, out, np.where(after & ~before, into, np.nan))
-        speed = np.where(np.isfinite(other), other, speed)  # at the track's ends there is no other side
-    if key_speeds is not None:
-        speed = np.where(np.isfinite(key_speeds), key_speeds, speed)
-    slopes = segments.key_rate_warps(frames, at, progress(at, reading), timed, speed, scheme_speeds, cyclic)
-    if (slopes == 1).all() and frames_mod.member(samples, at).all():
-        return progress(at, reading)[np.searchsorted(at, samples)]
-    warped = segments.warped_times(frames, samples, slopes, timed)
-    keys = np.searchsorted(path, frames)
-    at, reading = read_also(frames, values[keys], warped)
-    return progress(at, reading)[np.searchsorted(at, warped)]
-
-
-def junction_velocities(native, target, channel_values, frames, codes, as_blender, short, natural):
-    """Where a segment Blender plays on meets a rebaked curve, at their key: (K, 3) the velocity the
-    rebake takes there (rotblend.resample's velocities): the direction Blender's motion has on the side
-    it plays, at the scheme's own speed there (`natural`, scheme_speeds without velocities: a cubic's
-    tangent shapes its path, Blender's eased speed would bend it); and (K,) Blender's speed there, which
-    the timing then meets (blender_timing): C1 across the key. NaN elsewhere, and where Blender stands
-    still there (no direction to take; the timing meets it at rest). (None, None) where there is no such
-    key. Read from Blender's playback 1/64 and 1/32 frame from the key (second order)."""
-    kept = as_blender & (codes != segments.STILL)
-    curve = ~as_blender & (codes == segments.CURVE)
-    into, out = np.zeros(len(frames), bool), np.zeros(len(frames), bool)
-    into[1:-1], out[1:-1] = kept[:-1] & curve[1:], curve[:-1] & kept[1:]
-    if not (into.any() or out.any()):
-        return None, None
-    h = np.diff(frames)
-    d_in, d_out = np.minimum(1 / 64, h[:-1] / 4)[into[1:-1]], np.minimum(1 / 64, h[1:] / 4)[out[1:-1]]
-    near = frames_mod.union(frames, frames[into] - d_in, frames[into] - 2 * d_in, frames[out] + d_out,
-                            frames[out] + 2 * d_out)
-    values = channel_values.at(near)
-    r = native.read_playback(frames, near, channel_quats(native, target.rotation_mode, values), values,
-                             short_turns=short)
-    v = np.full((len(frames), 3), np.nan)
-    v[into], v[out] = r["velocity_into"][into], r["velocity_out"][out]
-    speed = np.linalg.norm(v, axis=1)
-    own = np.where(into, natural[:, 1], natural[:, 0])  # the run's own speed out of, into the key
-    moving = (into | out) & (speed > 1e-9) & np.isfinite(own)
-    v[~moving] = np.nan
-    v[moving] *= (own[moving] / speed[moving])[:, None]
-    return v, np.where(into | out, speed, np.nan)
 
 
 def cycles(target, prop, curves):
@@ -238,8 +133,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     bits = segments.kind_bits(governed, moving)
     about_one_axis = segments.one_axis(moving, mode)
     smooth = ~segments.kind_is(bits, "constant") & ~segments.kind_is(bits, "mixed")
-    short = short_turns(target, options)
-    path, path_values, path_quats, reading = read_path(native, target, channel_values, frames, path, first,
+    short = timing.short_turns(target, options)
+    path, path_values, path_quats, reading = timing.read_path(native, target, channel_values, frames, path, first,
                                                         smooth, short)
     codes, keep, use_arc, timed_by_blender = segments.plan_segments(bits, reading, options.timing, about_one_axis)
     # segments reaching out of the frame range stay as Blender plays them; to the scheme a kept curve
@@ -255,7 +150,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # every keyed channel has a key at both its ends, and the keys alone make that playback (no modifier
     # baked through): elsewhere it is baked, sample by sample. A segment with no sample inside (keys a
     # step apart or closer) has nothing for the bake to write between its keys: Blender plays it on, but
-    # where a quaternion key is stored with the other sign (Blender's long way, which that key's sign mends)
+    # where a quaternion key is stored with the other sign (Blender's long way, which the rebake mends)
     shared = np.all([frames_mod.member(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     ends_kept = shared[:-1] & shared[1:] & (not options.bake_modifiers)
     bare = segments.bare_segments(frames, samples) & ends_kept & ~(short & segments.sign_flips(values)) & ~keep
@@ -268,7 +163,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     timed_by_blender &= ~bare
     speeds = dict(method=options.method, scheme=options.scheme, knots=options.knots, order=order,
                   turns=reading["turns"], kinds=codes, cyclic=cyclic)
-    velocities, junction_speeds = junction_velocities(native, target, channel_values, frames, codes,
+    velocities, junction_speeds = timing.junction_velocities(native, target, channel_values, frames, codes,
                                                       as_blender | ~inside, short,
                                                       native.scheme_speeds(frames, key_quats, **speeds))
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
@@ -285,7 +180,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     modes = modes_of(keep, codes, span, frames, same, options)
     probes = segments.probe_frames(samples, frames, modes == write.SAMPLES)
     at = np.searchsorted(path, samples)
-    arc, timing = reading["arc_progress"][at], reading["path_progress"][at]
+    arc, blender_progress = reading["arc_progress"][at], reading["path_progress"][at]
     # every sample a key: the plan holds their arrays once (a large rig holds them until it is written)
     if np.array_equal(samples, frames):
         samples, sample_values, blender_quats = frames, values, key_quats
@@ -300,19 +195,21 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         points = frames_mod.union(samples, probes)
         fine = ~frames_mod.member(points, samples)
         probe_values = channel_values.at(probes)
-        sample_values = segments.merged(fine, sample_values, probe_values)
-        blender_quats = segments.merged(fine, blender_quats, channel_quats(native, mode, probe_values))
-        arc, timing = (segments.merged(fine, x, np.full(len(probes), np.nan)) for x in (arc, timing))
+        sample_values = segments.interleaved(fine, sample_values, probe_values)
+        blender_quats = segments.interleaved(fine, blender_quats, read.channel_quats(native, mode, probe_values))
+        arc, blender_progress = (segments.interleaved(fine, x, np.full(len(probes), np.nan))
+                                 for x in (arc, blender_progress))
         samples = points
     # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
     if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
         if fine is not None:  # Blender's path as finely as the timing will be read: one arc length for both
             path, path_values = frames_mod.merged(path, path_values, probes, probe_values)
-        timing = blender_timing(native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
-                               native.scheme_speeds(frames, key_quats, velocities=velocities, **speeds),
-                               cyclic, short, junction_speeds, short & segments.sign_flips(values))
-    progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, timing, use_arc,
-                                        timed_by_blender)
+        blender_progress = timing.blender_timing(
+            native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
+            native.scheme_speeds(frames, key_quats, velocities=velocities, **speeds), cyclic, short, junction_speeds,
+            short & segments.sign_flips(values))
+    progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, blender_progress,
+                                        use_arc, timed_by_blender)
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,
                 blender_quats, order, bits, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
@@ -602,12 +499,12 @@ def played_back(native, plan, action, output, samples, values, fine):
     largest angle (degrees) and its frame."""
     curves = read.rotation_curves(plan.target, action, plan.user, output.prop)[1]
     angles = native.rotation_angles(
-        channel_quats(native, output.mode, read.values_at(native, plan.target, output.prop, curves, samples)),
-        channel_quats(native, output.mode, values))
+        read.channel_quats(native, output.mode, read.values_at(native, plan.target, output.prop, curves, samples)),
+        read.channel_quats(native, output.mode, values))
     real = ~fine
     angles[real] = np.maximum(angles[real], native.rotation_angles(
-        channel_quats(native, output.mode, read.values_at(None, plan.target, output.prop, curves, samples[real])),
-        channel_quats(native, output.mode, values[real])))
+        read.channel_quats(native, output.mode, read.values_at(None, plan.target, output.prop, curves, samples[real])),
+        read.channel_quats(native, output.mode, values[real])))
     worst = int(np.argmax(angles))
     return {"max_angle_deg": round(float(np.degrees(angles[worst])), 6), "frame": float(samples[worst]),
             "points_per_frame": segments.SUBFRAMES, "bound_deg": write.SUBFRAME_BOUND}

@@ -184,7 +184,7 @@ def key_rotations(native, targets):
         if keyed:
             frames = frames_mod.union_of_key_frames(keyed)
             values = read.values_at(native, t, prop, curves, frames)
-            out[t.name] = (frames, bake.channel_quats(native, t.rotation_mode, values))
+            out[t.name] = (frames, read.channel_quats(native, t.rotation_mode, values))
     return out
 
 

@@ -147,3 +147,12 @@ def strip_channels(anim_data, data_path, channels):
             if fc is not None and not muted(fc) and len(fc.keyframe_points):
                 out.setdefault(c, []).append(track.name)
     return out
+
+
+def channel_quats(native, mode, values):
+    """Blender's rotation channel values (N, channels) in rotation mode `mode` as (N, 4) quaternions."""
+    if mode == "QUATERNION":  # as they are, but where Blender finds no length and plays its fallback
+        return native.played_quats(values)
+    if mode == "AXIS_ANGLE":
+        return native.axis_angles_to_quats(values)
+    return native.eulers_to_quats(values, mode)

@@ -1,8 +1,9 @@
 """Writing a rebaked channel into its F-curve in bulk (foreach_get/foreach_set): keys outside the
 rebaked frames stay as they were, kept segments keep their keys and handles, and rebaked segments
-get LINEAR keys at the samples (a step gets one CONSTANT key), or, with a tolerance, the BEZIER keys
-the native fit chose (rotblend.fit_keys); a CONSTANT key holds before each jump between Euler angle
-sets (with_holds)."""
+get a key at each sample (a step gets one CONSTANT key), BEZIER with the rebake's own slopes (LINEAR
+in LINEAR segments) and more between where Blender would stray from the rebake (rotblend.hermite_keys),
+or, with a tolerance, the BEZIER keys the native fit chose (rotblend.fit_keys); a CONSTANT key holds
+before each jump between Euler angle sets (with_holds)."""
 import numpy as np
 
 from ..core.frames import member, search
@@ -327,12 +328,6 @@ def sampled_segments(key_frames, step):
     """(K-1,) bool: key segments of sampled motion, a step (or a frame) long or less: motion capture, an
     earlier bake. A bake with a tolerance fits their keys like samples, rather than keeping each."""
     return np.diff(key_frames) <= max(step, 1.0) + 1e-6
-
-
-def keys_at(key, channels):
-    """A fit (fitted_keys' form) of keys at `key` ((S,) bool) and no handles."""
-    return {"key": key, "aligned": np.zeros(len(key), bool),
-            **{name: np.full((len(key), channels), np.nan) for name in FIT_HANDLES}}
 
 
 def channel_fit(fit, c):

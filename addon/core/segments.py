@@ -247,7 +247,6 @@ def finer_frames(path, frames, coarse, factor=4):
     return extra
 
 
-
 def bare_segments(frames, samples):
     """(K-1,) bool: segments with no sample strictly inside (keys a step apart or closer: motion capture,
     an earlier bake): a bake has nothing to write between their keys."""
@@ -296,7 +295,7 @@ def sign_flips(key_values):
     return np.einsum("ij,ij->i", key_values[:-1], key_values[1:]) < 0
 
 
-def merged(fine, rows, fine_rows):
+def interleaved(fine, rows, fine_rows):
     """The rows of the samples (where fine is False, in order) and of the points between them (where it
     is True, in order) as one array, in the order of fine."""
     out = np.empty((len(fine),) + rows.shape[1:], dtype=np.result_type(rows, fine_rows))
