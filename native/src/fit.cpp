@@ -39,8 +39,10 @@ double apart(const Quat& a, const Quat& b) {
 // channels infinitely far where v has left the sample's hemisphere: between there and the sample,
 // Blender's normalized channels pass near zero length and spin.
 double apart(const double* v, const Quat& a, const double* sample, const Quat& b, const Channels& ch) {
-    if (ch.kind == Channels::quaternion && !(v[0] * sample[0] + v[1] * sample[1] + v[2] * sample[2] + v[3] * sample[3] > 0.0))
-        return std::numeric_limits<double>::infinity();
+    if (ch.kind == Channels::quaternion) {  // (a sample of no length has no hemisphere)
+        const Eigen::Map<const Quat> x(v), s(sample);
+        if (!(x.dot(s) > 0.0) && s.squaredNorm() > 1e-24) return std::numeric_limits<double>::infinity();
+    }
     return apart(a, b);
 }
 
@@ -108,11 +110,13 @@ public:
             keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
         std::vector<double> played(C_);
         s.error = 0.0;
-        if (ch_.kind == Channels::quaternion) {
-            double ua = 0.0, vb = 0.0;
+        if (ch_.kind == Channels::quaternion) {  // keys of one hemisphere (sign-continuous): their handles in it
+            double ua = 0.0, vb = 0.0, ab = 0.0, aa = 0.0, bb = 0.0;
             for (std::size_t c = 0; c < C_; ++c)
-                ua += (f_[C_ * a + c] + s.u[c] / 3.0) * f_[C_ * a + c], vb += (f_[C_ * b + c] - s.v[c] / 3.0) * f_[C_ * b + c];
-            if (!(ua > 0.0 && vb > 0.0)) {
+                ua += (f_[C_ * a + c] + s.u[c] / 3.0) * f_[C_ * a + c], vb += (f_[C_ * b + c] - s.v[c] / 3.0) * f_[C_ * b + c],
+                    ab += f_[C_ * a + c] * f_[C_ * b + c], aa += f_[C_ * a + c] * f_[C_ * a + c], bb += f_[C_ * b + c] * f_[C_ * b + c];
+            const bool one = aa > 1e-24 && bb > 1e-24 && ab > 1e-9 * std::sqrt(aa) * std::sqrt(bb);  // keys of no length have none
+            if (one && !(ua > 0.0 && vb > 0.0)) {
                 s.error = std::numeric_limits<double>::infinity();
                 return;
             }
@@ -523,6 +527,15 @@ std::vector<Segment> greedy(const Fitter& fitter, const Checker& checker, const 
         while (best.error > tolerance && good > ap + 1) {
             const Segment last = best;
             best = checked_segment(fitter, checker, t, f, ch, a, cand[--good], tolerance, &last);
+        }
+        if (best.error > tolerance && fitter.point(cand[good]) == fitter.point(a) + 1) {
+            // two neighbouring points, nothing between: the handles on their chord (a line) always pass
+            Segment line;
+            for (std::size_t c = 0; c < fitter.channels(); ++c)
+                line.u.push_back(fitter.value(cand[good], c) - fitter.value(a, c));
+            line.v = line.u;
+            fitter.measure(a, cand[good], line, tolerance);
+            if (line.error < best.error) best = std::move(line);
         }
         if (best.error > tolerance)  // the closest found: its largest error, not the first past the tolerance
             fitter.measure(a, cand[good], best, std::numeric_limits<double>::infinity());

@@ -273,6 +273,33 @@ TEST(Fit, NoSegmentWhosePlaybackOverflows) {
     }
 }
 
+// Found by the fuzzer: quaternion samples of no length (Blender plays them as the identity) and
+// neighbours in opposite hemispheres. A key of no length has no hemisphere for its handles to keep, and
+// two neighbouring keys with nothing between them always fit, on their chord; the fit had given up
+// with an angle of 2 pi. Every key fixed or none, with Blender's slopes or the fit's own.
+TEST(Fit, QuaternionKeysOfNoLengthOrOppositeSignsStillFit) {
+    const std::size_t N = 16, C = 4;
+    std::vector<double> t(N), v(N * C);
+    for (std::size_t i = 0; i < N; ++i) {
+        t[i] = 10.0 * static_cast<double>(i) + (i % 3);
+        const Eigen::Vector4d q = rotblend::quat::from_axis_angle(Eigen::Vector3d(0, 0.6, 0.8), 0.3 * static_cast<double>(i));
+        const double sign = i % 5 == 3 ? -1.0 : 1.0, scale = i == 6 || i == 7 ? 0.0 : 1.0 + 400.0 * (i % 4 == 1);
+        for (std::size_t c = 0; c < C; ++c) v[C * i + c] = sign * scale * q[static_cast<Eigen::Index>(c)];
+    }
+    v[C * 11 + 2] = 4.9406564584124654e-324;  // a denormal among zeros
+    for (std::size_t c = 0; c < C; ++c) v[C * 11 + c] = c == 2 ? v[C * 11 + c] : 0.0;
+    rotblend::tracks::Channels ch;  // quaternion
+    for (const bool every : {false, true})
+        for (const bool smooth : {false, true}) {
+            const std::vector<unsigned char> fixed(N, every);
+            const double tolerance = 0.0078;
+            const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, fixed.data(), tolerance, smooth);
+            EXPECT_TRUE(std::isfinite(k.max_angle)) << every << smooth;
+            EXPECT_LE(k.max_angle, tolerance) << every << smooth;
+            if (every) EXPECT_EQ(k.at.size(), N);
+        }
+}
+
 }  // namespace
 
 TEST(Fit, RefusesWhatBlenderCannotStore) {

@@ -123,9 +123,9 @@ def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
             if before[-1] == "BEZIER":
                 assert abs(float.fromhex(k[2]) - (here - (here - prev) / 3)) < 1e-4
         # and where Blender's curve passes Y = 90 degrees (in 4.x here, with its handles), a CONSTANT
-        # key just before the jump between angle sets (test_fit)
-        held = [f for k, f in zip(keys, x) if k[-1] == "CONSTANT"]
-        assert all(abs(f - round(f) + 0.0125) < 1e-5 for f in held)
+        # key 1/80 frame before the next, where it jumps between angle sets (test_fit)
+        held = [i for i, k in enumerate(keys) if k[-1] == "CONSTANT"]
+        assert all(abs(x[i + 1] - x[i] - 0.0125) < 1e-5 for i in held)
         assert sum(k[-1] == "BEZIER" for k in keys) == len(keys) - 1 - len(held)
         written += len(keys)
     report = json.loads(bpy.data.texts["rotblend report"].as_string())

@@ -36,7 +36,9 @@ struct Keys {
 // them but never keys (the curve between its samples: a segment must play it there too; where no
 // segment between two neighbouring samples does, the nearest found stays, and max_angle says how far). A
 // quaternion curve never leaves the hemisphere of the samples it passes, nor do its handles that of
-// their keys. tolerance: radians, > 0. Throws InputError on bad input.
+// their keys (where two keys share one; a sample of no length, played as the identity, has none, and
+// two neighbouring samples with nothing checked between fit on their chord whatever their signs).
+// tolerance: radians, > 0. Throws InputError on bad input.
 Keys fit(const double* times, const double* values, std::size_t N, const tracks::Channels& ch,
          const unsigned char* fixed, double tolerance, bool smooth = true, const unsigned char* checks = nullptr);
 
