@@ -1,7 +1,7 @@
 """The first rule: a default bake keeps what the animator meant (turns, steps, holds, easing, handles,
 LINEAR keys, keys off the step grid) and mends only what per-channel interpolation gets wrong for
 rotations. Every case is checked against Blender's own playback (frame_set, then matrix_basis) at
-every quarter frame, before and after the bake, or against an independent formula."""
+every 1/16 frame, before and after the bake, or against an independent formula at the samples."""
 import json
 import math
 
@@ -35,6 +35,11 @@ def quarters(first, last, margin=2.0):
     return np.arange(first - margin, last + margin + 1e-9, 0.25)
 
 
+def sixteenths(first, last, margin=2.0):
+    """Every 1/16 frame (motion blur renders sub-frames), and beyond the keys by the margin."""
+    return np.arange(first - margin, last + margin + 1e-9, 1 / 16)
+
+
 def bake_keeps_playback(holders, owners, frames, **options):
     """Bakes (default options unless given) and returns each holder's largest angle, at `frames`,
     between Blender's playback before and after."""
@@ -57,7 +62,7 @@ def test_one_axis_spins_keep_their_turns(scheme):
         holders.append(keyed(f"axis_{deg}", "AXIS_ANGLE", [(1, (0, 0.6, 0.8, 0)), (13, (a, 0.6, 0.8, 0))]))
     arm, pb = bone("rig", "YXZ", [(1, (0, 0, 0)), (20, (0, math.radians(720), 0.2))])
     owners = [h for h in holders] + [arm]
-    worst = bake_keeps_playback(holders + [pb], owners, quarters(1, 40), scheme=scheme)
+    worst = bake_keeps_playback(holders + [pb], owners, sixteenths(1, 40), scheme=scheme)
     assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders + [pb], worst)]
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert all(t["segments"]["rebaked_curve"] == 0 for t in report["targets"])  # nothing needed mending
@@ -80,7 +85,7 @@ def test_every_easing_and_hand_set_handles_on_one_axis_play_as_before():
             kp.handle_left = (kp.co.x - 2, kp.co.y - 0.3 * dy)
         y.update()
         holders.append(ob)
-    worst = bake_keeps_playback(holders, holders, quarters(1, 30))
+    worst = bake_keeps_playback(holders, holders, sixteenths(1, 30))
     assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders, worst) if w >= TOLERANCE]
 
 
@@ -107,7 +112,7 @@ def test_easing_about_one_axis_plays_as_before_on_pose_bones_and_other_modes():
                                                         (30, (0.7, 0.6, 0.8, 0))], interpolation=e, easing="EASE_IN",
                              index=0))
     owners = [arm] + [h for h in holders if isinstance(h, bpy.types.Object)]
-    worst = bake_keeps_playback(holders, owners, quarters(1, 30))
+    worst = bake_keeps_playback(holders, owners, sixteenths(1, 30))
     assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders, worst) if w >= TOLERANCE]
 
 
@@ -116,7 +121,7 @@ def test_stepped_keys_stay_steps_bit_for_bit(mode):
     frames, quats = scenes.key_rotations()
     ob = scenes.keyed_object("blocking", mode, frames, quats, interpolation="CONSTANT", location=False)
     before = scenes.snapshot(ob.animation_data.action)
-    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]))
+    worst = bake_keeps_playback([ob], [ob], sixteenths(frames[0], frames[-1]))
     assert worst[0] < 1e-6
     assert scenes.snapshot(ob.animation_data.action) == before  # the same keys, still CONSTANT
 
@@ -186,7 +191,7 @@ def test_asked_for_the_keys_turn_a_quaternion_sign_flip_stays_as_blender_plays_i
     frames = [1.0, 11.0, 21.0]
     quats = [Quaternion((0, 0, 1), 0.2), -Quaternion((0, 0, 1), 1.0), Quaternion((0, 0, 1), 1.9)]
     ob = scenes.keyed_object("flip", "QUATERNION", frames, quats, interpolation="BEZIER", location=False)
-    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]), quaternion_turns="keys")
+    worst = bake_keeps_playback([ob], [ob], sixteenths(frames[0], frames[-1]), quaternion_turns="keys")
     assert worst[0] < TOLERANCE
 
 
@@ -203,7 +208,7 @@ def test_a_sign_flip_through_zero_stays_as_blender_plays_it(eps, native):
         assert tuple(ob.rotation_quaternion) == (0, 0, 0, 0)
         shown = scenes.playback([ob], [6.0])[0][0]
         assert angle(shown, tuple(native.played_quats(np.zeros((1, 4)))[0])) < 1e-6
-    worst = bake_keeps_playback([ob], [ob], quarters(frames[0], frames[-1]))
+    worst = bake_keeps_playback([ob], [ob], sixteenths(frames[0], frames[-1]))
     assert worst[0] < TOLERANCE
     report = json.loads(bpy.data.texts["rotblend report"].as_string())
     assert report["targets"][0]["segments"]["kept"] == 1, report["targets"][0]["segments"]
@@ -366,7 +371,7 @@ def test_a_rebaked_segment_leaves_a_kept_one_with_its_motion():
     ob = keyed("junction", "XYZ", [(1, (0, 0, 0)), (10, (0, 0, d(90))), (20, (d(40), d(20), d(120))),
                                    (30, (d(10), d(-30), d(200)))])
     into, _ = side_velocities(ob, 10.0)
-    (worst,) = bake_keeps_playback([ob], [ob], quarters(1, 10, margin=0))
+    (worst,) = bake_keeps_playback([ob], [ob], sixteenths(1, 10, margin=0))
     assert worst < 1e-6  # the kept segment plays as before
     into_after, out = side_velocities(ob, 10.0)
     assert np.linalg.norm(into_after - into) < 1e-6

@@ -16,7 +16,7 @@ from rotblend_addon.core.checks import Refusal
 from rotblend_addon.core.options import BakeOptions
 
 d = math.radians
-QUARTERS = np.arange(1.0, 40.01, 0.25)
+FRAMES = np.arange(-4.0, 45.01, 1 / 16)  # every 1/16 frame (motion blur renders sub-frames), and beyond the keys
 MULTI = [(1, (0.0, 0.0, 0.0)), (10, (d(70), d(40), d(-20))), (20, (d(10), d(110), d(60))),
          (30, (d(-50), d(30), d(150))), (40, (d(20), d(-40), d(90)))]  # every channel moves: a real rebake
 
@@ -97,12 +97,12 @@ def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays
                                  [Quaternion((1, 0.3, 0.4 * math.cos(f), 0.1 * f)).normalized() for f in frames],
                                  interpolation="BEZIER", location=False)
     kept = [spin, steps, eased, held, muted, mover]
-    before = scenes.playback(kept + [ranged], QUARTERS)
+    before = scenes.playback(kept + [ranged], FRAMES)
     bpy.context.scene.frame_set(30)
     located = spin.matrix_world.translation.x
     snapshots = {o.name: scenes.snapshot(o.animation_data.action) for o in kept}
     r = run(kept)
-    after = scenes.playback(kept + [ranged], QUARTERS)
+    after = scenes.playback(kept + [ranged], FRAMES)
     for ob, b, a in zip(kept, before, after):
         assert worst_deg(b, a) < 1e-6, ob.name
         assert scenes.snapshot(ob.animation_data.action) == snapshots[ob.name], ob.name
@@ -114,15 +114,15 @@ def test_keys_on_every_frame_bake_every_sample_a_key_and_keep_what_blender_plays
     assert t["mover"]["segments"]["kept"] == 39 and t["mover"]["samples"] == 40
     r = run([mover], step=0.25)
     run([ranged], frame_start=10, frame_end=20, step=0.25)
-    after = scenes.playback([mover, ranged], QUARTERS)
+    after = scenes.playback([mover, ranged], FRAMES)
     t = r["targets"][0]
     assert t["segments"]["rebaked_curve"] == 39 and t["samples"] == 157 and t["subframe"]["max_angle_deg"] < 0.01
     assert worst_deg(before[-2], after[0]) > 0.01  # mended between its keys
-    at_keys = np.isin(QUARTERS, np.arange(1.0, 41.0))
+    at_keys = np.isin(FRAMES, np.arange(1.0, 41.0))
     assert worst_deg(before[-2][at_keys], after[0][at_keys]) < 1e-4  # and still through them
     # a frame range: the rest as it was, its keys bit for bit but for what fcurve.update() recomputes: the
     # AUTO_CLAMPED handles of the keys next to it (9 and 21), by a float's last bit (9e-6 degrees here)
-    outside = (QUARTERS <= 10) | (QUARTERS >= 20)
+    outside = (FRAMES <= 10) | (FRAMES >= 20)
     assert worst_deg(before[-1][outside], after[1][outside]) < 1e-4 < worst_deg(before[-1], after[1])
 
 
@@ -132,10 +132,10 @@ def test_an_nla_strip_beneath_still_plays_with_the_action():
     # the strip spins Z, the action tilts X: one axis each, Blender already plays the rotation right
     ob = scenes.keyed("tilt", "XYZ", [(1, (0, 0, 0)), (15, (d(40), 0, 0)), (40, (d(-20), 0, 0))], index=0)
     with_strip(ob, {("rotation_euler", 2): [(1, 0.0), (40, d(300))]})
-    before = scenes.playback([ob], QUARTERS)[0]
-    assert worst_deg(before, scenes.playback([ob], [1.0] * len(QUARTERS))[0]) > 100  # the spin plays
+    before = scenes.playback([ob], FRAMES)[0]
+    assert worst_deg(before, scenes.playback([ob], [1.0] * len(FRAMES))[0]) > 100  # the spin plays
     r = run([ob])
-    after = scenes.playback([ob], QUARTERS)[0]
+    after = scenes.playback([ob], FRAMES)[0]
     assert worst_deg(before, after) < 0.01
     assert [fc.array_index for fc in channels.of(ob)] == [0]  # no Y or Z keys to mask the strip
     assert r["targets"][0]["written_channels"] == 0
@@ -192,10 +192,10 @@ def test_a_muted_channel_stays_muted_and_out_of_the_blend():
     ob.rotation_euler = (d(15), 0, 0)  # what Blender plays for a muted X
     ac = ob.animation_data.action
     channels.of(ac).find("rotation_euler", index=0).mute = True
-    before, keys = scenes.playback([ob], QUARTERS)[0], scenes.snapshot(ac)
+    before, keys = scenes.playback([ob], FRAMES)[0], scenes.snapshot(ac)
     run([ob])  # Y alone moves: one axis, as Blender plays it
     baked = ob.animation_data.action
-    assert worst_deg(before, scenes.playback([ob], QUARTERS)[0]) < 0.01
+    assert worst_deg(before, scenes.playback([ob], FRAMES)[0]) < 0.01
     assert scenes.snapshot(baked)[("rotation_euler", 0)] == keys[("rotation_euler", 0)]
     assert channels.of(baked).find("rotation_euler", index=0).mute
 
@@ -232,7 +232,7 @@ def test_owners_of_one_action_each_play_their_own_rebake():
         channels.assign(obs[n], obs[n].animation_data.action.copy())
     r = run([obs["A"], obs["B"]])
     run([obs["A2"]]), run([obs["B2"]])
-    pa, pb, pa2, pb2 = scenes.playback([obs[n] for n in ("A", "B", "A2", "B2")], QUARTERS)
+    pa, pb, pa2, pb2 = scenes.playback([obs[n] for n in ("A", "B", "A2", "B2")], FRAMES)
     assert worst_deg(pa, pa2) < 1e-4 and worst_deg(pb, pb2) < 1e-4
     assert worst_deg(pa, pb) > 1  # they differ: one copy could not hold both
     names = {obs[n].animation_data.action.name for n in ("A", "B")}
@@ -258,7 +258,7 @@ def test_linked_duplicates_share_one_copy():
     assert a.animation_data.action.name.endswith(".rotblend")
     assert r["actions"]["copies"] == [{"action": a.animation_data.action.name, "original": r["targets"][0]["original_action"],
                                        "owners": ["A", "B"]}]
-    pa, pb = scenes.playback([a, b], QUARTERS)
+    pa, pb = scenes.playback([a, b], FRAMES)
     assert worst_deg(pa, pb) < 1e-6
     no_two_keys_on_a_frame(a.animation_data.action)
 
@@ -298,7 +298,7 @@ def test_a_frame_range_leaves_everything_outside_it_as_it_was(in_place):
     ob = scenes.keyed("r", "XYZ", MULTI)
     handles_set_by_hand(ob)
     original = ob.animation_data.action
-    outside, before = key_data(original, 15, 35), scenes.playback([ob], QUARTERS)[0]
+    outside, before = key_data(original, 15, 35), scenes.playback([ob], FRAMES)[0]
     everything = scenes.snapshot(original)
     r = run([ob], frame_start=15, frame_end=35, in_place=in_place)
     baked = ob.animation_data.action
@@ -306,8 +306,8 @@ def test_a_frame_range_leaves_everything_outside_it_as_it_was(in_place):
     if not in_place:
         assert scenes.snapshot(original) == everything
     assert key_data(baked, 15, 35) == outside  # keys 1, 10 and 40, bit for bit
-    after = scenes.playback([ob], QUARTERS)[0]
-    kept = (QUARTERS <= 20) | (QUARTERS >= 30)  # the segments reaching out of the range, and beyond
+    after = scenes.playback([ob], FRAMES)[0]
+    kept = (FRAMES <= 20) | (FRAMES >= 30)  # the segments reaching out of the range, and beyond
     assert worst_deg(before[kept], after[kept]) < 0.01
     assert worst_deg(before[~kept], after[~kept]) > 1  # 20-30 was mended
     t = r["targets"][0]
@@ -430,13 +430,13 @@ def test_euler_output_stays_on_the_solution_of_the_curves_it_replaces():
 def test_quaternion_output_can_go_back_to_the_original_action():
     ob = scenes.keyed("q", "ZXY", MULTI)
     original = ob.animation_data.action
-    before = scenes.playback([ob], QUARTERS)[0]
+    before = scenes.playback([ob], FRAMES)[0]
     r = run([ob], output_mode="QUATERNION")
     assert ob.rotation_mode == "QUATERNION" and ob["rotblend_original_rotation_mode"] == "ZXY"
     assert r["targets"][0]["original_rotation_mode"] == "ZXY"
     assert any("plays again in rotation mode ZXY" in n for n in r["notes"])
     ob.animation_data.action, ob.rotation_mode = original, ob["rotblend_original_rotation_mode"]
-    assert worst_deg(before, scenes.playback([ob], QUARTERS)[0]) < 1e-6
+    assert worst_deg(before, scenes.playback([ob], FRAMES)[0]) < 1e-6
 
 
 def test_the_report_counts_f_curve_points_read_and_written():
