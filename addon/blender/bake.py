@@ -149,11 +149,13 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # where Blender already plays a segment right, the rebake is its playback; its keys stay only where
     # every keyed channel has a key at both its ends, and the keys alone make that playback (no modifier
     # baked through): elsewhere it is baked, sample by sample. A segment with no sample inside (keys a
-    # step apart or closer) has nothing for the bake to write between its keys: Blender plays it on, but
-    # where a quaternion key is stored with the other sign (Blender's long way, which the rebake mends)
+    # step apart or closer) has nothing for the bake to write between its keys: it stays as Blender plays
+    # it, except where a quaternion key is stored with the other sign (Blender's long way, which the
+    # rebake mends)
+    long_way = short & segments.sign_flips(values)
     shared = np.all([frames_mod.member(frames, kf) for kf, _ in filter(None, channels)], axis=0)
     ends_kept = shared[:-1] & shared[1:] & (not options.bake_modifiers)
-    bare = segments.bare_segments(frames, samples) & ends_kept & ~(short & segments.sign_flips(values)) & ~keep
+    bare = segments.bare_segments(frames, samples) & ends_kept & ~long_way & ~keep
     keep |= bare
     as_blender = keep.copy()
     keep &= ends_kept | ~inside
@@ -164,8 +166,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     speeds = dict(method=options.method, scheme=options.scheme, knots=options.knots, order=order,
                   turns=reading["turns"], kinds=codes, cyclic=cyclic)
     velocities, junction_speeds = timing.junction_velocities(native, target, channel_values, frames, codes,
-                                                      as_blender | ~inside, short,
-                                                      native.scheme_speeds(frames, key_quats, **speeds))
+                                                             as_blender | ~inside, short, key_quats, speeds)
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
     alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
     if alone and not keep.all():
@@ -207,7 +208,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         blender_progress = timing.blender_timing(
             native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
             native.scheme_speeds(frames, key_quats, velocities=velocities, **speeds), cyclic, short, junction_speeds,
-            short & segments.sign_flips(values))
+            long_way)
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, blender_progress,
                                         use_arc, timed_by_blender)
     return Plan(target, anim_data, action, prop, curves, frames, values, key_quats, samples, sample_values,

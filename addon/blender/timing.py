@@ -72,14 +72,15 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
     return progress(at, reading)[np.searchsorted(at, warped)]
 
 
-def junction_velocities(native, target, channel_values, frames, codes, as_blender, short, natural):
+def junction_velocities(native, target, channel_values, frames, codes, as_blender, short, key_quats, speeds):
     """Where a segment Blender plays on meets a rebaked curve, at their key: (K, 3) the velocity the
     rebake takes there (rotblend.resample's velocities): the direction Blender's motion has on the side
-    it plays, at the scheme's own speed there (`natural`, scheme_speeds without velocities: a cubic's
-    tangent shapes its path, Blender's eased speed would bend it); and (K,) Blender's speed there, which
-    the timing then meets (blender_timing): C1 across the key. NaN elsewhere, and where Blender stands
-    still there (no direction to take; the timing meets it at rest). (None, None) where there is no such
-    key. Read from Blender's playback 1/64 and 1/32 frame from the key (second order)."""
+    it plays, at the scheme's own speed there (scheme_speeds of the key rotations with the scheme's
+    `speeds` options, without velocities: a cubic's tangent shapes its path, Blender's eased speed would
+    bend it); and (K,) Blender's speed there, which the timing then meets (blender_timing): C1 across
+    the key. NaN elsewhere, and where Blender stands still there (no direction to take; the timing meets
+    it at rest). (None, None) where there is no such key. Read from Blender's playback 1/64 and 1/32
+    frame from the key (second order)."""
     kept = as_blender & (codes != segments.STILL)
     curve = ~as_blender & (codes == segments.CURVE)
     into, out = np.zeros(len(frames), bool), np.zeros(len(frames), bool)
@@ -96,6 +97,7 @@ def junction_velocities(native, target, channel_values, frames, codes, as_blende
     v = np.full((len(frames), 3), np.nan)
     v[into], v[out] = r["velocity_into"][into], r["velocity_out"][out]
     speed = np.linalg.norm(v, axis=1)
+    natural = native.scheme_speeds(frames, key_quats, **speeds)
     own = np.where(into, natural[:, 1], natural[:, 0])  # the run's own speed out of, into the key
     moving = (into | out) & (speed > 1e-9) & np.isfinite(own)
     v[~moving] = np.nan
