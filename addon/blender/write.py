@@ -232,6 +232,19 @@ def _fitted_handles(keys, samples, fit):
             keys["interpolation"][has, 0] = BEZIER
 
 
+def _no_keys(S, C):
+    """fitted_keys' form for S samples of C channels, with no key yet."""
+    return {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
+            **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
+
+
+def _take(fit, at, keys):
+    """Puts the native keys (rotblend.fit_keys, hermite_keys: their handles) at the samples `at`."""
+    fit["key"][at] = True
+    for name in ("aligned", *FIT_HANDLES):
+        fit[name][at] = keys[name]
+
+
 # Pieces of the played curve between neighbouring points (rotblend.hermite_keys)
 CUBIC, LINE, NO_PIECE = 0, 1, 2
 SUBFRAME_BOUND = 0.01  # degrees: how far a bake with a key every step plays from the rebake at any instant
@@ -257,11 +270,8 @@ def hermite_keys(native, samples, values, modes, linear, key_frames, mode, fine,
     corners[1:] |= held[:-1]  # the jump after a hold
     r = native.hermite_keys(samples, values, mode, ~fine | held | corners, corners,
                             pieces_of(samples, key_frames, modes, linear, held), tolerance, min_gap=KEY_GAP)
-    fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
-           **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
-    fit["key"][r["at"]] = True
-    for name in ("aligned", *FIT_HANDLES):
-        fit[name][r["at"]] = r[name]
+    fit = _no_keys(S, C)
+    _take(fit, r["at"], r)
     return fit, r["max_angle"], float(samples[r["worst"]])
 
 
@@ -277,8 +287,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
     channel's own): (S, channels); the largest angle the fit measured), for rebuilt_keys, one channel's
     column each."""
     S, C = values.shape
-    fit = {"key": np.zeros(S, bool), "aligned": np.zeros(S, bool),
-           **{name: np.full((S, C), np.nan) for name in FIT_HANDLES}}
+    fit = _no_keys(S, C)
     modes = np.asarray(modes)
     at = np.searchsorted(samples, key_frames)
     fit["key"][at] = True  # every key frame, unless a fit leaves it out
@@ -315,10 +324,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
                 checks[[0, -1]] = False
             r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance,
                                 checks=checks)
-            idx = p + r["at"]
-            fit["key"][idx] = True
-            for name in ("aligned", *FIT_HANDLES):
-                fit[name][idx] = r[name]
+            _take(fit, p + r["at"], r)
             worst = max(worst, r["max_angle"])
         k = end
     return fit, worst
