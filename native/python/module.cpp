@@ -626,20 +626,19 @@ std::vector<unsigned char> optional_mask(const py::object& obj, const char* name
     return std::vector<unsigned char>(a.data(), a.data() + n);
 }
 
-// A dict of keys as fit_keys and hermite_keys give them: the keys' indexes, their handles (values and
-// frames, keys x C), which are aligned, the largest angle measured.
-py::dict keys_dict(const std::vector<std::size_t>& at_, const std::vector<char>& aligned_, const std::vector<double>& l,
-                   const std::vector<double>& r, const std::vector<double>& lx, const std::vector<double>& rx,
-                   py::ssize_t C, double max_angle) {
-    const auto M = static_cast<py::ssize_t>(at_.size());
+// A dict of keys as fit_keys and hermite_keys give them (fit::Keys, hermite::Keys): the keys' indexes,
+// their handles (values and frames, keys x C), which are aligned, the largest angle measured.
+template <class Keys>
+py::dict keys_dict(const Keys& k, py::ssize_t C) {
+    const auto M = static_cast<py::ssize_t>(k.at.size());
     py::array_t<long long> at(M);
     py::array_t<bool> aligned(M);
-    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(at_[m]), aligned.mutable_data()[m] = aligned_[m];
+    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
     py::array_t<double> left({M, C}), right({M, C}), left_x({M, C}), right_x({M, C});
-    std::copy(l.begin(), l.end(), left.mutable_data());
-    std::copy(r.begin(), r.end(), right.mutable_data());
-    std::copy(lx.begin(), lx.end(), left_x.mutable_data());
-    std::copy(rx.begin(), rx.end(), right_x.mutable_data());
+    std::copy(k.left.begin(), k.left.end(), left.mutable_data());
+    std::copy(k.right.begin(), k.right.end(), right.mutable_data());
+    std::copy(k.left_x.begin(), k.left_x.end(), left_x.mutable_data());
+    std::copy(k.right_x.begin(), k.right_x.end(), right_x.mutable_data());
     py::dict d;
     d["at"] = at;
     d["left"] = left;
@@ -647,7 +646,7 @@ py::dict keys_dict(const std::vector<std::size_t>& at_, const std::vector<char>&
     d["left_x"] = left_x;
     d["right_x"] = right_x;
     d["aligned"] = aligned;
-    d["max_angle"] = max_angle;
+    d["max_angle"] = k.max_angle;
     return d;
 }
 
@@ -664,7 +663,7 @@ py::dict fit_keys(const py::handle& times, const py::handle& values, const std::
         k = rotblend::fit::fit(t.data(), v.data(), static_cast<std::size_t>(N), ch, fx.empty() ? nullptr : fx.data(),
                                tolerance, smooth, ck.empty() ? nullptr : ck.data());
     }
-    return keys_dict(k.at, k.aligned, k.left, k.right, k.left_x, k.right_x, C, k.max_angle);
+    return keys_dict(k, C);
 }
 
 py::dict hermite_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& keys,
@@ -685,7 +684,7 @@ py::dict hermite_keys(const py::handle& times, const py::handle& values, const s
         h = rotblend::hermite::place(t.data(), v.data(), static_cast<std::size_t>(P), ch, k.data(), c.data(), pc.data(),
                                      tolerance, min_gap);
     }
-    py::dict d = keys_dict(h.at, h.aligned, h.left, h.right, h.left_x, h.right_x, C, h.max_angle);
+    py::dict d = keys_dict(h, C);
     d["worst"] = static_cast<long long>(h.worst);
     return d;
 }

@@ -21,8 +21,7 @@ namespace {
 using quat::Quat;
 using so3::Vec3;
 using tracks::Channels;
-
-Quat rotation(const double* v, const Channels& ch) { return tracks::played_rotation(v, ch); }
+using tracks::played_rotation;
 
 // How far apart two rotations are, as tan(angle / 4): |a - b| / |a + b| for the sign of b nearer a.
 // It grows with the angle (4 atan of it is the angle, accurate for tiny ones), so the fit compares it
@@ -97,7 +96,7 @@ class Checker {
 public:
     Checker(const double* t, const double* f, std::size_t N, const Channels& ch)
         : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), ref_(N) {
-        for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
+        for (std::size_t i = 0; i < N; ++i) ref_[i] = played_rotation(f + C_ * i, ch);
     }
 
     // The largest angle off the points inside a..b, as Blender plays the keys it will store (or the
@@ -123,7 +122,7 @@ public:
         }
         for (std::size_t i = a + 1; i < b; ++i) {
             for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
-            const double e = apart(played.data(), rotation(played.data(), ch_), f_ + C_ * i, ref_[i], ch_);
+            const double e = apart(played.data(), played_rotation(played.data(), ch_), f_ + C_ * i, ref_[i], ch_);
             s.error = std::max(s.error, e);
             if (e > stop) break;
         }
@@ -155,7 +154,7 @@ public:
            std::vector<std::size_t> at)
         : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), checker_(checker), at_(std::move(at)),
           ref_(N), slope_(N * C_), metric_(N * C_ * C_), jac_(N * 3 * C_) {
-        for (std::size_t i = 0; i < N; ++i) ref_[i] = rotation(f + C_ * i, ch);
+        for (std::size_t i = 0; i < N; ++i) ref_[i] = played_rotation(f + C_ * i, ch);
         // per sample, G = J^T J for J the channels' effect on the rotation (its rotation vector per unit
         // of each channel, by central differences): |J d| is the angle a small change d of the values
         // turns the rotation by, so least squares in G fits the rotation, not the channels (a
@@ -168,7 +167,7 @@ public:
                 const double h = 1e-6 * std::max(1.0, std::abs(f[C_ * i + c]));
                 for (std::size_t k = 0; k < C_; ++k) lo[k] = hi[k] = f[C_ * i + k];
                 lo[c] -= h, hi[c] += h;
-                const Quat a = rotation(lo, ch), b = quat::aligned(rotation(hi, ch), a);
+                const Quat a = played_rotation(lo, ch), b = quat::aligned(played_rotation(hi, ch), a);
                 const Quat d = quat::mul(quat::conjugate(a), b);
                 J.col(static_cast<Eigen::Index>(c)) = Vec3(d[1], d[2], d[3]) / h;  // 2 Im(a* b) / (2 h), d = (w, x, y, z)
             }
@@ -383,7 +382,7 @@ public:
                 for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * (v[c] - value(i, c));
                 r[static_cast<Eigen::Index>(3 * j + k)] = sw * x;
             }
-            if (errors) f.error = std::max(f.error, apart(v, rotation(v, ch_), f_ + C_ * i, ref_[i], ch_));  // as curve_error
+            if (errors) f.error = std::max(f.error, apart(v, played_rotation(v, ch_), f_ + C_ * i, ref_[i], ch_));  // as curve_error
         }
         return r.squaredNorm();
     }
@@ -447,7 +446,7 @@ public:
             const Basis e = basis(a, b, p[c], c);
             v[c] = e.rest + e.hu * s.u[c] + e.hv * s.v[c];
         }
-        return apart(v, rotation(v, ch_), f_ + C_ * i, ref_[i], ch_);
+        return apart(v, played_rotation(v, ch_), f_ + C_ * i, ref_[i], ch_);
     }
 
     // The largest angle off every point of the checker's inside a..b, as Blender plays the keys it
@@ -469,9 +468,6 @@ private:
     std::vector<double> jac_;     // N x 3 x C: each sample's J (column-major)
 };
 
-// Greedy: from each key, the farthest candidate (up to the next fixed one) that a segment with free
-// handles reaches within the tolerance: doubling the reach, then halving back. cand: the points that
-// may be keys, in order (the first and the last among them); positions below count in it.
 // The segment a..b of the fitter's points, its handles solved on them (from `from`'s frames), then
 // checked at every point; where that strays past the tolerance, solved again on every point inside it
 // (the fitter sees between its samples only their middles), the nearer of the two kept.
@@ -487,6 +483,9 @@ Segment checked_segment(const Fitter& fitter, const Checker& checker, const doub
     return e.error < s.error ? e : s;
 }
 
+// Greedy: from each key, the farthest candidate (up to the next fixed one) that a segment with free
+// handles reaches within the tolerance: doubling the reach, then halving back. cand: the points that
+// may be keys, in order (the first and the last among them); positions below count in it.
 std::vector<Segment> greedy(const Fitter& fitter, const Checker& checker, const double* t, const double* f,
                             const Channels& ch, const std::vector<std::size_t>& cand,
                             const std::function<bool(std::size_t)>& is_fixed, double tolerance,

@@ -91,8 +91,7 @@ double angle_between(const double* played, const double* wanted, const Quat& b, 
         for (int c = 0; c < 4; ++c) dot += played[c] * wanted[c];
         if (!(dot > 0.0)) return so3::pi;
     }
-    const Quat c = quat::aligned(b, a);
-    const double x = 4.0 * std::atan2((a - c).norm(), (a + c).norm());
+    const double x = quat::rotation_angle(a, b);
     return std::isnan(x) ? so3::pi : x;
 }
 

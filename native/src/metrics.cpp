@@ -22,9 +22,7 @@ constexpr double degrees_per_radian = 180.0 / so3::pi;
 }
 
 double rotation_angle(const double* a, const double* b) {
-    const Eigen::Map<const quat::Quat> p(a);
-    const quat::Quat q = quat::aligned(Eigen::Map<const quat::Quat>(b), p);
-    return 4.0 * std::atan2((p - q).norm(), (p + q).norm());  // twice the angle on the 3-sphere
+    return quat::rotation_angle(Eigen::Map<const quat::Quat>(a), Eigen::Map<const quat::Quat>(b));
 }
 
 void rotation_angles(const double* a, const double* b, std::size_t n, double* out) {
@@ -119,18 +117,15 @@ std::vector<double> corners(const double* frames, const double* quats, std::size
     using quat::Quat;
     std::vector<double> out(K, std::numeric_limits<double>::quiet_NaN());
     // the angular velocity at key sample s (its body frame) from samples on one side of it (dir -1 or
-    // +1) inside the segment there, up to the frame `limit`: from two of them to second order (r(t) =
-    // log(q_s^-1 q(t)) = w t + c t^2 through both), from one the chord's
+    // +1) inside the segment there, up to the frame `limit`: from two of them to second order, from one
+    // the chord's (quat::body_velocity)
     auto velocity = [&](std::size_t s, int dir, double limit) {
-        const Quat key = quat::conjugate(Eigen::Map<const Quat>(quats + 4 * s));
-        auto r = [&](std::size_t n) { return so3::Vec3(quat::to_rotvec(quat::mul(key, Eigen::Map<const Quat>(quats + 4 * n)))); };
+        const auto q = [&](std::size_t n) { return Quat(Eigen::Map<const Quat>(quats + 4 * n)); };
         const std::size_t s1 = dir > 0 ? s + 1 : s - 1;
-        const double t1 = frames[s1] - frames[s];
         const bool two = dir > 0 ? s + 2 < S && frames[s + 2] <= limit : s >= 2 && frames[s - 2] >= limit;
-        if (!two) return so3::Vec3(r(s1) / t1);
+        if (!two) return quat::body_velocity(q(s), q(s1), frames[s1] - frames[s]);
         const std::size_t s2 = dir > 0 ? s + 2 : s - 2;
-        const double t2 = frames[s2] - frames[s];
-        return so3::Vec3((r(s1) * (t2 * t2) - r(s2) * (t1 * t1)) / (t1 * t2 * (t2 - t1)));
+        return quat::body_velocity(q(s), q(s1), frames[s1] - frames[s], q(s2), frames[s2] - frames[s]);
     };
     for (std::size_t k = 0, s = 0; k < K; ++k) {
         while (s < S && frames[s] < key_frames[k]) ++s;

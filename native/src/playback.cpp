@@ -148,19 +148,12 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
     r.key_speed.assign(K, 0.0);
     r.velocity_into.assign(3 * K, nan), r.velocity_out.assign(3 * K, nan);
     for (std::size_t k = 0; k < K; ++k) {
-        // r(t) = log(key^-1 q(t)) = w t + c t^2 through the two path frames on one side, in the segment
+        // each side's velocity from the two path frames next to the key there, inside the segment
         const std::size_t s = at[k];
         auto velocity = [&](std::size_t s1, std::size_t s2, bool two, double* out) {
-            const Quat key = quat::conjugate(units[s]);
-            const Vec3 r1 = quat::to_rotvec(quat::mul(key, units[s1]));
-            const double t1 = pt[s1] - pt[s];
-            Vec3 v = r1 / t1;
-            if (two) {
-                const double t2 = pt[s2] - pt[s];
-                v = (r1 * (t2 * t2) - quat::to_rotvec(quat::mul(key, units[s2])) * (t1 * t1)) / (t1 * t2 * (t2 - t1));
-            }
             Eigen::Map<Vec3> to(out);
-            to = v;
+            to = two ? quat::body_velocity(units[s], units[s1], pt[s1] - pt[s], units[s2], pt[s2] - pt[s])
+                     : quat::body_velocity(units[s], units[s1], pt[s1] - pt[s]);
         };
         if (k > 0 && s > at[k - 1]) velocity(s - 1, s - 2, s >= 2 && s - 2 >= at[k - 1], &r.velocity_into[3 * k]);
         if (k + 1 < K && s < at[k + 1]) velocity(s + 1, s + 2, s + 2 <= at[k + 1], &r.velocity_out[3 * k]);

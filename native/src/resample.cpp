@@ -992,8 +992,7 @@ void scheme_speeds(const double* kt, const double* kq, std::size_t K, const Opti
     std::vector<double> q(4 * st.size());
     resample_track(kt, kq, K, st.data(), st.size(), o, q.data(), shape);
     const auto angle = [&](std::size_t a, std::size_t b) {
-        const Quat x(q.data() + 4 * a), y = quat::aligned(Quat(q.data() + 4 * b), x);
-        return 4.0 * std::atan2((x - y).norm(), (x + y).norm());
+        return quat::rotation_angle(Quat(q.data() + 4 * a), Quat(q.data() + 4 * b));
     };
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < K; ++k) {

@@ -296,7 +296,9 @@ TEST(Fit, QuaternionKeysOfNoLengthOrOppositeSignsStillFit) {
             const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, fixed.data(), tolerance, smooth);
             EXPECT_TRUE(std::isfinite(k.max_angle)) << every << smooth;
             EXPECT_LE(k.max_angle, tolerance) << every << smooth;
-            if (every) EXPECT_EQ(k.at.size(), N);
+            if (every) {
+                EXPECT_EQ(k.at.size(), N);
+            }
         }
 }
 

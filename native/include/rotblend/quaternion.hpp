@@ -148,4 +148,22 @@ inline Quat slerp(const Quat& a, const Quat& b, double u) { return Arc(a, b)(u);
 // Sign of q that agrees with ref (q . ref >= 0): the same rotation, the short way from ref.
 inline Quat aligned(const Quat& q, const Quat& ref) { return q.dot(ref) < 0.0 ? Quat(-q) : q; }
 
+// The angle (radians, 0 to pi) of the rotation between unit quaternions a and b, either sign of each:
+// twice their angle on the 3-sphere, as 4 atan(|a - b| / |a + b|) for b's sign nearer a, which stays
+// accurate for tiny angles (an arccosine of their dot product does not).
+inline double rotation_angle(const Quat& a, const Quat& b) {
+    const Quat c = aligned(b, a);
+    return 4.0 * std::atan2((a - c).norm(), (a + c).norm());
+}
+
+// The angular velocity (a rotation vector's rate, in q0's own frame) at unit quaternion q0 from those
+// on one side of it: q1 dt1 frames away and q2 dt2 (the same side, farther), with r(t) = log(q0^-1
+// q(t)) taken as w t + c t^2 through both (second order); from q1 alone, its chord's.
+inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1) { return to_rotvec(mul(conjugate(q0), q1)) / dt1; }
+inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1, const Quat& q2, double dt2) {
+    const Quat inverse = conjugate(q0);
+    return (to_rotvec(mul(inverse, q1)) * (dt2 * dt2) - to_rotvec(mul(inverse, q2)) * (dt1 * dt1)) /
+           (dt1 * dt2 * (dt2 - dt1));
+}
+
 }  // namespace rotblend::quat
