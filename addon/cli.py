@@ -6,7 +6,9 @@
 options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG
          --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions
          --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
-Exits 0 on success; 2 with one line `rotblend: error: ...` on any refusal, having written nothing.
+Exits 0 when something was baked (a target refused alone is listed in the report and a note); 2
+with one line `rotblend: error: ...`, having written nothing, where nothing could be, or the options,
+paths or sample budget refuse the bake as a whole.
 Every option and path is checked before Blender reads the input."""
 import argparse
 import contextlib

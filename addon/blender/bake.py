@@ -11,7 +11,7 @@ import numpy as np
 from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
-from ..core.checks import Refusal, check_key_values
+from ..core.checks import Kept, OverBudget, Refusal, check_key_values
 from . import fcurves, read, timing, write
 from .targets import CHANNELS, EULER_MODES
 
@@ -108,11 +108,14 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                                              options.frame_end)
     if span is None:
         return None
+    if len(frames) < 2:
+        raise Kept(f"{target.name}: one rotation key (frame {frames[0]:g}) in action '{action.name}': a hold, "
+                   "kept as Blender plays it")
     cyclic &= bool(inside.all())  # a range that cuts the loop leaves its seam as Blender plays it
     origin = frames[span[0]] if options.frame_start is None else options.frame_start
     count = frames_mod.sample_count(origin, frames[0], frames[-1], options.step)
     if budget is not None and count > budget:
-        raise Refusal(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every {options.step:g}) "
+        raise OverBudget(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every {options.step:g}) "
                       f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
                       "targets or a larger max_samples")
     samples = segments.with_keys(frames_mod.grid(origin, frames[0], frames[-1], options.step), frames)
@@ -190,7 +193,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     fine = None
     if len(probes):  # Blender's playback there read once: the path's reading has done its work (kinds, turns)
         if budget is not None and len(samples) + len(probes) > budget:
-            raise Refusal(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, where the "
+            raise OverBudget(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, where the "
                           f"played curve is checked, would pass the budget of {options.max_samples:,} for the bake; "
                           "use a larger step, fewer targets or a larger max_samples")
         points = frames_mod.union(samples, probes)
@@ -266,8 +269,12 @@ def output_of(native, plan, quats, options):
         continued = values
     modes = segment_modes(plan, same, options)
     a, b = plan.span
-    if same and (modes[a:b] == write.KEEP).all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
-        # Blender already plays it right: nothing changes
+    still = plan.kinds[a:b] == segments.STILL
+    if options.tolerance > 0:  # the fit thins the keys of sampled holds to one: those are written
+        still &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
+    untouched = (modes[a:b] == write.KEEP) | still
+    if same and untouched.all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
+        # Blender already plays it right (its segments kept, or holding still): nothing changes
         return Output(prop, mode, values, continued, signs, modes, [], [])
     if not same:
         return Output(prop, mode, values, continued, signs, modes, list(range(values.shape[1])), [])
@@ -303,30 +310,50 @@ def _signature(outputs):
                         for p, o in outputs))
 
 
-def output_actions(plans, outputs, in_place, report):
-    """Per plan, the action it is written into, and whether this plan writes it (one plan per target of
-    each action and group of owners writes; the others share the result). Owners of one action whose
-    bakes come out the same share one copy, `<action>.rotblend`; where they differ (other rotation
-    modes, other rest values) each group gets its own, `<action>.rotblend.<owner>`. The original keeps
-    a fake user. In place, an action can only hold one bake: owners that need different ones are
-    refused. Lists the copies in report['actions']['copies']."""
+def owner_groups(plans, outputs):
+    """[(action, {owner: [plan index]}, [[owner] per group])] per action the plans bake (those with an
+    Output): owners of one action whose bakes come out the same form one group; an owner alone is its
+    own group, nothing to tell apart."""
     by_action = {}
-    for n, p in enumerate(plans):
-        owner = p.anim_data.id_data.name
-        by_action.setdefault(p.action.name_full, {}).setdefault(owner, []).append(n)
-    into, writes = [None] * len(plans), [False] * len(plans)
-    copies = report["actions"].setdefault("copies", [])
-    for name, owners in by_action.items():
+    for n, (p, o) in enumerate(zip(plans, outputs)):
+        if o is not None:
+            by_action.setdefault(p.action.name_full, {}).setdefault(p.anim_data.id_data.name, []).append(n)
+    out = []
+    for owners in by_action.values():
         groups = {}
-        for owner, idx in owners.items():  # one owner alone is its own group: nothing to tell apart
+        for owner, idx in owners.items():
             key = _signature([(plans[n], outputs[n]) for n in idx]) if len(owners) > 1 else None
             groups.setdefault(key, []).append(owner)
-        action = plans[owners[next(iter(owners))][0]].action
-        if in_place and len(groups) > 1:
-            raise Refusal(f"action '{action.name}' is shared by {', '.join(sorted(owners))}, whose bakes differ "
-                          "(their rotation modes or rest values do): one action cannot hold them all in place; "
-                          "bake into new actions instead")
-        for members in groups.values():
+        out.append((plans[next(iter(owners.values()))[0]].action, owners, list(groups.values())))
+    return out
+
+
+def in_place_refusals(plans, outputs, in_place):
+    """{plan index: Refusal} where a bake in place would put bakes that differ into one action: an
+    action can only hold one bake, so every owner of it is refused (output_actions)."""
+    if not in_place:
+        return {}
+    out = {}
+    for action, owners, groups in owner_groups(plans, outputs):
+        if len(groups) > 1:
+            e = Refusal(f"action '{action.name}' is shared by {', '.join(sorted(owners))}, whose bakes differ (their "
+                        "rotation modes or rest values do): one action cannot hold them all in place; bake into new "
+                        "actions instead")
+            out.update({n: e for idx in owners.values() for n in idx})
+    return out
+
+
+def output_actions(plans, outputs, in_place, report):
+    """Per plan, the action it is written into, and whether this plan writes it (one plan per target of
+    each action and group of owners writes; the others share the result). Each group of owners of one
+    action (owner_groups) gets a copy: `<action>.rotblend`, or where they differ (other rotation modes,
+    other rest values) `<action>.rotblend.<owner>`. The original keeps a fake user. In place, the
+    action itself (in_place_refusals has left one group to each). Lists the copies in
+    report['actions']['copies']."""
+    into, writes = [None] * len(plans), [False] * len(plans)
+    copies = report["actions"].setdefault("copies", [])
+    for action, owners, groups in owner_groups(plans, outputs):
+        for members in groups:
             if in_place:
                 out = action
             else:
@@ -555,7 +582,9 @@ def chosen_actions(targets, options, report):
 
 def prepare(native, targets, options, report):
     """Plans for every target with rotation keys, in each action chosen (the others are listed in
-    report['skipped']). Raises Refusal, having changed nothing, where a target must not be baked."""
+    report['skipped'], with why). A target that must not be baked is refused alone, with why, in
+    report['refused']; raises Refusal, having changed nothing, where nothing at all can be baked, or the
+    bake as a whole must not be (bad options, a named action none has, the sample budget)."""
     options.check()
     if not targets:
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
@@ -564,26 +593,51 @@ def prepare(native, targets, options, report):
     in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""
     for t in targets:
         for action, user in actions[t.owner.name]:
-            p = plan_target(native, t, options, action, budget, user)
+            try:
+                p = plan_target(native, t, options, action, budget, user)
+            except OverBudget:
+                raise
+            except Refusal as e:
+                refuse(report, t.name, action.name, e)
+                continue
+            except Kept as e:
+                report["skipped"].append({"target": t.name, "action": action.name, "why": "one rotation key"})
+                report.setdefault("notes", []).append(str(e))
+                continue
             if p is None:
                 report["skipped"].append({"target": t.name, "action": action.name, "why": "no rotation keys" + in_range})
+            elif options.in_place and p.action.library is not None:
+                e = Refusal(f"{t.name}: action '{p.action.name}' is linked from {p.action.library.filepath} and "
+                            "cannot be edited in place; bake into a new action instead")
+                refuse(report, t.name, action.name, e)
             else:
                 plans.append(p)
                 budget -= len(p.samples)
         if not actions[t.owner.name]:
             report["skipped"].append({"target": t.name, "action": None, "why": "no action"})
     if not plans:
-        raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys{in_range}")
+        nothing_baked(report)
+        held = [x for x in report["skipped"] if x["why"] == "one rotation key"]
+        raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys{in_range}" +
+                      (f" to blend: {len(held)} of them one key alone, a hold Blender already plays" if held else ""))
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
     report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
                                       for owner, acts in actions.items() for a, _ in acts
                                       if a.name not in report["actions"]["baked"]]
-    if options.in_place:
-        for p in plans:
-            if p.action.library is not None:
-                raise Refusal(f"{p.target.name}: action '{p.action.name}' is linked from {p.action.library.filepath} "
-                              "and cannot be edited in place; bake into a new action instead")
     return plans
+
+
+def refuse(report, target, action, refusal):
+    """Lists a target refused alone in report['refused'] (its line in the summary and the notes)."""
+    report.setdefault("refused", []).append({"target": target, "action": action, "why": str(refusal)})
+
+
+def nothing_baked(report):
+    """Where every target was refused (report['refused']): raises the first refusal, counting the others."""
+    refused = report.get("refused", [])
+    if refused:
+        more = len(refused) - 1
+        raise Refusal(refused[0]["why"] + (f" (and {more} more target{'s' if more > 1 else ''} refused)" if more else ""))
 
 
 def _offsets(arrays):
@@ -625,7 +679,21 @@ def bake(native, targets, options, progress=None, truth=None):
     phases.done("plan")
     baked, pending = compare.analyse(native, plans, options)  # measured while the keys are written
     phases.done("resample")
-    outputs = [output_of(native, p, q, options) for p, q in zip(plans, baked)]  # every refusal before any write
+    outputs = []  # every refusal before any write; a refused target alone is not written
+    for p, q in zip(plans, baked):
+        try:
+            outputs.append(output_of(native, p, q, options))
+        except Refusal as e:
+            outputs.append(None)
+            refuse(report, p.target.name, p.action.name, e)
+    for n, e in in_place_refusals(plans, outputs, options.in_place).items():
+        outputs[n] = None
+        refuse(report, plans[n].target.name, plans[n].action.name, e)
+    chosen = [n for n, o in enumerate(outputs) if o is not None]
+    if not chosen:
+        nothing_baked(report)
+    metrics = pending.result()
+    plans, baked, outputs, metrics = ([x[n] for n in chosen] for x in (plans, baked, outputs, metrics))
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
@@ -664,8 +732,9 @@ def bake(native, targets, options, progress=None, truth=None):
         if progress:
             progress(n + 1)
     phases.done("write")
-    report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, pending.result(), entries)]
+    report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, metrics, entries)]
     notes = report.setdefault("notes", [])
+    notes += [f"refused alone, nothing written for it: {x['why']}" for x in report.get("refused", [])]
     for t in report["targets"]:
         for c in t.get("new_channels", []):
             notes.append(f"{t['target']}: {c} was not keyed; the rebake turns it, so it is keyed now")

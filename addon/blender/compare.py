@@ -242,10 +242,14 @@ def compare(native, targets, options, truth=None):
             extra["fit"] = fit
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]
+    notes = report.setdefault("notes", [])
+    notes += [f"refused: {x['why']}" for x in report.get("refused", [])]
     if on_keys:
-        report["notes"] = [f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both "
-                           "curves agree by construction: sample between the keys (step 0.25) to see sub-frame "
-                           "motion (motion blur), or thin the keys out (rekey) to see how they blend"]
+        notes.append(f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both curves "
+                     "agree by construction: sample between the keys (step 0.25) to see sub-frame motion (motion "
+                     "blur), or thin the keys out (rekey) to see how they blend")
+    if not notes:
+        del report["notes"]
     report["targets"].sort(key=lambda t: -t["compare"]["max_deviation_deg"])
     phases.done("report")
     return report_mod.finish(report, phases)

@@ -57,7 +57,8 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
         finally:
             wm.progress_end()
         _write_text("rotblend report", report)
-        self.report({"INFO"}, report_mod.summary_line(report))
+        # a target refused alone: the others are baked, and the refusal shown as a warning
+        self.report({"WARNING"} if report.get("refused") else {"INFO"}, report_mod.summary_line(report))
         return {"FINISHED"}
 
 

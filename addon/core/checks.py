@@ -3,7 +3,17 @@ import numpy as np
 
 
 class Refusal(Exception):
-    """A bake that must not happen; nothing has been changed. The message says what and where."""
+    """A bake that must not happen; nothing has been changed. The message says what and where. Raised
+    for one target, it refuses that target alone: the others are baked (bake.prepare, bake.bake)."""
+
+
+class OverBudget(Refusal):
+    """The bake as a whole would pass its sample budget: refused as a whole, whichever target passes it."""
+
+
+class Kept(Exception):
+    """A target with nothing a bake could mend (one rotation key: a hold), kept as Blender plays it;
+    the message says why, for the report's notes."""
 
 
 # what the native core takes as rotation channel values (radians, quaternion or axis-angle units)

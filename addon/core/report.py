@@ -68,6 +68,10 @@ def summary_line(report):
     if report["skipped"]:
         whys = sorted({x["why"] if isinstance(x, dict) else "no rotation keys" for x in report["skipped"]})
         parts.append(f"{len(report['skipped'])} skipped: {', '.join(whys)}")
+    refused = report.get("refused", [])
+    if refused:
+        parts.append(f"{len(refused)} refused, nothing written for {'it' if len(refused) == 1 else 'them'}: "
+                     f"{refused[0]['why']}" + (f" (and {len(refused) - 1} more)" if len(refused) > 1 else ""))
     if report.get("notes"):
         parts.append(f"{len(report['notes'])} note{'s' if len(report['notes']) != 1 else ''} in the report")
     return "; ".join(parts)
