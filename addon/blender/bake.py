@@ -12,7 +12,7 @@ from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
-from . import fcurves, read, timing, write
+from . import extrapolation, fcurves, read, timing, write
 from .targets import CHANNELS, EULER_MODES
 
 ORIGINAL_MODE = "rotblend_original_rotation_mode"  # a custom property: the mode a quaternion bake switched from
@@ -493,6 +493,7 @@ def write_plan(native, plan, action, output, options, prepared):
             fc = fcurves.new(action, plan.user, path, c, target.group)
             if plan.cyclic:  # the new channels loop as the old ones did
                 fc.modifiers.new("CYCLES")
+        ends = extrapolation.slopes(fc) if output.prop == plan.prop else None  # what it played beyond the keys
         if options.bake_modifiers:  # baked through; a Cycles modifier stays: the baked keys loop with it
             for m in read.baked_modifiers(fc):
                 baked_away.append({"channel": f"{path}[{c}]", "modifier": m.type,
@@ -502,6 +503,10 @@ def write_plan(native, plan, action, output, options, prepared):
         signs = output.signs[a:b + 1]
         written += write.write_keys(fc, write.rebuilt_keys(old, layout, signs, values[:, c], pin_ends=pin,
                                                            fit=write.channel_fit(fit, c)))
+        if ends is not None:  # it plays it still: negated beyond a quaternion key written with the other sign
+            kps = fc.keyframe_points
+            on_span = [abs(kps[i].co.x - f) < 1e-4 for i, f in ((0, frames[0]), (len(kps) - 1, frames[-1]))]
+            extrapolation.keep(fc, [e * (s if on else 1.0) for e, s, on in zip(ends, signs[[0, -1]], on_span)])
         if every is not None:
             every_step += len(write.rebuilt_keys(old, every_step_layout, signs, values[:, c], pin_ends=pin,
                                                  fit=write.channel_fit(every, c))["co"])
@@ -698,6 +703,9 @@ def bake(native, targets, options, progress=None, truth=None):
     for p in plans:
         bone = p.target.bone.name if p.target.bone else None
         modes.setdefault(p.anim_data.id_data.name, {})[bone] = p.rotation_mode
+    # a switch to quaternion rotation: the new channels hold their end keys, where the old ones moved on
+    extrapolated = [p.target.name for p, o in zip(plans, outputs)
+                    if o.prop != p.prop and any(fc is not None and extrapolation.moves(fc) for fc in p.curves)]
     into, writes = output_actions(plans, outputs, options.in_place, report)
     prepared = samples_and_fits(native, plans, outputs, options, writes)  # the fits on all cores, then the writing
     phases.done("outputs")
@@ -735,6 +743,9 @@ def bake(native, targets, options, progress=None, truth=None):
     report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, metrics, entries)]
     notes = report.setdefault("notes", [])
     notes += [f"refused alone, nothing written for it: {x['why']}" for x in report.get("refused", [])]
+    notes += [f"{name}: its rotation channels extrapolate linearly beyond their keys; its quaternion channels hold "
+              "their end keys there (keep the rotation mode, output mode KEEP, to keep that motion)"
+              for name in extrapolated]
     for t in report["targets"]:
         for c in t.get("new_channels", []):
             notes.append(f"{t['target']}: {c} was not keyed; the rebake turns it, so it is keyed now")

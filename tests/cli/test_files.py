@@ -173,3 +173,29 @@ def test_actions_named_on_the_command_line(tmp_path, data):
         (names["Survey"], "not named in --action"), (names["Run"], "not named in --action")}
     refused(tmp_path, "bake", fox, "-o", str(tmp_path / "x.blend"), "--action", "Jump",
             match="no action named 'Jump' on the chosen targets")
+
+
+def test_one_target_refused_or_held_never_takes_the_others_down(tmp_path):
+    src, out, report = str(tmp_path / "in.blend"), str(tmp_path / "out.blend"), str(tmp_path / "r.json")
+    run_blender("mixed_scene.py", src)
+    status, text = run_cli("bake", src, "-o", out, "--report", report)
+    assert status == 0
+    assert "note: refused alone, nothing written for it: driven: rotation_euler[2] has a driver" in text
+    assert "note: one: one rotation key (frame 5) in action 'oneAction': a hold, kept as Blender plays it" in text
+    summary = text.strip().splitlines()[-1]
+    assert summary.startswith("rotblend: baked 2 targets") and "1 skipped: one rotation key" in summary
+    assert "1 refused, nothing written for it: driven: rotation_euler[2] has a driver" in summary
+    r = json.load(open(report))
+    assert [x["target"] for x in r["refused"]] == ["driven"] and sorted(t["target"] for t in r["targets"]) == \
+        ["good", "linear"]
+    before, after = (run_blender("playback_facts.py", "-10", "45", blend=path) for path in (src, out))
+    frames = np.array(before["frames"])
+    outside = (frames < 1) | (frames > 30)
+    for name in ("driven", "one", "linear", "good"):
+        a, b = np.array(before["objects"][name]), np.array(after["objects"][name])
+        where = outside if name in ("linear", "good") else slice(None)
+        assert degrees_between(a[where], b[where]).max() < 1e-3, name  # beyond the keys, or everywhere
+    assert degrees_between(before["objects"]["linear"], after["objects"]["linear"]).max() > 1  # rebaked inside
+    # nothing at all to bake: exit 2, one line, nothing written
+    refused(tmp_path, "bake", src, "-o", str(tmp_path / "x.blend"), "--objects", "driven,one",
+            match="driven: rotation_euler[2] has a driver")
