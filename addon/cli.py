@@ -4,14 +4,16 @@
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
 options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG
-         --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME (repeatable) --all-actions
+         --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME --all-actions
          --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
+         (--objects, --bones and --action repeat; in a NAME,... list \\, is a comma of a name)
 Exits 0 when something was baked (a target refused alone is listed in the report and a note); 2
 with one line `rotblend: error: ...`, having written nothing, where nothing could be, or the options,
 paths or sample budget refuse the bake as a whole.
 Every option and path is checked before Blender reads the input."""
 import argparse
 import contextlib
+import re
 import sys
 
 from .core import files
@@ -47,8 +49,11 @@ def _common(p):
                    help=f"refuse a bake of more samples than this, all targets together (default {opts.MAX_SAMPLES:,})")
     p.add_argument("--frame-start", type=float)
     p.add_argument("--frame-end", type=float)
-    p.add_argument("--objects", help="comma-separated object names (default: every object in the scene)")
-    p.add_argument("--bones", help="comma-separated bone names (default: every bone)")
+    p.add_argument("--objects", action="append", metavar="NAMES",
+                   help="object names, comma-separated and repeatable; \\, is a comma in a name (default: every "
+                        "object in the scene)")
+    p.add_argument("--bones", action="append", metavar="NAMES",
+                   help="bone names, comma-separated and repeatable; \\, is a comma in a name (default: every bone)")
     p.add_argument("--action", action="append", dest="actions", metavar="NAME",
                    help="bake this action of the targets (repeatable), also one in an NLA track "
                         "(default: the active action; for .bvh/.glb/.gltf input, every action the importer made)")
@@ -79,8 +84,15 @@ def parser():
     return ap
 
 
-def _names(s):
-    return [n for n in s.split(",") if n] if s else None
+def _names(option, given):
+    """The names given with a repeatable option, each a comma-separated list in which `\\,` is a comma
+    of a name; None where the option is not given. Raises OptionError where it names nothing."""
+    if given is None:
+        return None
+    names = [n.replace("\\,", ",") for g in given for n in re.split(r"(?<!\\),", g) if n]
+    if not names:
+        raise opts.OptionError(f"{option}: no names in {' '.join(map(repr, given))}")
+    return names
 
 
 def _options(args):
@@ -101,6 +113,7 @@ def _options(args):
         raise opts.OptionError(f"plot-targets: must be 1 or more (got {args.plot_targets})")
     if args.bvh_rotate_mode and not args.input.lower().endswith(".bvh"):
         raise opts.OptionError(f"bvh-rotate-mode: {args.input} is not a .bvh file")
+    args.objects, args.bones = _names("objects", args.objects), _names("bones", args.bones)
     return options
 
 
@@ -134,7 +147,7 @@ def main(argv):
     try:
         mod = native.load()
         log = importers.open_input(args.input, args.bvh_rotate_mode)
-        chosen = targets.from_names(_names(args.objects), _names(args.bones))
+        chosen = targets.from_names(args.objects, args.bones)
         truth = None
         if args.rekey:
             truth = compare.key_rotations(mod, chosen)  # every original key: the ground truth

@@ -557,6 +557,9 @@ def actions_of(owner):
     return active, list(in_strips.values())
 
 
+IN_A_STRIP = "in an NLA strip, not the active action: --all-actions or --action bakes it"
+
+
 def chosen_actions(targets, options, report):
     """{owner name: [(action, what plays it)] to bake}: the active action; every one with all_actions;
     the named ones with actions. Lists in report['actions'] what is baked and what is left out, and
@@ -570,8 +573,7 @@ def chosen_actions(targets, options, report):
             pick = active + in_strips if options.all_actions else active
         out[owner.name] = pick
         left_out += [{"action": a.name, "owner": owner.name,
-                      "why": "not named in --action" if options.actions else
-                      "in an NLA strip, not the active action: --all-actions or --action bakes it"}
+                      "why": "not named in --action" if options.actions else IN_A_STRIP}
                      for a, u in active + in_strips if (a, u) not in pick]
     picked = {a.name for pick in out.values() for a, _ in pick}
     theirs = picked | {x["action"] for x in left_out}
@@ -610,7 +612,8 @@ def prepare(native, targets, options, report):
                 report.setdefault("notes", []).append(str(e))
                 continue
             if p is None:
-                report["skipped"].append({"target": t.name, "action": action.name, "why": "no rotation keys" + in_range})
+                report["skipped"].append({"target": t.name, "action": action.name,
+                                          "why": unbaked_why(t, "no rotation keys" + in_range, report)})
             elif options.in_place and p.action.library is not None:
                 e = Refusal(f"{t.name}: action '{p.action.name}' is linked from {p.action.library.filepath} and "
                             "cannot be edited in place; bake into a new action instead")
@@ -619,17 +622,34 @@ def prepare(native, targets, options, report):
                 plans.append(p)
                 budget -= len(p.samples)
         if not actions[t.owner.name]:
-            report["skipped"].append({"target": t.name, "action": None, "why": "no action"})
+            report["skipped"].append({"target": t.name, "action": None, "why": unbaked_why(t, "no action", report)})
     if not plans:
         nothing_baked(report)
         held = [x for x in report["skipped"] if x["why"] == "one rotation key"]
+        strips = sorted({x["action"] for x in report["actions"]["left_out"] if x["why"] == IN_A_STRIP})
         raise Refusal(f"Nothing to bake: none of the {len(targets)} chosen targets has rotation keys{in_range}" +
-                      (f" to blend: {len(held)} of them one key alone, a hold Blender already plays" if held else ""))
+                      (f" to blend: {len(held)} of them one key alone, a hold Blender already plays" if held else "") +
+                      (f" in its active action; actions played in NLA strips only ({', '.join(map(repr, strips))}) "
+                       "are left out: all_actions (--all-actions) or --action NAME bakes them" if strips else ""))
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
     report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
                                       for owner, acts in actions.items() for a, _ in acts
                                       if a.name not in report["actions"]["baked"]]
     return plans
+
+
+def unbaked_why(target, why, report):
+    """Why a target is not baked, with what else turns it: its constraints, the actions of its NLA
+    strips that are left out (report['actions']['left_out'])."""
+    turned = [c.name for c in target.holder.constraints if not c.mute]
+    if turned:
+        why += f"; its constraints turn it ({', '.join(turned)}), and follow what they follow, baked or not"
+    strips = sorted({x["action"] for x in report["actions"]["left_out"]
+                     if x["owner"] == target.owner.name and x["why"] == IN_A_STRIP})
+    if strips:
+        why += f"; its NLA strips play {', '.join(map(repr, strips))}, left out: all_actions (--all-actions) or " \
+               "--action NAME bakes them"
+    return why
 
 
 def refuse(report, target, action, refusal):

@@ -1,6 +1,8 @@
 """Run in Blender: saves to the .blend given a scene whose targets a bake takes one by one: `good`
 (multi-axis keys, rebaked), `driven` (a driver on a rotation channel: refused), `one` (a single key:
-a hold, kept) and `linear` (multi-axis keys extrapolated linearly beyond them)."""
+a hold, kept), `linear` (multi-axis keys extrapolated linearly beyond them), `a,b` (a comma in its
+name), `follower` (no keys: a Copy Rotation constraint turns it after `good`) and `stripped` (its
+action only in an NLA strip, no active action)."""
 import math
 import os
 import sys
@@ -22,5 +24,13 @@ driven.driver_add("rotation_euler", 2)
 scenes.keyed("one", "XYZ", [(5, (0.1, 0.2, 0.3))])
 for fc in channels.of(scenes.keyed("linear", "XYZ", multi)):
     fc.extrapolation = "LINEAR"
+scenes.keyed("a,b", "XYZ", multi)
+follower = bpy.data.objects.new("follower", None)
+bpy.context.scene.collection.objects.link(follower)
+follower.constraints.new("COPY_ROTATION").target = bpy.data.objects["good"]
+stripped = scenes.keyed("stripped", "XYZ", multi)
+action = stripped.animation_data.action
+stripped.animation_data.nla_tracks.new().strips.new("walk", 1, action)
+stripped.animation_data.action = None
 bpy.ops.wm.save_as_mainfile(filepath=out)
 print("RESULT {}")

@@ -178,7 +178,8 @@ def test_actions_named_on_the_command_line(tmp_path, data):
 def test_one_target_refused_or_held_never_takes_the_others_down(tmp_path):
     src, out, report = str(tmp_path / "in.blend"), str(tmp_path / "out.blend"), str(tmp_path / "r.json")
     run_blender("mixed_scene.py", src)
-    status, text = run_cli("bake", src, "-o", out, "--report", report)
+    status, text = run_cli("bake", src, "-o", out, "--report", report, "--objects", "good,driven", "--objects",
+                           "one,linear")
     assert status == 0
     assert "note: refused alone, nothing written for it: driven: rotation_euler[2] has a driver" in text
     assert "note: one: one rotation key (frame 5) in action 'oneAction': a hold, kept as Blender plays it" in text
@@ -199,3 +200,24 @@ def test_one_target_refused_or_held_never_takes_the_others_down(tmp_path):
     # nothing at all to bake: exit 2, one line, nothing written
     refused(tmp_path, "bake", src, "-o", str(tmp_path / "x.blend"), "--objects", "driven,one",
             match="driven: rotation_euler[2] has a driver")
+
+
+def test_names_with_commas_empty_selections_and_what_turns_an_unbaked_target(tmp_path):
+    src, out, report = str(tmp_path / "in.blend"), str(tmp_path / "out.blend"), str(tmp_path / "r.json")
+    run_blender("mixed_scene.py", src)
+    refused(tmp_path, "bake", src, "-o", out, "--objects", ",", match="objects: no names in ','")
+    refused(tmp_path, "bake", src, "-o", out, "--bones", ",,", "--bones", "", match="bones: no names in ',,' ''")
+    refused(tmp_path, "bake", src, "-o", out, "--objects", "a,b", match="no object named 'a', 'b' in the scene")
+    status, text = run_cli("bake", src, "-o", out, "--report", report, "--objects", "a\\,b", "--objects",
+                           "follower,stripped")
+    r = json.load(open(report))
+    assert [t["target"] for t in r["targets"]] == ["a,b"] and r["targets"][0]["written_channels"] == 3
+    why = {x["target"]: x["why"] for x in r["skipped"]}
+    assert why["follower"] == ("no action; its constraints turn it (Copy Rotation), and follow what they follow, "
+                               "baked or not")
+    assert why["stripped"] == ("no action; its NLA strips play 'strippedAction', left out: all_actions "
+                               "(--all-actions) or --action NAME bakes them")
+    refused(tmp_path, "bake", src, "-o", out, "--objects", "stripped",
+            match="actions played in NLA strips only ('strippedAction') are left out")
+    status, text = run_cli("bake", src, "-o", out, "--objects", "stripped", "--all-actions")
+    assert "baked 1 target" in text
