@@ -134,7 +134,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     check_key_values(target.name, target.data_path(prop), frames, values, mode == "QUATERNION")
     moving = segments.moving_channels(frames, path, first)
     bits = segments.kind_bits(governed, moving)
-    about_one_axis = segments.one_axis(moving, mode)
+    about_one_axis = segments.one_axis(segments.turning_channels(moving, governed, values), mode)
     smooth = ~segments.kind_is(bits, "constant") & ~segments.kind_is(bits, "mixed")
     short = timing.short_turns(target, options)
     path, path_values, path_quats, reading = timing.read_path(native, target, channel_values, frames, path, first,

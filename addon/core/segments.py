@@ -18,6 +18,7 @@ from .frames import member, search, union
 
 # Blender's keyframe interpolation, as foreach_get reads it
 CONSTANT, LINEAR, BEZIER = 0, 1, 2
+ELASTIC = 7  # Blender's code for the ELASTIC easing
 # rotblend.resample's segment kinds
 CURVE, LINE, STILL = 0, 1, 2
 
@@ -91,15 +92,29 @@ def moving_channels(frames, path, values):
     return np.logical_or.reduceat(values[1:] != values[:-1], starts, axis=0)
 
 
-def one_axis(moving, mode):
+def turning_channels(moving, governed, key_values):
+    """(K-1, C) bool: the channels each segment turns, as keyed: those moving_channels says move, but
+    for a channel whose ELASTIC easing runs between two equal keys. Blender's elastic amplitude is an
+    absolute value (0.8 radians by default), so a channel keyed still wobbles under it: the wobble of
+    the easing the animator chose, not a turn the keys ask for. governed: governing's codes; key_values
+    (K, C) the channels at the key frames."""
+    turning = moving.copy()
+    same = key_values[1:] == key_values[:-1]
+    for c, code in enumerate(governed):
+        if code is not None:
+            turning[:, c] &= ~((code == ELASTIC) & same[:, c])
+    return turning
+
+
+def one_axis(turning, mode):
     """(K-1,) bool: the segment turns about one fixed axis, whatever its channels' timing: one Euler
-    channel moves, or an axis-angle's angle alone (moving (K-1, C) as moving_channels; mode the target's
-    rotation mode)."""
+    channel turns (or none: a hold, or easing that wobbles between equal keys), or an axis-angle's angle
+    alone (turning (K-1, C) as turning_channels; mode the target's rotation mode)."""
     if mode == "QUATERNION":
-        return np.zeros(len(moving), bool)
+        return np.zeros(len(turning), bool)
     if mode == "AXIS_ANGLE":
-        return moving[:, 0] & ~moving[:, 1:].any(axis=1)
-    return moving.sum(axis=1) == 1
+        return ~turning[:, 1:].any(axis=1)
+    return turning.sum(axis=1) <= 1
 
 
 def plan_segments(bits, reading, timing, about_one_axis):
@@ -112,7 +127,9 @@ def plan_segments(bits, reading, timing, about_one_axis):
     on_arc = reading["on_arc"] & tracked
     still = (kind_is(bits, "constant") | kind_is(bits, "hold")) & tracked
     linear = kind_is(bits, "linear") & tracked
-    mixed = ~still & ~linear & (kind_is(bits, "mixed") | ~tracked | (on_arc & (timing == "keys")))
+    # kept as Blender plays it: mixed kinds, untracked turns, and on Blender's timing what it already
+    # plays about one axis (on the arc, or wobbling off it by an easing between equal keys: one_axis)
+    mixed = ~still & ~linear & (kind_is(bits, "mixed") | ~tracked | ((on_arc | about_one_axis) & (timing == "keys")))
     codes = np.where(still, STILL, np.where(linear | mixed, LINE, CURVE)).astype(np.int32)
     keep = still | (linear & about_one_axis) | mixed
     use_arc = mixed & on_arc

@@ -452,3 +452,22 @@ def test_the_report_counts_f_curve_points_read_and_written():
     assert t["keys_written"] == t["keys_after"] == points == 3 * len(keys)
     assert r["totals"]["keys_written"] == points
     json.dumps(r)  # the report is JSON as it is
+
+
+@pytest.mark.parametrize("easing", ["EASE_OUT", "EASE_IN_OUT"])
+def test_an_elastic_turn_about_one_axis_is_kept_bit_for_bit(easing):
+    # every channel keyed ELASTIC, Z alone changing: Blender wobbles X and Y too (its elastic amplitude
+    # is absolute), the easing the animator chose; the one-axis turn is kept as it is. Beside it, the
+    # same on two axes is a real multi-axis turn, rebaked
+    keys = [(1, (d(10), d(20), 0.0)), (20, (d(10), d(20), d(90))), (40, (d(10), d(20), d(30)))]
+    one = scenes.keyed("one", "XYZ", keys, "ELASTIC", easing)
+    two = scenes.keyed("two", "XYZ", [(f, (v[0], v[2], v[2])) for f, v in keys], "ELASTIC", easing)
+    fc = channels.of(one).find("rotation_euler", index=0)
+    assert max(abs(fc.evaluate(f) - d(10)) for f in FRAMES[(FRAMES > 1) & (FRAMES < 20)]) > d(10)  # keyed still, it wobbles
+    before, keyed = scenes.playback([one, two], FRAMES), scenes.snapshot(one.animation_data.action)
+    r = run([one, two])
+    after = scenes.playback([one, two], FRAMES)
+    t = {x["target"]: x for x in r["targets"]}
+    assert t["one"]["written_channels"] == 0 and t["one"]["segments"]["kept"] == 2
+    assert scenes.snapshot(one.animation_data.action) == keyed and worst_deg(before[0], after[0]) == 0
+    assert t["two"]["written_channels"] == 3 and worst_deg(before[1], after[1]) > 1

@@ -273,10 +273,25 @@ def test_plan_segments_from_bits_follows_the_named_kinds():
             still = (names == "constant") | (names == "hold")
             linear = names == "linear"
             on_arc = reading["on_arc"] & reading["tracked"]
-            mixed = ~still & ~linear & ((names == "mixed") | (on_arc & (timing == "keys")))
+            mixed = ~still & ~linear & ((names == "mixed") | ((on_arc | one_axis) & (timing == "keys")))
             codes = np.where(still, segments.STILL, np.where(linear | mixed, segments.LINE, segments.CURVE))
             got = segments.plan_segments(bits, reading, timing, one_axis)
             assert got[0].tolist() == codes.tolist()
             assert got[1].tolist() == (still | (linear & one_axis) | mixed).tolist()
             assert got[2].tolist() == (mixed & on_arc).tolist()
             assert got[3].tolist() == ((codes == segments.CURVE) & (timing == "keys")).tolist()
+
+
+def test_a_channel_elastic_between_equal_keys_turns_nothing():
+    # three segments, two channels: X keyed still under ELASTIC (Blender wobbles it), Y turning; then
+    # X turning under ELASTIC; then X still under BEZIER but moving (a bump in its handles)
+    moving = np.array([[True, True], [True, False], [True, False]])
+    keys = np.array([[0.5, 0.0], [0.5, 1.0], [1.5, 1.0], [1.5, 1.0]])
+    elastic, bezier = segments.ELASTIC, segments.BEZIER
+    governed = [np.array([elastic, elastic, bezier]), np.array([bezier, bezier, bezier])]
+    turning = segments.turning_channels(moving, governed, keys)
+    assert turning.tolist() == [[False, True], [True, False], [True, False]]
+    assert segments.one_axis(turning, "XYZ").tolist() == [True, True, True]
+    assert segments.one_axis(moving, "XYZ").tolist() == [False, True, True]
+    assert segments.turning_channels(moving, [None, governed[1]], keys).tolist() == moving.tolist()  # not keyed
+    assert not segments.one_axis(turning, "QUATERNION").any()
