@@ -1,6 +1,7 @@
 """The `rotblend` command, run inside headless Blender (scripts/rotblend starts it):
 
-    rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--report REPORT.json]
+    rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--allow-downgrade]
+                  [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
 options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG
@@ -16,7 +17,7 @@ import contextlib
 import re
 import sys
 
-from .core import files
+from .core import files, interrupts
 from .core import options as opts
 
 BVH_ROTATE_MODES = ("NATIVE", "QUATERNION") + opts.ORDERS  # the BVH importer's rotate_mode
@@ -77,6 +78,8 @@ def parser():
     b.add_argument("--in-place", action="store_true",
                    help="replace the original actions in the output (the input file is never written)")
     b.add_argument("--ghost", action="store_true", help="add a copy of each rig playing the original action")
+    b.add_argument("--allow-downgrade", action="store_true",
+                   help="bake a .blend saved by a newer Blender than this one, losing what this one cannot read")
     c = sub.add_parser("compare", help="compare Blender's interpolation with rotblend's; changes nothing")
     _common(c)
     c.add_argument("--plot", help="write a PNG of the worst targets here (needs matplotlib)")
@@ -128,14 +131,8 @@ def _check_paths(args):
             files.check_output(option, path, suffix, others)
 
 
-def main(argv):
-    args = parser().parse_args(argv)
-    try:
-        options = _options(args)
-        _check_paths(args)
-    except (opts.OptionError, files.PathError) as e:
-        print(f"rotblend: error: {e}", file=sys.stderr)
-        return 2
+def _run(args, options, guard):
+    """Reads the input, bakes or compares, writes every output: the report."""
     import bpy
 
     from . import native
@@ -144,35 +141,76 @@ def main(argv):
     from .core import report as report_mod
     from .core.checks import Refusal
 
-    try:
-        mod = native.load()
+    mod = native.load()
+    with interrupts.deferred():  # the importers hold the process's output: a signal waits until they end
         log = importers.open_input(args.input, args.bvh_rotate_mode)
-        chosen = targets.from_names(args.objects, args.bones)
-        truth = None
-        if args.rekey:
-            truth = compare.key_rotations(mod, chosen)  # every original key: the ground truth
-            importers.rekey_rotations(args.rekey)
-        with contextlib.ExitStack() as outputs:  # each written beside its path, renamed once all are
-            if args.command == "bake":
-                report = bake.bake(mod, chosen, options, truth=truth)
-                report["output"] = args.output
-                tmp = outputs.enter_context(files.written_atomically(args.output))
-                bpy.ops.wm.save_as_mainfile(filepath=tmp, check_existing=False, copy=True)
-            else:
-                report = compare.compare(mod, chosen, options, truth)
-            report["input"] = args.input
-            report["import_log"] = [line for line in log.splitlines() if line.strip()]
-            if args.command == "compare" and args.plot:
-                try:
-                    with files.written_atomically(args.plot) as tmp:
-                        w, h, drawn = plot.write_plot(report, tmp, args.plot_targets)
-                    report["plot"] = {"path": args.plot, "width": w, "height": h, "targets": drawn}
-                except plot.NoMatplotlib as e:
-                    print(f"rotblend: {e}", file=sys.stderr)
-            if args.report:
-                report_mod.write_json(report, outputs.enter_context(files.written_atomically(args.report)))
-    except (Refusal, opts.OptionError, importers.ImportFailed, KeyError, ValueError, OSError, ImportError,
-            RuntimeError) as e:
+    newer = importers.newer_file(args.input)
+    ours = bpy.app.version_string
+    if newer and args.command == "bake" and not args.allow_downgrade:
+        raise Refusal(f"{args.input}: saved by Blender {newer}, newer than this Blender {ours}: its output would "
+                      f"lose what this Blender cannot read; bake it with Blender {newer} or newer, or give "
+                      "--allow-downgrade")
+    chosen = targets.from_names(args.objects, args.bones)
+    truth = None
+    if args.rekey:
+        truth = compare.key_rotations(mod, chosen)  # every original key: the ground truth
+        importers.rekey_rotations(args.rekey)
+    with contextlib.ExitStack() as outputs:  # each written beside its path, renamed once all are
+        if args.command == "bake":
+            report = bake.bake(mod, chosen, options, truth=truth)
+            report["output"] = args.output
+            tmp = outputs.enter_context(files.written_atomically(args.output))
+            try:
+                with interrupts.deferred():
+                    importers.save_copy(tmp)
+            except RuntimeError as e:
+                raise files.save_failed(args.output, e, args.input) from None
+        else:
+            report = compare.compare(mod, chosen, options, truth)
+        report["input"] = args.input
+        if newer:
+            report.setdefault("notes", []).append(
+                f"{args.input} was saved by Blender {newer}, newer than this Blender {ours}: " +
+                ("what this Blender cannot read is not in the output" if args.command == "bake" else
+                 "it may not have read all of it"))
+        report["import_log"] = [line for line in log.splitlines() if line.strip()]
+        if args.command == "compare" and args.plot:
+            try:
+                with files.written_atomically(args.plot) as tmp:
+                    w, h, drawn = plot.write_plot(report, tmp, args.plot_targets)
+                report["plot"] = {"path": args.plot, "width": w, "height": h, "targets": drawn}
+            except plot.NoMatplotlib as e:
+                print(f"rotblend: {e}", file=sys.stderr)
+        if args.report:
+            report_mod.write_json(report, outputs.enter_context(files.written_atomically(args.report)))
+        guard.hold()  # every output written: a signal now no longer stops their renames
+    return report
+
+
+def main(argv):
+    args = parser().parse_args(argv)
+    try:
+        options = _options(args)
+        _check_paths(args)
+    except (opts.OptionError, files.PathError) as e:
+        print(f"rotblend: error: {e}", file=sys.stderr)
+        return 2
+    from .blender import importers
+    from .core import report as report_mod
+    from .core.checks import Refusal
+
+    guard = interrupts.Guard()
+    try:
+        with interrupts.handled(guard):
+            report = _run(args, options, guard)
+    except Exception as e:
+        stopped = guard.stopped()  # an error a signal caused on its way out is the interruption still
+        if stopped:
+            print(f"rotblend: {stopped}", file=sys.stderr)
+            return stopped.exit_status
+        if not isinstance(e, (Refusal, opts.OptionError, importers.ImportFailed, KeyError, ValueError, OSError,
+                              ImportError, RuntimeError)):
+            raise
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
         return 2
     if args.command == "compare":

@@ -111,6 +111,27 @@ def open_input(path, rotate_mode=None):
     return said
 
 
+def newer_file(path):
+    """Where the .blend just opened was saved by a newer Blender than this one, the Blender it names
+    ("4.3"), else None: writing it back would lose what this Blender cannot read."""
+    if not path.lower().endswith(".blend"):
+        return None
+    saved, ours = tuple(bpy.data.version), tuple(getattr(bpy.app, "version_file", bpy.app.version))
+    return f"{saved[0]}.{saved[1]}" if saved > ours else None
+
+
+def save_copy(path):
+    """Saves what is open as a copy at path. Raises RuntimeError with what Blender said, which is not
+    printed (the command line says it in its own one line)."""
+    with _output_held():
+        try:
+            bpy.ops.wm.save_as_mainfile(filepath=path, check_existing=False, copy=True)
+            return
+        except RuntimeError as e:
+            error = _last_words(str(e))
+    raise RuntimeError(error)
+
+
 def rekey_rotations(every):
     """Keeps only every `every`-th key of each rotation F-curve in the file (the first and last stay):
     sparse keys, as an animator would set them, from dense motion capture."""

@@ -2,7 +2,9 @@
 written to a temporary file beside it and renamed, so a failed run leaves no half file and never
 touches the input."""
 import contextlib
+import errno
 import os
+import shutil
 import uuid
 
 INPUTS = (".blend", ".bvh", ".glb", ".gltf")
@@ -49,13 +51,39 @@ def check_output(option, path, suffix, others):
 @contextlib.contextmanager
 def written_atomically(path):
     """Yields a temporary path beside `path`; renames it onto path when the block succeeds, removes it
-    when it fails."""
+    (and Blender's own temporary file for it, `<tmp>@`) when it fails or is interrupted. A disk that
+    fills up is said to be full."""
     folder, name = os.path.split(os.path.abspath(path))
     # a name that does not exist yet (not mkstemp's empty file: Blender would keep a .blend1 of it)
     tmp = os.path.join(folder, f".{name}.{uuid.uuid4().hex[:12]}.part{os.path.splitext(name)[1]}")
     try:
         yield tmp
         os.replace(tmp, path)
+    except OSError as e:
+        if e.errno == errno.ENOSPC:
+            raise PathError(f"{path}: the disk holding {folder} is full ({_size(shutil.disk_usage(folder).free)} "
+                            "free); nothing written") from None
+        raise
     finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+        for left in (tmp, tmp + "@"):
+            if os.path.exists(left):
+                os.remove(left)
+
+
+FULL = 64 << 20  # bytes: a folder with less free than this (or than the input) is on a full disk
+
+
+def save_failed(path, error, input_path):
+    """The PathError for a .blend Blender could not save at path: on a full disk Blender says only
+    "No such file or directory" (its temporary file gone), so the free space says which it was."""
+    folder = os.path.dirname(os.path.abspath(path))
+    free = shutil.disk_usage(folder).free
+    said = str(error).strip().removeprefix("Error: ")
+    if free < max(FULL, 2 * os.path.getsize(input_path)):
+        return PathError(f"{path}: the disk holding {folder} is full ({_size(free)} free; Blender says: {said}); "
+                         "nothing written")
+    return PathError(f"{path}: Blender could not save it: {said} ({_size(free)} free in {folder}); nothing written")
+
+
+def _size(n):
+    return f"{n / (1 << 20):.1f} MB" if n >= 1 << 20 else f"{n / 1024:.0f} KB"

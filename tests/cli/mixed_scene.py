@@ -32,5 +32,5 @@ stripped = scenes.keyed("stripped", "XYZ", multi)
 action = stripped.animation_data.action
 stripped.animation_data.nla_tracks.new().strips.new("walk", 1, action)
 stripped.animation_data.action = None
-bpy.ops.wm.save_as_mainfile(filepath=out)
+bpy.ops.wm.save_as_mainfile(filepath=out, compress=False)  # 5.x compresses by default: the tests read its header
 print("RESULT {}")

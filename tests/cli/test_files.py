@@ -221,3 +221,19 @@ def test_names_with_commas_empty_selections_and_what_turns_an_unbaked_target(tmp
             match="actions played in NLA strips only ('strippedAction') are left out")
     status, text = run_cli("bake", src, "-o", out, "--objects", "stripped", "--all-actions")
     assert "baked 1 target" in text
+
+
+def test_a_file_saved_by_a_newer_blender_is_not_written_back_unless_asked(tmp_path):
+    src, out = str(tmp_path / "in.blend"), str(tmp_path / "out.blend")
+    run_blender("mixed_scene.py", src)
+    data = bytearray(open(src, "rb").read())
+    m = re.match(rb"BLENDER[-_]?(?:\d\d-\d\d)?v(\d{3,4})", bytes(data[:24]))  # 3.4/4.3: BLENDER-v304; 5.x: BLENDER17-01v0502
+    assert m, bytes(data[:24])
+    digits = len(m.group(1))
+    data[m.start(1):m.end(1)] = b"999".rjust(digits, b"0")  # as Blender 9.99 saved it
+    open(src, "wb").write(data)
+    refused(tmp_path, "bake", src, "-o", out, match=f"{src}: saved by Blender 9.99, newer than this Blender")
+    status, text = run_cli("bake", src, "-o", out, "--allow-downgrade", "--objects", "good")
+    assert f"note: {src} was saved by Blender 9.99, newer than this Blender" in text and os.path.exists(out)
+    status, text = run_cli("compare", src, "--objects", "good")  # compare writes nothing: a note alone
+    assert "it may not have read all of it" in text
