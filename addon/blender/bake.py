@@ -12,10 +12,9 @@ from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
-from . import extrapolation, fcurves, read, timing, write
+from . import extrapolation, fcurves, read, switch, timing, write
 from .targets import CHANNELS, EULER_MODES
 
-ORIGINAL_MODE = "rotblend_original_rotation_mode"  # a custom property: the mode a quaternion bake switched from
 
 
 @dataclass
@@ -248,6 +247,8 @@ def output_of(native, plan, quats, options):
         c, tracks = next(iter(plan.beneath.items()))
         raise Refusal(f"{where}[{c}] is also played by NLA track '{tracks[0]}' beneath the action, which a switch "
                       "to quaternion rotation would silence; keep the rotation mode (output mode KEEP)")
+    if not same:
+        switch.refuse_animated_delta(plan.target, plan.anim_data)
     key_at = np.searchsorted(plan.samples, plan.key_frames)
     if same:  # the keys as keyed (720 degrees stays 720), the rebake between them continuing from each
         values, signs, continued = native.to_channels(quats, mode, compatible=plan.sample_values[0], key_at=key_at,
@@ -734,8 +735,7 @@ def bake(native, targets, options, progress=None, truth=None):
         written, baked_away, fitted, held, played = write_plan(native, p, into[n], o, options, prepared[n]) \
             if writes[n] else (0, [], None, 0, None)
         if o.prop != p.prop:  # every owner of the action switches, and keeps what it was keyed in
-            p.target.holder.rotation_mode = o.mode
-            p.target.holder[ORIGINAL_MODE] = p.rotation_mode
+            switch.to_quaternion(native, p.target, p.rotation_mode)
         extra = {"ground_truth": compare.against_truth(native, p, baked[n], truth[p.target.name])} \
             if truth and p.target.name in truth else {}
         if o.new:
@@ -750,6 +750,8 @@ def bake(native, targets, options, progress=None, truth=None):
             extra["jumps_held"] = held
         if o.prop != p.prop:
             extra["original_rotation_mode"] = p.rotation_mode
+            if switch.ORIGINAL_DELTA in p.target.holder:
+                extra["delta_carried_over"] = True
         if p.partial:
             extra["left_as_blender_plays"] = [list(f) for f in p.partial]
         entries.append(dict(
@@ -772,7 +774,9 @@ def bake(native, targets, options, progress=None, truth=None):
         if "original_rotation_mode" in t:
             notes.append(f"{t['target']}: now in quaternion rotation; its original action '{t['original_action']}' "
                          f"plays again in rotation mode {t['original_rotation_mode']} (kept in the custom property "
-                         f"'{ORIGINAL_MODE}')")
+                         f"'{switch.ORIGINAL_MODE}')" + (
+                             f"; its delta rotation is now delta_rotation_quaternion's (the value it replaced is kept "
+                             f"in '{switch.ORIGINAL_DELTA}')" if t.get("delta_carried_over") else ""))
         if t.get("jumps_held"):
             notes.append(f"{t['target']}: {t['jumps_held']} jump(s) between Euler angle sets, each held by a CONSTANT "
                          "key 0.0125 frame before it (with --output-mode QUATERNION there are none)")
