@@ -209,7 +209,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
             path, path_values = frames_mod.merged(path, path_values, probes, probe_values)
         blender_progress = timing.blender_timing(
             native, target, channel_values, frames, samples, path, path_values, timed_by_blender,
-            native.scheme_speeds(frames, key_quats, velocities=velocities, **speeds), cyclic, short, junction_speeds,
+            native.way_speeds(frames, key_quats, velocities=velocities, **speeds), cyclic, short, junction_speeds,
             long_way)
     progress = segments.sample_progress(frames, samples, segments.segment_of(frames, samples), arc, blender_progress,
                                         use_arc, timed_by_blender)
@@ -663,7 +663,8 @@ def nothing_baked(report):
     refused = report.get("refused", [])
     if refused:
         more = len(refused) - 1
-        raise Refusal(refused[0]["why"] + (f" (and {more} more target{'s' if more > 1 else ''} refused)" if more else ""))
+        counted = f" (and {more} more target{'s' if more > 1 else ''} refused)" if more else ""
+        raise Refusal(refused[0]["why"] + counted)
 
 
 def _offsets(arrays):

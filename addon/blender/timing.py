@@ -30,10 +30,12 @@ def read_path(native, target, channel_values, frames, path, values, smooth, shor
     return path, values, quats, native.read_playback(frames, path, quats, values, short_turns=short)
 
 
-def blender_timing(native, target, channel_values, frames, samples, path, values, timed, scheme_speeds, cyclic,
+def blender_timing(native, target, channel_values, frames, samples, path, values, timed, way_speeds, cyclic,
                    short, key_speeds=None, long_way=None):
-    """Blender's progress through each timed segment at the samples, read at warped times so that the
-    rebake passes each key at Blender's own angular speed (core.segments.key_rate_warps): at a key
+    """Blender's progress through each timed segment at the samples (the fraction of its path's way
+    done, which the rebake's curve travels by its own way: rotblend.resample), read at warped times so
+    that the rebake passes each key at Blender's own angular speed, into and out of it
+    (core.segments.key_rate_warps, over the curve's way_speeds): at a key
     where a kept segment meets it, the speed Blender plays there (`key_speeds`, junction_velocities;
     NaN elsewhere). A segment Blender plays the long way (`long_way` (K-1,): quaternion keys of the
     other sign, which the rebake mends) is timed by the scheme, not by the spin Blender plays (nor by
@@ -55,15 +57,18 @@ def blender_timing(native, target, channel_values, frames, samples, path, values
         return np.where(long_way[seg] & (at < frames[-1]), time, reading["path_progress"])
 
     at, reading = read_also(path, values, segments.near_keys(frames, timed))
-    speed = reading["key_speed"]
+    into, out = (np.linalg.norm(reading[f"velocity_{n}"], axis=1) for n in ("into", "out"))
+    # Blender's speed into and out of each key: one where its curve is C1 there, two at a corner
+    speed = np.stack([np.where(np.isfinite(into), into, reading["key_speed"]),
+                      np.where(np.isfinite(out), out, reading["key_speed"])], axis=1)
     if long_way is not None and long_way.any():  # the other side's speed, where one side spins the long way
-        into, out = (np.linalg.norm(reading[f"velocity_{n}"], axis=1) for n in ("into", "out"))
         before, after = np.r_[False, long_way], np.r_[long_way, False]
         other = np.where(before & ~after, out, np.where(after & ~before, into, np.nan))
-        speed = np.where(np.isfinite(other), other, speed)  # at the track's ends there is no other side
+        # (at the track's ends there is no other side)
+        speed = np.where(np.isfinite(other)[:, None], other[:, None], speed)
     if key_speeds is not None:
-        speed = np.where(np.isfinite(key_speeds), key_speeds, speed)
-    slopes = segments.key_rate_warps(frames, at, progress(at, reading), timed, speed, scheme_speeds, cyclic)
+        speed = np.where(np.isfinite(key_speeds)[:, None], key_speeds[:, None], speed)
+    slopes = segments.key_rate_warps(frames, at, progress(at, reading), timed, speed, way_speeds, cyclic)
     if (slopes == 1).all() and frames_mod.member(samples, at).all():
         return progress(at, reading)[np.searchsorted(at, samples)]
     warped = segments.warped_times(frames, samples, slopes, timed)

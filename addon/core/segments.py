@@ -205,34 +205,38 @@ def key_rate_warps(frames, path, progress, timed, blender_speed, scheme_speed, c
     speed: per `timed` segment, the end slopes (a, b) of a time warp w on [0, 1] (w(0) = 0, w(1) = 1,
     monotone), (K-1, 2), 1 where nothing changes.
 
-    A timed segment k feeds the scheme's curve the time t_k + h_k * progress(t), and the rebake's speed
-    at a key is the scheme's speed there (scheme_speed (K, 2): into, out of each key, per frame) times
-    the rate of that time. Reading Blender's progress at warped times t_k + h_k w(x) scales that rate by
-    w' at the ends: so with w'(0) = Blender's speed / (scheme speed * rate) the rebake leaves key k at
-    Blender's speed, and likewise arrives at key k+1. Blender's curves are C1, so its speed at a key
-    (blender_speed (K,)) is one number; the scheme's curve is C1; so the rebake is C1 at keys between
-    two timed segments (and across a cycle's seam). The slopes stay within [0, 3], where a cubic warp
-    is monotone (Fritsch and Carlson): timing never runs backwards; where they would go beyond, the
-    speed at that key is Blender's only in part. Where the scheme stands still at a key (a hold's end)
-    or Blender's timing (nearly) does (its rate below 2% of the segment's mean), the slope stays 1."""
+    A timed segment k feeds the scheme's curve the fraction progress(t) of its way, and the rebake's
+    speed at a key is the curve's mean speed along the segment (scheme_speed (K, 2): into, out of each
+    key, per frame: rotblend.way_speeds) times the rate h_k * progress'(t). Reading Blender's progress
+    at warped times t_k + h_k w(x) scales that rate by w' at the ends: so with w'(0) = Blender's speed /
+    (scheme speed * rate) the rebake leaves key k at Blender's speed, and likewise arrives at key k+1.
+    Where Blender comes back to a key from beyond it (an overshoot returning: progress past 1, falling
+    to it), the rate is negative and the rebake comes back as fast: its size is what is scaled.
+    blender_speed: Blender's speed at each key (K,), or into and out of it (K, 2), where its curve has
+    a corner there (VECTOR or FREE handles): the rebake then keeps its direction through the key and
+    takes each side's speed. The slopes stay within [0, 3], where a cubic warp is monotone (Fritsch and
+    Carlson): timing never runs backwards; where they would go beyond, the speed at that key is
+    Blender's only in part. Where the curve stands still (a hold's end) or Blender's timing (nearly)
+    does at a key (its rate below 2% of the segment's mean), the slope stays 1."""
     K = len(frames)
     h = np.diff(frames)
     at = np.searchsorted(path, frames)
     still = 1e-3 * max(np.nanmax(scheme_speed, initial=0.0), 1e-12)
-    target = blender_speed.copy()
+    target = np.array(blender_speed, dtype=float)
+    target = np.stack([target, target], axis=1) if target.ndim == 1 else target.copy()
     if cyclic:  # the last key is the first again: one speed at the seam
-        target[0] = target[K - 1] = 0.5 * (blender_speed[0] + blender_speed[K - 1])
+        target[0, 1] = target[K - 1, 0] = 0.5 * (target[0, 1] + target[K - 1, 0])
     k = np.flatnonzero(timed)
     i, j = at[k] + 1, at[k + 1] - 1
-    rate = np.stack([h[k] * progress[i] / (path[i] - frames[k]),  # the time fed to the scheme, per frame
+    rate = np.stack([h[k] * progress[i] / (path[i] - frames[k]),  # the fraction fed to the curve, per frame
                      h[k] * (1.0 - progress[j]) / (frames[k + 1] - path[j])], axis=1)
     speed = np.stack([scheme_speed[k, 1], scheme_speed[k + 1, 0]], axis=1)  # out of key k, into key k+1
-    want = np.stack([target[k], target[k + 1]], axis=1)
+    want = np.stack([target[k, 1], target[k + 1, 0]], axis=1)
     # where Blender (nearly) stops at a key, its timing already eases into it: nothing to warp there
-    ok = (speed > still) & (rate > 0.02)
+    ok = (speed > still) & (np.abs(rate) > 0.02)
     slopes = np.ones((K - 1, 2))
     with np.errstate(divide="ignore", invalid="ignore"):
-        slopes[k] = np.where(ok, np.clip(want / (speed * rate), 0.0, 3.0), 1.0)
+        slopes[k] = np.where(ok, np.clip(want / (speed * np.abs(rate)), 0.0, 3.0), 1.0)
     return slopes
 
 

@@ -546,6 +546,19 @@ py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle&
     return out;
 }
 
+py::array_t<double> way_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
+                               const std::string& scheme, const std::string& knots, const std::string& order,
+                               const py::object& turns, const py::object& kinds, const py::object& cyclic,
+                               const py::object& velocities) {
+    const rotblend::Options o = options(method, scheme, knots, order);
+    const auto [kt, kq] = key_arrays(key_times, key_quats);
+    IntentArrays ia;
+    read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1, velocities);
+    py::array_t<double> out({kt.shape(0), py::ssize_t{2}});
+    rotblend::way_speeds(kt.data(), kq.data(), static_cast<std::size_t>(kt.shape(0)), o, ia.intent, out.mutable_data());
+    return out;
+}
+
 // The key times, path times and path quaternions of read_playback and coarse_segments, checked alike.
 struct PathArrays {
     Array kt, pt, pq;
@@ -950,7 +963,9 @@ times); order: the Euler order for method euler.
 What the animator meant, each optional: turns (K-1, 3) rotation vectors, key k to key k+1, of any
 angle (default: the short way); kinds (K-1,) 'curve', 'linear' or 'constant' (or codes 0, 1, 2;
 default curve; equal keys with no turn hold); progress (S,) the fraction of its segment each sample
-has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback);
+has travelled, NaN for the time fraction (Blender's own timing, from rotblend.read_playback): in a
+curve segment the fraction of the curve's way (the angle it turns through) done, but where the curve
+turns back on itself inside the segment, which keeps its parameter;
 cyclic: the keys loop (the last key is the first again): tangents wrap around the seam;
 velocities (K, 3) the angular velocity (radians per frame, the key's own frame) a run of curve
 segments starts or ends with at a key where it meets another kind (C1 with a segment kept as Blender
@@ -1025,6 +1040,14 @@ next to it there, NaN where there is none.)");
           R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
 each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
 segment on that side.)");
+    m.def("way_speeds", &way_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
+          py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
+          py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
+          py::arg("velocities") = py::none(),
+          R"(The mean angular speed of the scheme's curve along each curve segment (the angle its way turns
+through over the segment's time), on each side of each key as scheme_speeds: (K, 2) radians per frame,
+NaN where there is no curve segment on that side. resample travels a curve segment timed by progress by
+its way, at this speed times the progress's rate.)");
     m.def("resample_many", &resample_many, py::arg("key_offsets"), py::arg("key_times"), py::arg("key_quats"),
           py::arg("sample_offsets"), py::arg("sample_times"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",

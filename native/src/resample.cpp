@@ -7,6 +7,7 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -19,6 +20,7 @@
 #include "rotblend/matrix_functions.hpp"
 #include "rotblend/quaternion.hpp"
 #include "rotblend/weights.hpp"
+#include "arc_length.hpp"
 #include "segment_cursor.hpp"
 
 #ifdef ROTBLEND_AVX2
@@ -741,9 +743,13 @@ bool resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
     return false;
 }
 
+// Table points per curve segment where a timing places the rebake by its way (detail::ArcLength).
+constexpr std::size_t way_intervals = 64;
+
 // Any track: each sample is placed in its segment, at the fraction of it that its time or the
 // intent's progress gives; constant and linear segments are evaluated where they are, curve
-// segments by the scheme over their run.
+// segments by the scheme over their run, where the intent's progress gives their place at the
+// fraction of the curve's own way it says is done (detail::ArcLength).
 void resample_segments(const Track& tr, const double* kt, std::size_t K, const double* st, std::size_t S,
                        const Options& o, const double* progress, bool cyclic, double* out,
                        const double* velocities = nullptr) {
@@ -758,8 +764,9 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
     }
     struct Job {
         std::size_t sample;
-        long i;
-        double u;
+        long i;    // its sub-segment, from the run's start
+        double u;  // the fraction of it; where `first` >= 0, the fraction of the key segment's way done
+        long first = -1, n = 0;  // timed by progress: the key segment's first sub-segment and their count
     };
     std::vector<std::vector<Job>> jobs(run_a.size());
     SegmentFinder find({kt}, K);
@@ -783,11 +790,10 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
             r = tr.q[e0];
             continue;
         }
-        if (tr.kind[e0] == Kind::curve && (u < 0.0 || u > 1.0)) {
-            // timing that overshoots its segment (BACK, ELASTIC): on along the segment's own turn, past
-            // the key it leaves or arrives at, not along the scheme's cubic extrapolated
-            const Vec3 turn = tr.w[e0] * static_cast<double>(n);
-            r = u < 0.0 ? quat::mul(tr.q[e0], quat::exp(u * turn)) : quat::mul(tr.q[e0 + n], quat::exp((u - 1.0) * turn));
+        if (tr.kind[e0] == Kind::curve && progress && std::isfinite(progress[s]) && u != 0.0) {
+            // Blender's timing, the fraction of its path's way done: placed by the curve's own way
+            const std::size_t run = run_of[e0];
+            jobs[run].push_back({s, 0, u, static_cast<long>(e0 - run_a[run]), static_cast<long>(n)});
             continue;
         }
         const double scaled = u * static_cast<double>(n);
@@ -825,9 +831,38 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
         const End end = velocity_at(b, end_at(b == E, b, 0), v_end);
         const Keys keys(tr, a, b, o, start, end, v_start, v_end);
         with_evaluator(keys, o, [&](auto&& eval) {
+            const auto at = [&](long i, double u) {
+                const double* kn = &keys.knot(i);
+                return eval(i, u, kn[0] + u * (kn[1] - kn[0]));
+            };
+            // the way of each timed key segment, tabled the first time one of its samples needs it
+            std::vector<std::unique_ptr<detail::ArcLength>> ways(b - a);
             for (const Job& job : jobs[n]) {
-                const double* kn = &keys.knot(job.i);
-                Eigen::Map<Quat>(out + 4 * job.sample) = eval(job.i, job.u, kn[0] + job.u * (kn[1] - kn[0]));
+                if (job.first < 0) {
+                    Eigen::Map<Quat>(out + 4 * job.sample) = at(job.i, job.u);
+                    continue;
+                }
+                const auto along = [&](double U) {  // the key segment at U in [0, 1], over its sub-segments
+                    const double scaled = U * static_cast<double>(job.n);
+                    const long j = std::clamp(static_cast<long>(std::floor(scaled)), 0L, job.n - 1);
+                    return Quat(at(job.first + j, scaled - static_cast<double>(j)));
+                };
+                auto& way = ways[static_cast<std::size_t>(job.first)];
+                if (!way) way = std::make_unique<detail::ArcLength>(along, way_intervals * static_cast<std::size_t>(job.n));
+                Eigen::Map<Quat> r(out + 4 * job.sample);
+                if (job.u > 1.0 || job.u < 0.0) {
+                    // a timing that overshoots its segment (BACK, ELASTIC, long handles): on along the
+                    // segment's own turn, past the key it leaves or arrives at (not along the scheme's
+                    // cubic extrapolated), as fast as along the way, the turn's angle a unit of progress
+                    // where the curve turns back
+                    const std::size_t e0 = run_a[n] + static_cast<std::size_t>(job.first);
+                    Vec3 turn = tr.w[e0] * static_cast<double>(job.n);  // a quaternion log: half its angle
+                    if (!way->turns_back() && turn.norm() > 1e-12) turn *= 0.5 * way->length() / turn.norm();
+                    r = job.u < 0.0 ? quat::mul(tr.q[e0], quat::exp(job.u * turn))
+                                    : quat::mul(tr.q[e0 + static_cast<std::size_t>(job.n)], quat::exp((job.u - 1.0) * turn));
+                    continue;
+                }
+                r = along(way->turns_back() ? job.u : way->parameter(along, job.u));
             }
         });
     }
@@ -1000,6 +1035,43 @@ void scheme_speeds(const double* kt, const double* kq, std::size_t K, const Opti
         const bool right = k + 1 < K && tr.kind[tr.first[k]] == Kind::curve;
         out[2 * k] = left ? angle(3 * k, 3 * k + 1) / (st[3 * k + 1] - st[3 * k]) : nan;
         out[2 * k + 1] = right ? angle(3 * k + 1, 3 * k + 2) / (st[3 * k + 2] - st[3 * k + 1]) : nan;
+    }
+}
+
+void way_speeds(const double* kt, const double* kq, std::size_t K, const Options& o, const Intent& intent,
+                double* out) {
+    check_options(o);
+    validate_track(kt, kq, K, nullptr, 0);
+    validate_intent(intent, kq, K, 0);
+    const Intent shape{intent.turns, intent.kinds, nullptr, intent.cyclic, intent.velocities};
+    const Track tr(kt, kq, K, shape);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    std::fill(out, out + 2 * K, nan);
+    // every curve segment at the even steps of its time resample_segments tables its way at, ends included
+    std::vector<double> st;
+    std::vector<std::size_t> curve, base;
+    for (std::size_t k = 0; k + 1 < K; ++k) {
+        if (tr.kind[tr.first[k]] != Kind::curve) continue;
+        const std::size_t N = way_intervals * (tr.first[k + 1] - tr.first[k]);
+        curve.push_back(k);
+        base.push_back(st.size());
+        for (std::size_t m = 0; m <= N; ++m)
+            st.push_back(m == N ? kt[k + 1] - 1e-9 * (kt[k + 1] - kt[k])
+                                : kt[k] + (kt[k + 1] - kt[k]) * static_cast<double>(m) / static_cast<double>(N));
+    }
+    if (curve.empty()) return;
+    std::vector<double> q(4 * st.size()), natural(2 * K);
+    resample_track(kt, kq, K, st.data(), st.size(), o, q.data(), shape);
+    scheme_speeds(kt, kq, K, o, shape, natural.data());
+    for (std::size_t c = 0; c < curve.size(); ++c) {
+        const std::size_t k = curve[c], N = way_intervals * (tr.first[k + 1] - tr.first[k]);
+        const detail::ArcLength way(
+            [&](double U) { return Quat(q.data() + 4 * (base[c] + static_cast<std::size_t>(std::lround(U * N)))); }, N);
+        if (way.turns_back()) {  // timed by its parameter (resample_segments): its speeds at the keys are the scheme's
+            out[2 * k + 1] = natural[2 * k + 1], out[2 * (k + 1)] = natural[2 * (k + 1)];
+        } else {
+            out[2 * k + 1] = out[2 * (k + 1)] = way.length() / (kt[k + 1] - kt[k]);
+        }
     }
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "rotblend/errors.hpp"
+#include "rotblend/euler.hpp"
 #include "rotblend/playback.hpp"
 #include "rotblend/resample.hpp"
 #include "rotblend/tracks.hpp"
@@ -163,27 +164,106 @@ TEST(Intent, StepsHoldTheirFirstKeyAndLinearSegmentsAreSlerpWhateverTheScheme) {
     }
 }
 
-TEST(Intent, ProgressIsWhereAlongItsSegmentASampleIs) {
-    // progress replaces the time fraction; past [0, 1] it goes on along the segment's own turn
+// Where the curve timed by the scheme (no progress) has done `fraction` of segment i's way (the
+// angle it turns through), read off it at 4096 steps of the segment: the oracle for progress.
+Quat at_way_fraction(const Case& plain, const Options& o, std::size_t i, double fraction) {
+    const double a = plain.times[i], b = plain.times[i + 1];
+    std::vector<double> t;
+    for (int m = 0; m < 4096; ++m) t.push_back(a + (b - a) * m / 4096.0);
+    t.push_back(b - 1e-12 * (b - a));
+    const std::vector<Quat> q = run(plain, t, o);
+    std::vector<double> way(1, 0.0);
+    for (std::size_t m = 1; m < q.size(); ++m) way.push_back(way.back() + test::rotation_angle(q[m - 1], q[m]));
+    const double want = fraction * way.back();
+    const std::size_t m = std::min<std::size_t>(std::upper_bound(way.begin(), way.end(), want) - way.begin(), q.size() - 1);
+    const double f = (want - way[m - 1]) / std::max(way[m] - way[m - 1], 1e-300);
+    return quat::slerp(q[m - 1], q[m], std::clamp(f, 0.0, 1.0));
+}
+
+TEST(Intent, ProgressIsTheFractionOfItsSegmentsWayDone) {
+    // progress places a curve segment's sample where the curve has done that fraction of its way,
+    // whatever the scheme's own speed along it (Blender's timing is a fraction of its path's way);
+    // past [0, 1] it goes on along the segment's own turn
     Case c = random_keys(5, 4, 3.0, 0.6);
-    const std::vector<double> st = grid(0.0, 9.0, 0.25);
-    std::vector<double> virtual_time;
-    for (double x : st) {
+    std::vector<double> st;
+    std::vector<std::size_t> segment;
+    for (double x : grid(0.1, 8.9, 0.2)) {
         const double i = std::min(std::floor(x / 3.0), 2.0), u = x / 3.0 - i;
-        const double eased = u * u * (3.0 - 2.0 * u);  // smoothstep timing
-        c.progress.push_back(eased);
-        virtual_time.push_back(3.0 * (i + eased));
+        st.push_back(x);
+        segment.push_back(static_cast<std::size_t>(i));
+        c.progress.push_back(u * u * (3.0 - 2.0 * u));  // smoothstep timing
     }
     Case plain = c;
     plain.progress.clear();
     for (const Options& o : every) {
-        const std::vector<Quat> got = run(c, st, o), want = run(plain, virtual_time, o);
-        for (std::size_t n = 0; n < st.size(); ++n) EXPECT_LT(test::rotation_angle(got[n], want[n]), 1e-12);
+        const std::vector<Quat> got = run(c, st, o);
+        for (std::size_t n = 0; n < st.size(); ++n)
+            // (2e-5 radians: the way is tabled by chords of 1/64 of a segment, short of its arc by a part in
+            // about 10^5)
+            EXPECT_LT(test::rotation_angle(got[n], at_way_fraction(plain, o, segment[n], c.progress[n])), 2e-5)
+                << method_names[static_cast<int>(o.method)] << " " << scheme_names[static_cast<int>(o.scheme)]
+                << " at " << st[n];
     }
-    c.progress.assign(st.size(), 1.25);  // an overshoot of a quarter past the next key
+    // an overshoot of a quarter past the next key: on along the segment's turn, as far as a quarter
+    // of its way (way_speeds: the way over the segment's time)
+    c.progress.assign(st.size(), 1.25);
     const std::vector<Quat> over = run(c, {1.0}, {});
     const Quat a(c.quats.data()), b(c.quats.data() + 4);
-    EXPECT_LT(test::rotation_angle(over[0], quat::slerp(a, b, 1.25)), 1e-12);
+    std::vector<double> ways(2 * c.times.size());
+    way_speeds(c.times.data(), c.quats.data(), c.times.size(), {}, {}, ways.data());
+    const Vec3 turn = quat::log(quat::mul(quat::conjugate(a), quat::aligned(b, a)));
+    const Quat past = quat::mul(b, quat::exp(0.25 * 0.5 * ways[1] * 3.0 * turn / turn.norm()));
+    EXPECT_LT(test::rotation_angle(over[0], past), 1e-9);  // (way_speeds tables the way up to a hair before the key)
+    EXPECT_GT(test::rotation_angle(over[0], quat::slerp(a, b, 1.25)), 1e-4);  // not the turn's own quarter
+}
+
+TEST(Intent, ATimingByTheWayIsEvenAlongTheWay) {
+    // an even progress travels the curve at an even speed along its way, every scheme, with no jump
+    // between the points its way is tabled at
+    Case c = random_keys(7, 4, 3.0, 0.9);
+    std::vector<double> st;
+    for (int m = 1; m < 1536; ++m) {
+        st.push_back(3.0 + 3.0 * m / 1536.0);
+        c.progress.push_back(m / 1536.0);
+    }
+    for (const Options& o : every) {
+        const std::vector<Quat> q = run(c, st, o);
+        std::vector<double> speed;
+        for (std::size_t m = 1; m < q.size(); ++m) speed.push_back(test::rotation_angle(q[m - 1], q[m]));
+        const auto [lo, hi] = std::minmax_element(speed.begin(), speed.end());
+        EXPECT_LT(*hi / *lo, 1.01) << method_names[static_cast<int>(o.method)] << " "
+                                    << scheme_names[static_cast<int>(o.scheme)];
+    }
+}
+
+TEST(Intent, ACurveThatTurnsBackInItsSegmentIsTimedByItsParameter) {
+    // the demo rig's Euler bone: keys its motion reverses at, where Catmull-Rom loops just before the
+    // key (a cusp). Crossed at the timing's speed along its way, the loop would turn sharply; its
+    // parameter crawls through it: progress is the fraction of the parameter there, as way_speeds says
+    Case c;
+    const double eul[5][3] = {{0, 0, 0}, {129, 38, 72}, {194, -14, 88}, {76, 44, 35}, {7, 7, 0}};
+    for (int k = 0; k < 5; ++k) {
+        const double d = pi / 180.0;
+        add_key(c, 1.0 + 24.0 * k, euler::to_quat(Vec3(eul[k][0] * d, eul[k][1] * d, eul[k][2] * d), euler::Order::XYZ));
+    }
+    std::vector<double> st, at;
+    for (int m = 1; m < 96; ++m) {
+        const double p = m / 96.0;
+        st.push_back(25.0 + 24.0 * m / 96.0);
+        c.progress.push_back(p * p);
+        at.push_back(25.0 + 24.0 * p * p);
+    }
+    Case plain = c;
+    plain.progress.clear();
+    const std::vector<Quat> got = run(c, st, {}), want = run(plain, at, {});
+    for (std::size_t n = 0; n < st.size(); ++n) EXPECT_LT(test::rotation_angle(got[n], want[n]), 1e-12) << st[n];
+    std::vector<double> ways(10), natural(10);
+    way_speeds(c.times.data(), c.quats.data(), 5, {}, {}, ways.data());
+    scheme_speeds(c.times.data(), c.quats.data(), 5, {}, {}, natural.data());
+    EXPECT_EQ(ways[3], natural[3]);  // out of key 1 (frame 25) and into key 2: the scheme's own speeds
+    EXPECT_EQ(ways[4], natural[4]);
+    EXPECT_NEAR(ways[1], ways[2], 1e-12);  // segment 0 does not turn back: one mean speed on either side
+    EXPECT_NE(ways[1], natural[1]);
 }
 
 TEST(Intent, ACycleIsSeamless) {

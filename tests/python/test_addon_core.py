@@ -295,3 +295,18 @@ def test_a_channel_elastic_between_equal_keys_turns_nothing():
     assert segments.one_axis(moving, "XYZ").tolist() == [False, True, True]
     assert segments.turning_channels(moving, [None, governed[1]], keys).tolist() == moving.tolist()  # not keyed
     assert not segments.one_axis(turning, "QUATERNION").any()
+
+
+def test_key_rate_warps_take_each_sides_speed_and_a_timing_coming_back():
+    # two segments; Blender leaves key 1 at twice the speed it reaches it (a corner: VECTOR handles),
+    # and comes back to key 2 from beyond it (its progress above 1, falling: a negative rate)
+    frames = np.array([0.0, 10.0, 20.0])
+    path = np.array([0.0, 0.001, 9.999, 10.0, 10.001, 19.999, 20.0])
+    progress = np.array([0.0, 1e-4, 1 - 1e-4, 0.0, 1e-4, 1 + 1e-4, np.nan])
+    way = np.array([[np.nan, 1.0], [1.0, 1.0], [1.0, np.nan]])  # the curve's mean speed along each segment
+    speed = np.array([[1.0, 1.0], [1.0, 2.0], [0.5, 0.5]])
+    slopes = segments.key_rate_warps(frames, path, progress, np.array([True, True]), speed, way)
+    assert slopes[0] == pytest.approx([1.0, 1.0]) and slopes[1] == pytest.approx([2.0, 0.5])
+    # a single speed a key is both sides' (as before)
+    one = segments.key_rate_warps(frames, path, progress, np.array([True, True]), speed[:, 1], way)
+    assert one[0] == pytest.approx([1.0, 2.0])

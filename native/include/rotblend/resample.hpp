@@ -42,8 +42,11 @@ inline constexpr std::array<std::string_view, 3> kind_names = {"curve", "linear"
 // curve; a curve segment between equal keys with no turn is a hold, constant). progress: per sample,
 // the fraction of its segment travelled (0 at its first key, 1 at the next, and beyond where the
 // timing overshoots): where finite it replaces the fraction of the segment's time, which is how a
-// path can be travelled with Blender's own timing. A curve segment's overshoot goes on along the
-// segment's own turn, past the key it leaves or arrives at.
+// path can be travelled with Blender's own timing. In a curve segment it is the fraction of the
+// curve's way (the angle it turns through) done, not of its parameter (detail::ArcLength), but where
+// the curve turns back on its way inside the segment (a cusp), which keeps its parameter; an
+// overshoot goes on along the segment's own turn, past the key it leaves or arrives at, as fast as
+// along the way (way_speeds).
 // cyclic: the keys loop (a walk cycle; the last key is the first again): the runs' tangents wrap
 // around the seam, so the loop is seamless. Where Intents run over many tracks end to end, cyclic has
 // one flag per track.
@@ -102,6 +105,13 @@ void validate_intent(const Intent& intent, const double* key_quats, std::size_t 
 // Blender's own speed at the keys.
 void scheme_speeds(const double* key_times, const double* key_quats, std::size_t K, const Options& options,
                    const Intent& intent, double* out);
+
+// The scheme's curve's mean angular speed along each curve segment: the angle its way turns through
+// over the segment's time, on each side of each key like scheme_speeds (K x 2, NaN where key k has no
+// curve segment on that side). A timing by progress travels a curve segment by its way (Intent), at
+// this speed times the progress's rate: scaled over these it meets a speed asked for at the keys.
+void way_speeds(const double* key_times, const double* key_quats, std::size_t K, const Options& options,
+                const Intent& intent, double* out);
 
 // Many tracks in one call: track n has keys key_offsets[n] .. key_offsets[n+1] and samples
 // sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
