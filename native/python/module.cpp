@@ -532,21 +532,11 @@ std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool a
     return std::make_unique<PendingComparisons>(std::move(out), all_cores);
 }
 
-py::array_t<double> scheme_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
-                                  const std::string& scheme, const std::string& knots, const std::string& order,
-                                  const py::object& turns, const py::object& kinds, const py::object& cyclic,
-                                  const py::object& velocities) {
-    const rotblend::Options o = options(method, scheme, knots, order);
-    const auto [kt, kq] = key_arrays(key_times, key_quats);
-    const auto K = static_cast<std::size_t>(kt.shape(0));
-    IntentArrays ia;
-    read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1, velocities);
-    py::array_t<double> out({kt.shape(0), py::ssize_t{2}});
-    rotblend::scheme_speeds(kt.data(), kq.data(), K, o, ia.intent, out.mutable_data());
-    return out;
-}
-
-py::array_t<double> way_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
+// scheme_speeds and way_speeds: (K, 2) speeds into and out of each key, from the keys and the shape
+// of the intent (no progress).
+template <void (*Speeds)(const double*, const double*, std::size_t, const rotblend::Options&, const rotblend::Intent&,
+                         double*)>
+py::array_t<double> key_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
                                const std::string& scheme, const std::string& knots, const std::string& order,
                                const py::object& turns, const py::object& kinds, const py::object& cyclic,
                                const py::object& velocities) {
@@ -555,7 +545,7 @@ py::array_t<double> way_speeds(const py::handle& key_times, const py::handle& ke
     IntentArrays ia;
     read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1, velocities);
     py::array_t<double> out({kt.shape(0), py::ssize_t{2}});
-    rotblend::way_speeds(kt.data(), kq.data(), static_cast<std::size_t>(kt.shape(0)), o, ia.intent, out.mutable_data());
+    Speeds(kt.data(), kq.data(), static_cast<std::size_t>(kt.shape(0)), o, ia.intent, out.mutable_data());
     return out;
 }
 
@@ -1033,14 +1023,14 @@ key_speed (K,) Blender's angular speed at each key, radians per frame, from the 
 it (add frames close to the keys for a close reading); velocity_into, velocity_out (K, 3) its angular
 velocity at each key on each side (radians per frame, the key's own frame), from the two path frames
 next to it there, NaN where there is none.)");
-    m.def("scheme_speeds", &scheme_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
+    m.def("scheme_speeds", &key_speeds<rotblend::scheme_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
           py::arg("velocities") = py::none(),
           R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
 each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
 segment on that side.)");
-    m.def("way_speeds", &way_speeds, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
+    m.def("way_speeds", &key_speeds<rotblend::way_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
           py::arg("velocities") = py::none(),
