@@ -8,7 +8,7 @@ from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Refusal
-from . import bake, read
+from . import bake, output, plan, read
 from .targets import EULER_MODES
 
 
@@ -210,7 +210,7 @@ def fit_entries(native, plans, rebaked, options):
     outputs = []
     for p, q in zip(plans, rebaked):
         try:
-            outputs.append(bake.output_of(native, p, q, options))
+            outputs.append(output.output_of(native, p, q, options))
         except Refusal as e:
             outputs.append(str(e))
     fitted = bake.samples_and_fits(native, plans, outputs, options, [not isinstance(o, str) for o in outputs])
@@ -230,7 +230,7 @@ def compare(native, targets, options, truth=None):
     read before the keys were thinned (--rekey): each curve is also measured against it."""
     phases = report_mod.Phases()
     report = report_mod.new_report(options, native.__version__)
-    plans = bake.prepare(native, targets, options, report)
+    plans = plan.prepare(native, targets, options, report)
     phases.done("plan")
     rebaked, pending = analyse(native, plans, options, all_cores=options.tolerance == 0)  # waited for at once
     phases.done("resample")

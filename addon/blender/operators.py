@@ -1,4 +1,4 @@
-"""rotblend.bake: small, as operators should be; the work is in bake.py."""
+"""rotblend.bake and rotblend.compare: small, as operators should be; the work is in bake.py and compare.py."""
 import json
 
 import bpy

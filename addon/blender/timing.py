@@ -1,6 +1,6 @@
 """Blender's own playback of a target's rotation channels, read along a path of frames: what each
 key segment turns (read_path), Blender's timing of it (blender_timing), and its motion where a kept
-segment meets a rebaked one (junction_velocities). bake.plan_target reads with these."""
+segment meets a rebaked one (junction_velocities). plan.plan_target reads with these."""
 import numpy as np
 
 from ..core import frames as frames_mod

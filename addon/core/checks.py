@@ -4,7 +4,7 @@ import numpy as np
 
 class Refusal(Exception):
     """A bake that must not happen; nothing has been changed. The message says what and where. Raised
-    for one target, it refuses that target alone: the others are baked (bake.prepare, bake.bake)."""
+    for one target, it refuses that target alone: the others are baked (plan.prepare, bake.bake)."""
 
 
 class OverBudget(Refusal):

@@ -21,7 +21,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "build", "addon")))
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
 from rotblend_addon import native  # noqa: E402
-from rotblend_addon.blender import bake, compare, importers, targets, write  # noqa: E402
+from rotblend_addon.blender import bake, compare, importers, output, plan, targets, write  # noqa: E402
 from rotblend_addon.core.options import BakeOptions  # noqa: E402
 import scenes  # noqa: E402
 
@@ -69,12 +69,12 @@ def row(name, build, extra, timing):
     c = [t["compare"] for t in report["targets"]]
     worst = lambda k: max((x[k] or 0.0) for x in c)  # noqa: E731
     rougher = sum(len(x["rougher_corners_at"]) + len(x["rougher_acceleration_at"]) for x in c)
-    plans = bake.prepare(rb, chosen, options, {"skipped": [], "actions": {}})
+    plans = plan.prepare(rb, chosen, options, {"skipped": [], "actions": {}})
     rebaked = bake.resample(rb, plans, options)
     linear = [0, 0.0]
     hermite = [0, 0.0]
     for p, q in zip(plans, rebaked):
-        out = bake.output_of(rb, p, q, options)
+        out = output.output_of(rb, p, q, options)
         a, b = p.span
         if not (out.modes[a:b] == write.SAMPLES).any():
             continue

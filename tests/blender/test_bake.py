@@ -10,7 +10,7 @@ from mathutils import Quaternion
 
 import channels
 import scenes
-from rotblend_addon.blender import bake, targets
+from rotblend_addon.blender import bake, plan, targets
 from rotblend_addon.core.options import BakeOptions
 from scenes import MODES, angle, holder_quaternion
 
@@ -145,18 +145,18 @@ def test_between_its_samples_a_default_bake_plays_rotblends_curve(native):
         for fc in channels.of(ob):
             for kp in fc.keyframe_points:
                 kp.interpolation = "BEZIER"
-    plans = bake.prepare(native, targets.from_names(), BakeOptions(), {"skipped": [], "actions": {}})
+    plans = plan.prepare(native, targets.from_names(), BakeOptions(), {"skipped": [], "actions": {}})
     rebaked = bake.resample(native, plans, BakeOptions())
     assert bpy.ops.rotblend.bake() == {"FINISHED"}
     report = {t["target"]: t for t in json.loads(bpy.data.texts["rotblend report"].as_string())["targets"]}
     assert len(plans) == len(holders) == len(report)
-    for plan, q in zip(plans, rebaked):
-        played = scenes.playback([plan.target.holder], plan.samples)[0]
+    for p, q in zip(plans, rebaked):
+        played = scenes.playback([p.target.holder], p.samples)[0]
         worst = max(math.degrees(angle(a, b)) for a, b in zip(played, q))
-        assert worst < 0.01, (plan.target.name, worst)
-        assert abs(report[plan.target.name]["subframe"]["max_angle_deg"] - worst) < 1e-4
-        gaps = np.diff(plan.samples)
-        assert plan.fine.sum() > 15 * plan.sample_count * 0.9 and gaps.max() <= 1 / 16 + 1e-9
+        assert worst < 0.01, (p.target.name, worst)
+        assert abs(report[p.target.name]["subframe"]["max_angle_deg"] - worst) < 1e-4
+        gaps = np.diff(p.samples)
+        assert p.fine.sum() > 15 * p.sample_count * 0.9 and gaps.max() <= 1 / 16 + 1e-9
     # the keys' handles are the bake's own: FREE or ALIGNED, so that Blender, recomputing automatic
     # handles (fcurve.update(), an edit in the Graph Editor), leaves them where they are
     for ob in {o for o, _ in holders}:

@@ -12,7 +12,7 @@ from mathutils import Euler, Quaternion
 
 import channels
 import scenes
-from rotblend_addon.blender import bake, importers, targets
+from rotblend_addon.blender import bake, importers, plan, targets
 from rotblend_addon.core.options import BakeOptions
 
 DATA = os.path.join(os.path.dirname(__file__), "..", "data")
@@ -359,7 +359,7 @@ def test_fox_plays_the_rebake_between_its_samples(native, tolerance):
     importers.open_input(os.path.join(DATA, "Fox.glb"), None)
     options = BakeOptions(tolerance=tolerance, all_actions=True)
     chosen = targets.from_names()
-    plans = bake.prepare(native, chosen, options, {"skipped": [], "actions": {}})
+    plans = plan.prepare(native, chosen, options, {"skipped": [], "actions": {}})
     rebaked = bake.resample(native, plans, options)
     bound = tolerance or 0.01
     report = bake.bake(native, chosen, options)
