@@ -4,6 +4,7 @@ come along, deformed or carried by the ghost, in an orange material of their own
 import bpy
 
 from . import fcurves
+from .targets import GHOST
 
 COLOR = (1.0, 0.35, 0.1, 1.0)
 MATERIAL = "rotblend ghost"
@@ -16,6 +17,7 @@ def add(owner, original_action, modes):
     for bone, mode in modes.items():
         (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode
     ghost.name = owner.name + ".original"
+    ghost[GHOST] = owner.name
     if ghost.animation_data is None:
         ghost.animation_data_create()
     fcurves.assign(ghost.animation_data, original_action)
@@ -31,6 +33,7 @@ def add(owner, original_action, modes):
     for child in owner.children:
         c = _copy(child, child.users_collection)
         c.name = child.name + ".original"
+        c[GHOST] = child.name
         c.parent = ghost
         c.matrix_parent_inverse = child.matrix_parent_inverse
         for m in c.modifiers:
@@ -39,6 +42,8 @@ def add(owner, original_action, modes):
         if c.animation_data is not None:
             c.animation_data_clear()  # the ghost's own motion is its parent's
         _paint(c)
+        c.select_set(False)
+    ghost.select_set(False)
     return ghost
 
 

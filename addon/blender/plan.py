@@ -11,7 +11,7 @@ from ..core import frames as frames_mod
 from ..core import segments
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
 from . import read, timing, write
-from .targets import EULER_MODES
+from .targets import EULER_MODES, GHOST
 
 
 @dataclass
@@ -299,7 +299,12 @@ def prepare(native, targets, options, report):
     actions = chosen_actions(targets, options, report)
     plans, budget = [], options.max_samples
     in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""
+    rigs = {t.owner.name for t in targets if t.bone is not None}
     for t in targets:
+        if GHOST in t.owner:  # it plays the original action, for comparison: never baked
+            report["skipped"].append({"target": t.name, "action": None,
+                                      "why": f"a ghost of '{t.owner[GHOST]}', which plays its original action"})
+            continue
         for action, user in actions[t.owner.name]:
             try:
                 p = plan_target(native, t, options, action, budget, user)
@@ -313,6 +318,8 @@ def prepare(native, targets, options, report):
                 report.setdefault("notes", []).append(str(e))
                 continue
             if p is None:
+                if t.bone is None and t.owner.name in rigs:
+                    continue  # an armature's object, its bones the targets: nothing to say of it
                 report["skipped"].append({"target": t.name, "action": action.name,
                                           "why": unbaked_why(t, "no rotation keys" + in_range, report)})
             elif options.in_place and p.action.library is not None:

@@ -10,6 +10,9 @@ EULER_MODES = ORDERS  # Blender's Euler rotation modes are named by their orders
 # rotation_mode -> (property, number of channels)
 CHANNELS = {"QUATERNION": ("rotation_quaternion", 4), "AXIS_ANGLE": ("rotation_axis_angle", 4)}
 CHANNELS.update({m: ("rotation_euler", 3) for m in EULER_MODES})
+# a custom property on a ghost (ghost.py) and its children: the name of what it is a ghost of; a ghost
+# plays the original action for comparison, and is never baked (plan.prepare skips it, saying so)
+GHOST = "rotblend_ghost"
 
 
 @dataclass

@@ -122,6 +122,17 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     assert scenes.angle(pb.matrix_basis.to_quaternion(), want) < 1e-6
     with pytest.raises(RuntimeError, match="ghost: plays the original action"):
         bpy.ops.rotblend.bake(ghost=True, in_place=True)
+    # the ghost is left unselected, and never baked: selected with the rig, it is skipped, and says why
+    assert not ghost.select_get() and not ghost_skin.select_get()
+    scenes.select_only(arm, ghost, ghost_skin)
+    assert bpy.ops.rotblend.bake() == {"FINISHED"}
+    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    assert ghost.animation_data.action is original and "rig.original.original" not in bpy.data.objects
+    assert {x["target"] for x in report["skipped"] if x["why"].startswith("a ghost of ")} >= \
+        {"rig.original", "rig.original: bone 'bone_QUATERNION'", "skin.original"}
+    assert not any(t["target"].startswith("rig.original") for t in report["targets"])
+    # the rig's object, whose bones are baked, has no rotation keys of its own: nothing said of it
+    assert not any(x["target"] == "rig" for x in report["skipped"])
 
 
 def test_the_ghost_keeps_the_modes_of_the_original_when_the_bake_switches_to_quaternions():
