@@ -188,7 +188,7 @@ run_suite() {
   local suite="$1" t0=$SECONDS status=0
   if [ "$suite" = host ]; then
     say "host: $(blender --version 2>/dev/null | head -n 1)"
-    ROTBLEND_RELEASE_ZIP="${release:-}" "$src/scripts/test.sh" || status=$?
+    ROTBLEND_SANITIZE=1 ROTBLEND_RELEASE_ZIP="${release:-}" "$src/scripts/test.sh" || status=$?
   else
     copy_tree "$suite"
     release_in_root=""
