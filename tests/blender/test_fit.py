@@ -345,7 +345,9 @@ def test_a_jump_between_euler_angle_sets_is_held_up_to_the_jump(native, toleranc
         # a path passing beside gimbal lock swings its channels a half turn within a fraction of a frame)
         holds = sum(kp.interpolation == "CONSTANT" for kp in curves[0].keyframe_points)
         assert held[o.name] == holds >= jumps - before
-    assert jumps >= 5
+    # the scene has jumps to hold: near gimbal lock which frames the path jumps between depends on the
+    # timing of its Euler curves, which Blender 4.x plays a little otherwise (5 in 3.4.1, 4 in 4.3 and 5.2)
+    assert jumps >= 4, jumps
     assert any("jump(s) between Euler angle sets" in n for n in report["notes"])
 
 
