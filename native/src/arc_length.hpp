@@ -6,7 +6,7 @@
 //
 // The way is tabled at `intervals` even steps of the parameter U in [0, 1], each step's turn the angle
 // between its ends (a chord: within a small step it is the arc, to third order). Between two table
-// points the parameter is guessed by a cubic Hermite and put on the curve itself (a secant step on the
+// points the parameter is guessed by a cubic Hermite and put on the curve itself (regula falsi on the
 // chord from the step's start), so the curve's speed along the way follows the timing's between the
 // table points too, with no kink at them.
 //
@@ -40,8 +40,8 @@ public:
 
     // The parameter at which the curve has turned `fraction` of its length (fraction in [0, 1]); a
     // curve that stands still throughout is placed by its parameter. A cubic Hermite through the
-    // table's points (its slopes the parameter's rate along the way there) guesses it, and one step of
-    // the secant on the curve itself from the nearer end of its step puts it on the way.
+    // table's points (its slopes the parameter's rate along the way there) guesses it, and regula falsi
+    // on the curve itself puts it on the way.
     template <class Curve>
     double parameter(Curve&& curve, double fraction) const {
         const std::size_t N = s_.size() - 1;
@@ -59,11 +59,25 @@ public:
         const double x2 = x * x, x3 = x2 * x;
         double u = (2 * x3 - 3 * x2 + 1) * lo + (x3 - 2 * x2 + x) * d0 + (-2 * x3 + 3 * x2) * hi + (x3 - x2) * d1;
         u = std::clamp(u, lo, hi);
-        const double g = quat::rotation_angle(q_[m], curve(u)) - want;
-        if (std::abs(g) < 1e-12) return u;
-        // the secant from the step's end on the other side of the root
-        const double a = g < 0.0 ? hi : lo, g_a = g < 0.0 ? step - want : -want;
-        return std::clamp(u - g * (a - u) / (g_a - g), lo, hi);
+        // then regula falsi (Illinois) within the step, from the guess, until the chord is right to
+        // 1e-7 radians: where the curve slows to rest at a key (a hold's end) the way grows as the
+        // square root of the parameter's distance from it, which no cubic guesses
+        double a = lo, b = hi, g_a = -want, g_b = step - want;
+        for (int it = 0, side = 0; it < 8; ++it) {
+            const double g = quat::rotation_angle(q_[m], curve(u)) - want;
+            if (std::abs(g) < 1e-7) return u;
+            if (g < 0.0) {
+                a = u, g_a = g;
+                if (side < 0) g_b *= 0.5;
+                side = -1;
+            } else {
+                b = u, g_b = g;
+                if (side > 0) g_a *= 0.5;
+                side = 1;
+            }
+            u = a - g_a * (b - a) / (g_b - g_a);
+        }
+        return u;
     }
 
 private:

@@ -236,6 +236,23 @@ TEST(Intent, ATimingByTheWayIsEvenAlongTheWay) {
     }
 }
 
+TEST(Intent, ATimingByTheWayArrivesAtAHoldEvenly) {
+    // the curve slows to rest at a hold (its tangent there zero): its way grows as the square root of
+    // the parameter's distance from the key, and an even progress must still be even to the end
+    Case c = random_keys(11, 2, 3.0, 0.9);
+    add_key(c, 6.0, Quat(c.quats.data() + 4));  // the second key again: a hold
+    std::vector<double> st;
+    for (int m = 1; m < 1536; ++m) {
+        st.push_back(3.0 * m / 1536.0);
+        c.progress.push_back(m / 1536.0);
+    }
+    const std::vector<Quat> q = run(c, st, {});
+    std::vector<double> speed;
+    for (std::size_t m = 1; m < q.size(); ++m) speed.push_back(test::rotation_angle(q[m - 1], q[m]));
+    const auto [lo, hi] = std::minmax_element(speed.begin(), speed.end());
+    EXPECT_LT(*hi / *lo, 1.01) << "slowest at " << (lo - speed.begin()) << " fastest at " << (hi - speed.begin());
+}
+
 TEST(Intent, ACurveThatTurnsBackInItsSegmentIsTimedByItsParameter) {
     // the demo rig's Euler bone: keys its motion reverses at, where Catmull-Rom loops just before the
     // key (a cusp). Crossed at the timing's speed along its way, the loop would turn sharply; its
