@@ -11,7 +11,7 @@ import numpy as np
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Refusal
-from . import extrapolation, fcurves, read, switch, write
+from . import earlier, extrapolation, fcurves, read, switch, write
 from .output import in_place_refusals, output_actions, output_of
 from .plan import nothing_baked, prepare, refuse
 
@@ -262,10 +262,17 @@ def bake(native, targets, options, progress=None, truth=None):
             action=into[n].name, keys_read=compare.count_keys(p), **extra))
         if progress:
             progress(n + 1)
+    for action in {a.name_full: a for a in into}.values():  # what each copy holds as the bake left it
+        earlier.seal(action)
     phases.done("write")
     report["targets"] = [compare.entry(p, m, **e) for p, m, e in zip(plans, metrics, entries)]
     notes = report.setdefault("notes", [])
     notes += [f"refused alone, nothing written for it: {x['why']}" for x in report.get("refused", [])]
+    notes += [f"'{c['replaces']}' was rotblend's bake of '{c['original']}': baked again from '{c['original']}' into "
+              f"'{c['action']}', which replaces it" for c in report["actions"].get("copies", []) if "replaces" in c]
+    notes += [f"'{c['beside']}' was rotblend's bake of '{c['original']}': baked again from '{c['original']}' into "
+              f"'{c['action']}'; '{c['beside']}' stays, played by others" for c in report["actions"].get("copies", [])
+              if "beside" in c]
     notes += [f"{name}: its rotation channels extrapolate linearly beyond their keys; its quaternion channels hold "
               "their end keys there (keep the rotation mode, output mode KEEP, to keep that motion)"
               for name in extrapolated]
@@ -296,7 +303,7 @@ def bake(native, targets, options, progress=None, truth=None):
         from . import ghost
         owners = {}
         for p in plans:  # each owner's active action
-            if p.action == p.anim_data.id_data.animation_data.action or p.anim_data.id_data.name not in owners:
+            if p.user == p.anim_data or p.anim_data.id_data.name not in owners:
                 owners[p.anim_data.id_data.name] = p
         report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action, modes[p.anim_data.id_data.name]).name
                             for p in owners.values()]

@@ -7,6 +7,8 @@ is, or the NLA strip that plays it (both have action_slot)."""
 
 def _channelbag(action, user, ensure=False):
     slot = getattr(user, "action_slot", None) if user is not None else None
+    if slot is not None and slot.id_data != action:  # the user plays a copy of it: the slot of the same name
+        slot = next((s for s in action.slots if s.identifier == slot.identifier), None)
     if slot is None:
         if not ensure or not action.slots:
             return None

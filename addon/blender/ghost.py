@@ -12,7 +12,14 @@ MATERIAL = "rotblend ghost"
 
 def add(owner, original_action, modes):
     """modes: {bone name, or None for the object itself: the rotation mode the original action was keyed
-    for}, since a bake may have switched the rig to quaternions."""
+    for}, since a bake may have switched the rig to quaternions. A ghost the owner has already (an
+    earlier bake's) plays it: a bake again never adds a second one."""
+    ghost = next((o for o in bpy.data.objects if o.get(GHOST) == owner.name and o.type == owner.type), None)
+    if ghost is not None and ghost.animation_data is not None:
+        for bone, mode in modes.items():
+            (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode
+        fcurves.assign(ghost.animation_data, original_action)
+        return ghost
     ghost = _copy(owner, owner.users_collection)
     for bone, mode in modes.items():
         (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode

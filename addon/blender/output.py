@@ -4,11 +4,12 @@ per segment how they are written, and which channels; and into which action each
 place. Every refusal here comes before anything is written."""
 from dataclasses import dataclass
 
+import bpy
 import numpy as np
 
 from ..core import segments
 from ..core.checks import Refusal
-from . import fcurves, read, switch, write
+from . import earlier, fcurves, read, switch, write
 from .plan import segment_modes
 from .targets import CHANNELS, EULER_MODES
 
@@ -154,17 +155,31 @@ def output_actions(plans, outputs, in_place, report):
     copies = report["actions"].setdefault("copies", [])
     for action, owners, groups in owner_groups(plans, outputs):
         for members in groups:
-            if in_place:
+            replaced = {plans[n].replaces.name_full: plans[n].replaces for owner in members for n in owners[owner]
+                        if plans[n].replaces is not None}
+            if in_place and not replaced:
                 out = action
             else:
                 out = action.copy()
-                out.name = action.name + ".rotblend" + (f".{members[0]}" if len(groups) > 1 else "")
+                out.name = earlier.base_name(action) + earlier.SUFFIX + (f".{members[0]}" if len(groups) > 1 else "")
+                earlier.mark(out, action)
                 action.use_fake_user = True
                 copies.append({"action": out.name, "original": action.name, "owners": members})
+            if in_place:  # a copy edited since its bake, baked in place: the animator's own action now
+                earlier.forget(action)
             for m, owner in enumerate(members):
                 for n in owners[owner]:
                     into[n], writes[n] = out, m == 0
-                _use(plans[owners[owner][0]].anim_data, action, out)
+                p = plans[owners[owner][0]]
+                _use(p.anim_data, p.replaces or action, out)
+            for old in replaced.values():  # the earlier copy, replaced where nothing else plays it
+                name = old.name
+                if old.users == 0:
+                    bpy.data.actions.remove(old)
+                    out.name = name
+                    copies[-1]["replaces"] = name
+                else:
+                    copies[-1]["beside"] = name
     return into, writes
 
 

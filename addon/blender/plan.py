@@ -10,7 +10,7 @@ import numpy as np
 from ..core import frames as frames_mod
 from ..core import segments
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
-from . import read, timing, write
+from . import earlier, read, timing, write
 from .targets import EULER_MODES, GHOST
 
 
@@ -45,6 +45,7 @@ class Plan:
     fine: object = None  # (S,) bool: samples that are points between the samples, where the played curve is
     #                      checked, not keys of a bake with a key every step (None: there are none)
     velocities: object = None  # (K, 3) where the rebake continues a kept segment's motion (junction_velocities)
+    replaces: object = None  # the earlier rotblend copy of `action` that `user` plays, which the bake replaces
 
     @property
     def sample_count(self):
@@ -168,7 +169,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                   turns=reading["turns"], kinds=codes, cyclic=cyclic)
     velocities, junction_speeds = timing.junction_velocities(native, target, channel_values, frames, codes,
                                                              as_blender | ~inside, short, key_quats, speeds)
-    beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if action == anim_data.action else {}
+    beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if user == anim_data else {}
     alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
     if alone and not keep.all():
         c = alone[0]
@@ -267,8 +268,9 @@ def chosen_actions(targets, options, report):
     out, left_out = {}, []
     for owner in {t.owner.name: t.owner for t in targets}.values():
         active, in_strips = actions_of(owner)
-        if options.actions:
-            pick = [(a, u) for a, u in active + in_strips if a.name in options.actions]
+        if options.actions:  # an earlier bake's copy is named by its source's name too
+            pick = [(a, u) for a, u in active + in_strips
+                    if a.name in options.actions or getattr(earlier.source_of(a), "name", None) in options.actions]
         else:
             pick = active + in_strips if options.all_actions else active
         out[owner.name] = pick
@@ -276,6 +278,7 @@ def chosen_actions(targets, options, report):
                       "why": "not named in --action" if options.actions else IN_A_STRIP}
                      for a, u in active + in_strips if (a, u) not in pick]
     picked = {a.name for pick in out.values() for a, _ in pick}
+    picked |= {earlier.source_of(a).name for pick in out.values() for a, _ in pick if earlier.source_of(a)}
     theirs = picked | {x["action"] for x in left_out}
     missing = [n for n in options.actions if n not in picked]
     if missing:
@@ -300,6 +303,7 @@ def prepare(native, targets, options, report):
     plans, budget = [], options.max_samples
     in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""
     rigs = {t.owner.name for t in targets if t.bone is not None}
+    edits = {}  # per earlier copy, whether it was edited since its bake
     for t in targets:
         if GHOST in t.owner:  # it plays the original action, for comparison: never baked
             report["skipped"].append({"target": t.name, "action": None,
@@ -307,7 +311,8 @@ def prepare(native, targets, options, report):
             continue
         for action, user in actions[t.owner.name]:
             try:
-                p = plan_target(native, t, options, action, budget, user)
+                source, replaces = earlier_bake(t, action, options, edits)
+                p = plan_target(native, t, options, source, budget, user)
             except OverBudget:
                 raise
             except Refusal as e:
@@ -327,6 +332,7 @@ def prepare(native, targets, options, report):
                             "cannot be edited in place; bake into a new action instead")
                 refuse(report, t.name, action.name, e)
             else:
+                p.replaces = replaces
                 plans.append(p)
                 budget -= len(p.samples)
         if not actions[t.owner.name]:
@@ -340,10 +346,30 @@ def prepare(native, targets, options, report):
                       (f" in its active action; actions played in NLA strips only ({', '.join(map(repr, strips))}) "
                        "are left out: all_actions (--all-actions) or --action NAME bakes them" if strips else ""))
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
+    replaced = {p.replaces.name for p in plans if p.replaces is not None}
     report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
                                       for owner, acts in actions.items() for a, _ in acts
-                                      if a.name not in report["actions"]["baked"]]
+                                      if a.name not in report["actions"]["baked"] and a.name not in replaced]
     return plans
+
+
+
+def earlier_bake(target, action, options, edits):
+    """(the action to bake, the earlier copy it replaces or None) for an action the target plays: an
+    earlier rotblend copy (earlier.py) bakes its source again, unless its keys were edited since: then
+    they are the animator's, baked in place when asked, else refused (the copy is never replaced
+    unasked). edits: {copy name: edited}, each copy's keys read once."""
+    source = earlier.source_of(action)
+    if source is None:
+        return action, None
+    if action.name_full not in edits:
+        edits[action.name_full] = earlier.edited(action)
+    if not edits[action.name_full]:
+        return source, action
+    if options.in_place:
+        return action, None
+    raise Refusal(f"{target.name}: action '{action.name}' is rotblend's bake of '{source.name}', edited since: its keys "
+                  f"are yours now; bake it in place to smooth them, or play '{source.name}' to bake that afresh")
 
 
 
