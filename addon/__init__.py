@@ -20,13 +20,14 @@ def register():
 
     from . import native
     native.load()  # a missing or mismatched module stops the add-on here, with a message saying why
-    from .blender import operators, panels, properties
+    from .blender import operators, panels, properties, table
 
     _classes = (properties.RotblendCompareRow, properties.RotblendSettings, operators.ROTBLEND_OT_bake,
-                operators.ROTBLEND_OT_compare, panels.VIEW3D_PT_rotblend, panels.GRAPH_PT_rotblend)
+                operators.ROTBLEND_OT_compare, *panels.CLASSES)
     for c in _classes:
         bpy.utils.register_class(c)
     bpy.types.Scene.rotblend = bpy.props.PointerProperty(type=properties.RotblendSettings)
+    table.register()
     bpy.types.VIEW3D_MT_object_animation.append(operators.menu_entry)
     bpy.types.GRAPH_MT_key.append(operators.menu_entry)
 
@@ -34,7 +35,8 @@ def register():
 def unregister():
     import bpy
 
-    from .blender import operators
+    from .blender import operators, table
+    table.unregister()
     bpy.types.GRAPH_MT_key.remove(operators.menu_entry)
     bpy.types.VIEW3D_MT_object_animation.remove(operators.menu_entry)
     del bpy.types.Scene.rotblend

@@ -78,14 +78,21 @@ def linear_only(plan, ratios):
 ROUGHER = 1.05, 0.01  # a rebake is rougher than Blender past this factor and margin (degrees per frame)
 
 
+def changed_keys(plan):
+    """(K,) the keys next to a segment where the rebake changes Blender's playback."""
+    changed = ~np.asarray(plan.as_blender, bool)
+    at_key = np.zeros(len(plan.key_frames), bool)
+    at_key[:-1] |= changed
+    at_key[1:] |= changed
+    return at_key
+
+
 def rougher(plan, m):
     """Where the rebake plays rougher than Blender where it changes Blender's playback: the key frames
     whose corner (the turn of the angular velocity across the key, over intervals 1/16 frame long) is
     sharper, and the segments (their first key frame) whose largest acceleration is larger."""
     changed = ~np.asarray(plan.as_blender, bool)
-    at_key = np.zeros(len(plan.key_frames), bool)
-    at_key[:-1] |= changed
-    at_key[1:] |= changed
+    at_key = changed_keys(plan)
     factor, margin = ROUGHER
     with np.errstate(invalid="ignore"):
         corner = at_key & (np.asarray(m["corners_rebaked"]) > factor * np.asarray(m["corners_blender"]) + margin)
@@ -100,6 +107,7 @@ def summary(plan, m):
     def r6(x):
         return round(float(x), 6)
     corners_at, segments_at = rougher(plan, m)
+    at_key = changed_keys(plan)
     return {
         "max_deviation_deg": r6(m["deviation"]["max"]),
         "frame_of_max_deviation": float(m["deviation"]["frame_of_max"]),
@@ -108,6 +116,10 @@ def summary(plan, m):
         "max_corner_rebaked": _worst(m["corners_rebaked"]),
         "max_acceleration_blender": r6(np.max(m["speed_blender"]["segment_acceleration"], initial=0.0)),
         "max_acceleration_rebaked": r6(np.max(m["speed_rebaked"]["segment_acceleration"], initial=0.0)),
+        # where the bake changes Blender's playback (a kept step's jump is the same in both, and is no corner)
+        "max_corner_changed_blender": _worst(np.asarray(m["corners_blender"])[at_key]),
+        "max_corner_changed_rebaked": _worst(np.asarray(m["corners_rebaked"])[at_key]),
+        "steps_kept": int((segments.kind_is(plan.kind_bits, "constant") & np.asarray(plan.as_blender, bool)).sum()),
         "rougher_corners_at": corners_at,
         "rougher_acceleration_at": segments_at,
         "hold_drift_blender_deg": _worst(m["hold_drift_blender"]),
@@ -240,7 +252,8 @@ def compare(native, targets, options, truth=None):
             if truth and p.target.name in truth else {}
         if fit is not None:
             extra["fit"] = fit
-        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), **extra))
+        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m),
+                                       frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]
     notes = report.setdefault("notes", [])
     notes += [f"refused: {x['why']}" for x in report.get("refused", [])]

@@ -1,12 +1,13 @@
 """rotblend.bake and rotblend.compare: small, as operators should be; the work is in bake.py and compare.py."""
 import json
+import textwrap
 
 import bpy
 
 from ..core import report as report_mod
 from ..core.checks import Refusal
 from ..core.options import OptionError
-from . import bake, compare, properties, targets
+from . import bake, compare, properties, table, targets
 
 
 def _native():
@@ -14,10 +15,13 @@ def _native():
     return native.load()
 
 
-def _write_text(name, report):
-    """The report as JSON in the Text datablock `name`, replacing what it held."""
-    text = bpy.data.texts.get(name) or bpy.data.texts.new(name)
-    text.from_string(json.dumps(report, indent=1))
+def _write_texts(name, report, text):
+    """The report in Text datablocks: `name` as a person reads it (text), opened at its first line, and
+    `name`.json with every number; each replacing what it held."""
+    for n, body in ((name, text), (name + ".json", json.dumps(report, indent=1))):
+        t = bpy.data.texts.get(n) or bpy.data.texts.new(n)
+        t.from_string(body)
+        t.current_line_index = t.current_character = t.select_end_line_index = t.select_end_character = 0
 
 
 class ROTBLEND_OT_bake(bpy.types.Operator):
@@ -40,6 +44,9 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
             return False
         return True
 
+    def draw(self, context):
+        draw_settings(self.layout, self)
+
     def execute(self, context):
         try:
             native = _native()
@@ -56,7 +63,8 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
             return {"CANCELLED"}
         finally:
             wm.progress_end()
-        _write_text("rotblend report", report)
+        _write_texts("rotblend report", report, report_mod.bake_text(report))
+        table.stale(context.scene.rotblend, "baked since")
         # a target refused alone: the others are baked, and the refusal shown as a warning
         self.report({"WARNING"} if report.get("refused") else {"INFO"}, report_mod.summary_line(report))
         return {"FINISHED"}
@@ -64,13 +72,14 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
 
 class ROTBLEND_OT_compare(bpy.types.Operator):
     """Compare Blender's own interpolation of the selected rotations with rotblend's, without changing the
-    animation: a table in the panel and the full report in the Text 'rotblend compare'"""
+    animation: a table in the panel, the report in the Text 'rotblend compare' (and .json)"""
     bl_idname = "rotblend.compare"
     bl_label = "Compare with Blender's Interpolation"
     bl_options = {"REGISTER", "UNDO"}
     __annotations__ = properties.bake_properties()
 
     poll = ROTBLEND_OT_bake.poll
+    draw = ROTBLEND_OT_bake.draw
 
     def execute(self, context):
         try:
@@ -79,66 +88,94 @@ class ROTBLEND_OT_compare(bpy.types.Operator):
         except (ImportError, Refusal, OptionError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        rows = context.scene.rotblend.compare_rows
-        rows.clear()
-        for t in report["targets"]:  # worst first
-            c, row = t["compare"], rows.add()
-            row.target, row.max_deviation, row.frame = t["target"], c["max_deviation_deg"], c["frame_of_max_deviation"]
-            row.corner_blender, row.corner_rebaked = c["max_corner_blender"] or 0.0, c["max_corner_rebaked"] or 0.0
-            row.long_way = c["long_way_segments"]
-        _write_text("rotblend compare", report)
+        table.fill(context.scene.rotblend, report)
+        _write_texts("rotblend compare", report, report_mod.compare_text(report))
         worst = report["targets"][0]
         self.report({"INFO"}, f"rotblend: compared {len(report['targets'])} targets; worst {worst['target']}: "
                               f"{worst['compare']['max_deviation_deg']:.2f} deg from the rebake")
         return {"FINISHED"}
 
 
-def draw_compare_table(layout, s, count=8):
-    """The last comparison, worst first: a name line and a line per number (the sidebar is narrow)."""
-    if not s.compare_rows:
-        return
-    box = layout.box()
-    box.label(text="Blender vs rebaked, worst first", icon="GRAPH")
-    for row in list(s.compare_rows)[:count]:
-        col = box.column(align=True)
-        col.label(text=row.target, icon="BONE_DATA" if "bone" in row.target else "OBJECT_DATA")
-        col.label(text=f"{row.max_deviation:.1f}\u00b0 off at frame {row.frame:g}")
-        col.label(text=f"corner {row.corner_blender:.1f} \u2192 {row.corner_rebaked:.1f}\u00b0/frame")
-        if row.long_way:
-            col.label(text=f"{row.long_way} long-way segment{'s' if row.long_way > 1 else ''}", icon="ERROR")
-    if len(s.compare_rows) > count:
-        box.label(text=f"{len(s.compare_rows) - count} more in Text 'rotblend compare'")
-
-
-def draw_settings(layout, s):
-    layout.use_property_split = True
-    layout.use_property_decorate = False
-    col = layout.column()
-    col.prop(s, "method")
-    col.prop(s, "scheme")
-    col.prop(s, "knots")
-    col.prop(s, "timing")
-    col.prop(s, "quaternion_turns")
+def draw_path(layout, s):
+    layout.prop(s, "method")
+    layout.prop(s, "scheme")
+    layout.prop(s, "knots")
     if s.method == "euler":
-        col.prop(s, "order")
-        col.prop(s, "target_order")
-    col.prop(s, "step")
-    col.prop(s, "tolerance")
-    col.prop(s, "use_frame_range")
-    if s.use_frame_range:
-        sub = col.column(align=True)
-        sub.prop(s, "frame_start")
-        sub.prop(s, "frame_end")
-    col.prop(s, "output_mode")
+        layout.prop(s, "order")
+        layout.prop(s, "target_order")
+
+
+def draw_timing(layout, s):
+    layout.prop(s, "timing")
+    layout.prop(s, "quaternion_turns")
+
+
+def draw_keys(layout, s):
+    layout.prop(s, "step")
+    layout.prop(s, "tolerance")
+
+
+def draw_range(layout, s):
+    layout.prop(s, "use_frame_range")
+    col = layout.column(align=True)
+    col.active = s.use_frame_range
+    col.prop(s, "frame_start")
+    col.prop(s, "frame_end")
+
+
+def draw_output(layout, s):
+    layout.prop(s, "bake_actions")
+    if s.bake_actions == "NAMED":
+        layout.prop_search(s, "action", bpy.data, "actions")
+    layout.prop(s, "output_mode")
     col = layout.column(heading="Options")
     col.prop(s, "in_place")
     col.prop(s, "bake_modifiers")
     col.prop(s, "ghost")
 
 
+# the options as the sidebar's subpanels and the redo panel show them, in this order
+SECTIONS = (("Path", draw_path), ("Timing", draw_timing), ("Keys", draw_keys), ("Range", draw_range),
+            ("Output", draw_output))
+
+
+def settings_problem(s):
+    """Why these settings cannot bake (core.options' message), or None."""
+    try:
+        properties.to_options(s).check()
+    except OptionError as e:
+        return str(e)
+    return None
+
+
+def draw_problem(layout, s):
+    """The reason the settings cannot bake, where they cannot; returns it."""
+    problem = settings_problem(s)
+    if problem:
+        box = layout.box()
+        box.alert = True
+        col = box.column(align=True)
+        for n, line in enumerate(textwrap.wrap(problem, 40)):
+            col.label(text=line, icon="ERROR" if n == 0 else "BLANK1")
+    return problem
+
+
+def draw_settings(layout, s):
+    """Every option in one layout, by section (the operators' redo panel)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    draw_problem(layout, s)
+    for name, draw in SECTIONS:
+        layout.label(text=name)
+        draw(layout.column(), s)
+
+
 def buttons(layout, s):
-    """The Bake and Compare buttons, carrying the panel's settings."""
+    """The Bake and Compare buttons, carrying the panel's settings (greyed, with the reason, where the
+    settings cannot bake)."""
+    problem = draw_problem(layout, s)
     col = layout.column(align=True)
+    col.enabled = problem is None
     col.scale_y = 1.3
     for op_class, icon, text in ((ROTBLEND_OT_bake, "ACTION", "Bake"), (ROTBLEND_OT_compare, "GRAPH", "Compare")):
         op = col.operator(op_class.bl_idname, icon=icon, text=text)
@@ -147,5 +184,6 @@ def buttons(layout, s):
 
 
 def menu_entry(self, context):
+    self.layout.separator()
     self.layout.operator(ROTBLEND_OT_bake.bl_idname)
     self.layout.operator(ROTBLEND_OT_compare.bl_idname)

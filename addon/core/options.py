@@ -30,6 +30,16 @@ QUATERNION_TURNS = {
     "short": "Quaternion targets take the short way between keys (their long way is a sign flip)",
     "keys": "Quaternion targets keep the turn Blender plays, the long way where their keys flip sign",
 }
+# what the panel and the reports call each value (the values are the command line's and the module's)
+LABELS = {
+    "method": {"geodesic": "Geodesic", "quaternion": "Quaternion Components", "expmap": "Exponential Map",
+               "euler": "Euler Angles", "matrix": "Matrices (SVD)"},
+    "scheme": {"catmull_rom": "Catmull-Rom", "linear": "Linear", "bspline": "B-spline (C2, approximating)",
+               "squad": "Squad", "c2": "C2 Interpolating"},
+    "knots": {"time": "Key Times", "uniform": "Uniform"},
+    "timing": {"keys": "Blender's Timing", "scheme": "Scheme's Own"},
+    "quaternion_turns": {"short": "Short Way", "keys": "As Blender Plays"},
+}
 ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
 OUTPUT_MODES = {  # identifier: (label, description)
     "KEEP": ("Keep Mode", "Keep each target's rotation mode (Euler written continuous, quaternions "

@@ -79,20 +79,24 @@ def summary_line(report):
 
 def compare_lines(report, count=10):
     """A short table: per target, Blender's worst deviation from the rebake, then what a smaller value
-    makes better, Blender's and the rebake's: the sharpest corner at a key, the largest acceleration
-    inside a segment, the drift during holds; Blender's long-way segments, and how many keys and
-    segments the rebake plays rougher than Blender where it changes it (compare.rougher)."""
+    makes better, Blender's and the rebake's: the sharpest corner at a key the bake changes (a kept
+    step's jump is no corner), the largest acceleration inside a segment, the drift during holds;
+    Blender's long-way segments, and how many keys and segments the rebake plays rougher than Blender
+    where it changes it (compare.rougher). Target names in full."""
     def num(x, width, fmt=".2f"):
         return f"{'-' if x is None else format(x, fmt):>{width}}"
-    lines = [f"{'target':36} {'max dev':>8} {'at':>7} {'corner':>7} {'->':>2} {'rebaked':>7} "
+    shown = sorted(report["targets"], key=lambda t: -t["compare"]["max_deviation_deg"])[:count]
+    w = max([len(t["target"]) for t in shown] + [36])  # full names: a bone's side is at its end
+    lines = [f"{'target':{w}} {'max dev':>8} {'at':>7} {'corner':>7} {'->':>2} {'rebaked':>7} "
              f"{'accel':>7} {'->':>2} {'rebaked':>7} {'hold':>6} {'->':>2} {'rebaked':>7} {'long way':>8} "
              f"{'rougher':>7}",
-             f"{'':36} {'(deg)':>8} {'(frame)':>7} {'(deg/frame)':>18} {'(deg/frame^2)':>18} {'(drift, deg)':>17}"]
-    for t in sorted(report["targets"], key=lambda t: -t["compare"]["max_deviation_deg"])[:count]:
+             f"{'':{w}} {'(deg)':>8} {'(frame)':>7} {'(deg/frame)':>18} {'(deg/frame^2)':>18} {'(drift, deg)':>17}"]
+    for t in shown:
         c = t["compare"]
         worse = len(c.get("rougher_corners_at", ())) + len(c.get("rougher_acceleration_at", ()))
-        lines.append(f"{t['target'][:36]:36} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
-                     f"{num(c['max_corner_blender'], 7)} {'->':>2} {num(c['max_corner_rebaked'], 7)} "
+        corner = [c.get(f"max_corner_changed_{n}", c[f"max_corner_{n}"]) for n in ("blender", "rebaked")]
+        lines.append(f"{t['target']:{w}} {c['max_deviation_deg']:7.2f}d {c['frame_of_max_deviation']:7g} "
+                     f"{num(corner[0], 7)} {'->':>2} {num(corner[1], 7)} "
                      f"{num(c['max_acceleration_blender'], 7)} {'->':>2} {num(c['max_acceleration_rebaked'], 7)} "
                      f"{num(c['hold_drift_blender_deg'], 6)} {'->':>2} {num(c['hold_drift_rebaked_deg'], 7)} "
                      f"{c['long_way_segments']:8d} {worse:7d}")
@@ -106,6 +110,45 @@ def compare_lines(report, count=10):
                      f"every step has {sum(f['samples'] for f in fits):,}, the fitted curves within "
                      f"{max(f['fit_angle_deg'] for f in fits):.3g} degrees of the rebake")
     return lines
+
+
+def bake_text(report):
+    """The bake's report as a person reads it: the summary, then per target what changed and what was
+    kept, and why; what was refused or skipped; the notes. (The JSON holds every number.)"""
+    lines = [summary_line(report), ""]
+    for t in report["targets"]:
+        seg = t.get("segments", {})
+        into = f" into '{t['action']}'" if t.get("action") and t["action"] != t.get("original_action") else " in place"
+        if not t.get("written_channels"):
+            lines.append(f"{t['target']} ('{t.get('original_action', t.get('action'))}'): nothing to mend, unchanged")
+            continue
+        lines.append(f"{t['target']} ('{t['original_action']}'{into}): {t['keys_written']:,} keys written, frames "
+                     f"{t['frames'][0]:g}-{t['frames'][1]:g}; {seg.get('rebaked_curve', 0)} curve and "
+                     f"{seg.get('rebaked_linear', 0)} linear key segments rebaked, {seg.get('kept', 0)} kept as "
+                     f"Blender plays them")
+        c = t["compare"]
+        lines.append(f"    Blender strayed up to {c['max_deviation_deg']:.3g} degrees from the rebake (frame "
+                     f"{c['frame_of_max_deviation']:g})" + (f"; {c['long_way_segments']} long way(s) mended"
+                                                           if c.get("long_way_segments") else ""))
+        rougher = len(c.get("rougher_corners_at", ())) + len(c.get("rougher_acceleration_at", ()))
+        if rougher:
+            lines.append(f"    warning: plays rougher than Blender at keys {c['rougher_corners_at']} and in the "
+                         f"segments from {c['rougher_acceleration_at']}")
+    for x in report.get("refused", []):
+        lines.append(f"refused: {x['why']}")
+    for x in report["skipped"]:
+        lines.append(f"skipped: {x['target']}: {x['why']}")
+    if report.get("notes"):
+        lines += ["", "Notes:"] + [f"- {n}" for n in report["notes"]]
+    return "\n".join(lines) + "\n"
+
+
+def compare_text(report):
+    """The comparison as a person reads it: compare_lines, then the notes."""
+    lines = compare_lines(report)
+    if report.get("notes"):
+        lines += ["", "Notes:"] + [f"- {n}" for n in report["notes"]]
+    return "\n".join(lines) + "\n"
 
 
 def write_json(report, path):

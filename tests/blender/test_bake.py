@@ -11,6 +11,7 @@ from mathutils import Quaternion
 import channels
 import scenes
 from rotblend_addon.blender import bake, plan, targets
+from rotblend_addon.core import report as report_mod
 from rotblend_addon.core.options import BakeOptions
 from scenes import MODES, angle, holder_quaternion
 
@@ -128,7 +129,13 @@ def test_default_bake_keeps_the_original_action_and_touches_only_rotation():
         assert all(abs(x[i + 1] - x[i] - 0.0125) < 1e-5 for i in held)
         assert sum(k[-1] == "BEZIER" for k in keys) == len(keys) - 1 - len(held)
         written += len(keys)
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
+    # beside it, the report as a person reads it, from its first line: the summary, then the target
+    text = bpy.data.texts["rotblend report"]
+    assert text.current_line_index == 0
+    lines = text.as_string().splitlines()
+    assert lines[0] == report_mod.summary_line(report) and lines[2].startswith(report["targets"][0]["target"])
+    assert f"{report['targets'][0]['keys_written']:,} keys written" in lines[2]
     assert report["totals"]["targets"] == 1 and report["targets"][0]["key_frames"] == len(FRAMES)
     assert report["targets"][0]["keys_read"] == 3 * len(FRAMES)  # F-curve points, as those written
     assert report["targets"][0]["keys_written"] == written
@@ -148,7 +155,7 @@ def test_between_its_samples_a_default_bake_plays_rotblends_curve(native):
     plans = plan.prepare(native, targets.from_names(), BakeOptions(), {"skipped": [], "actions": {}})
     rebaked = bake.resample(native, plans, BakeOptions())
     assert bpy.ops.rotblend.bake() == {"FINISHED"}
-    report = {t["target"]: t for t in json.loads(bpy.data.texts["rotblend report"].as_string())["targets"]}
+    report = {t["target"]: t for t in json.loads(bpy.data.texts["rotblend report.json"].as_string())["targets"]}
     assert len(plans) == len(holders) == len(report)
     for p, q in zip(plans, rebaked):
         played = scenes.playback([p.target.holder], p.samples)[0]

@@ -22,7 +22,7 @@ def two_keys_170_degrees():
 def table_and_report():
     rows = [(r.target, r.max_deviation, r.frame, r.corner_blender, r.corner_rebaked, r.long_way)
             for r in bpy.context.scene.rotblend.compare_rows]
-    report = json.loads(bpy.data.texts["rotblend compare"].as_string())
+    report = json.loads(bpy.data.texts["rotblend compare.json"].as_string())
     return rows, report
 
 
@@ -107,7 +107,7 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     assert ghost_skin.parent.name == "rig.original" and ghost_skin.modifiers["Armature"].object.name == "rig.original"
     assert [m.name for m in ghost_skin.data.materials] == ["rotblend ghost"]
     assert [m.name for m in skin.data.materials] == ["skin material"] and skin.modifiers["Armature"].object == arm
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     assert report["ghosts"] == ["rig.original"]
     assert {"max_deviation_deg", "max_corner_blender", "max_corner_rebaked", "long_way_segments", "min_norm"} <= \
         set(report["targets"][0]["compare"])
@@ -126,7 +126,7 @@ def test_bake_report_carries_the_summary_and_the_ghost_plays_the_original():
     assert not ghost.select_get() and not ghost_skin.select_get()
     scenes.select_only(arm, ghost, ghost_skin)
     assert bpy.ops.rotblend.bake() == {"FINISHED"}
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     assert ghost.animation_data.action is original and "rig.original.original" not in bpy.data.objects
     assert {x["target"] for x in report["skipped"] if x["why"].startswith("a ghost of ")} >= \
         {"rig.original", "rig.original: bone 'bone_QUATERNION'", "skin.original"}

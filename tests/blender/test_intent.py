@@ -64,7 +64,7 @@ def test_one_axis_spins_keep_their_turns(scheme):
     owners = [h for h in holders] + [arm]
     worst = bake_keeps_playback(holders + [pb], owners, sixteenths(1, 40), scheme=scheme)
     assert max(worst) < TOLERANCE, [(h.name, math.degrees(w)) for h, w in zip(holders + [pb], worst)]
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     assert all(t["segments"]["rebaked_curve"] == 0 for t in report["targets"])  # nothing needed mending
 
 
@@ -210,7 +210,7 @@ def test_a_sign_flip_through_zero_stays_as_blender_plays_it(eps, native):
         assert angle(shown, tuple(native.played_quats(np.zeros((1, 4)))[0])) < 1e-6
     worst = bake_keeps_playback([ob], [ob], sixteenths(frames[0], frames[-1]))
     assert worst[0] < TOLERANCE
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     assert report["targets"][0]["segments"]["kept"] == 1, report["targets"][0]["segments"]
 
 
@@ -296,7 +296,7 @@ def test_keys_off_the_step_grid_are_reproduced_exactly():
     assert bpy.ops.rotblend.bake(step=8) == {"FINISHED"}
     got = scenes.playback([ob], frames)[0]
     assert max(angle(a, tuple(q)) for a, q in zip(got, quats)) < 1e-6
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     assert report["targets"][0]["compare"]["key_fidelity_rebaked_max_deg"] < 1e-4
 
 
@@ -349,7 +349,7 @@ def test_keys_on_every_frame_are_read_between_them_too():
     want = scenes.along_turns(keys, turns, t, frames)
     assert max(angle(a, b) for a, b in zip(got, want)) < 1e-6
     assert scenes.snapshot(spin.animation_data.action) == before
-    report = json.loads(bpy.data.texts["rotblend report"].as_string())
+    report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
     mocap_segments = next(x for x in report["targets"] if x["target"] == "mocap")["segments"]
     assert mocap_segments["rebaked_linear"] == 11 and mocap_segments["kept"] == 0
 

@@ -37,7 +37,7 @@ def refuse(match, **props):
     if good is not None and good.select_get():
         action, keys = bad.animation_data.action, scenes.snapshot(bad.animation_data.action)
         assert bpy.ops.rotblend.bake(**props) == {"FINISHED"}
-        report = json.loads(bpy.data.texts["rotblend report"].as_string())
+        report = json.loads(bpy.data.texts["rotblend report.json"].as_string())
         assert [x["target"] for x in report["refused"]] == ["bad"] and re.search(match, report["refused"][0]["why"])
         assert any(re.search(match, n) for n in report["notes"])
         assert [t["target"] for t in report["targets"]] == ["good"] and report["targets"][0]["written_channels"] > 0

@@ -14,7 +14,7 @@ FRAMES, QUATS = scenes.key_rotations()
 
 
 def report():
-    return json.loads(bpy.data.texts["rotblend report"].as_string())
+    return json.loads(bpy.data.texts["rotblend report.json"].as_string())
 
 
 def rig():

@@ -1,23 +1,33 @@
-"""Run in Blender's real UI under Xvfb (see tests/CMakeLists.txt): draws the rotblend panels of the 3D
-Viewport and the Graph Editor, with the compare table filled by the operator run from the UI, and
-saves a screenshot. A draw() error shows only here, as a traceback in Blender's output; the test
-fails on any. Args: SCREENSHOT.png"""
+"""Run in Blender's real UI under Xvfb (see tests/CMakeLists.txt): an animator's day with the rotblend
+panels of the 3D Viewport and the Graph Editor. Compare from the UI fills the table, which goes stale
+when the settings change, after a bake and after an undo; a bake with a ghost leaves the ghost
+unselected, and a second bake replaces the first copy (no `.rotblend.rotblend`, one ghost); the report
+Text reads as text from its first line; an invalid combination draws its reason; the enum items read as
+names; Frame Range starts from the scene's. Every step is drawn, and a screenshot saved. A draw() error
+shows only as a traceback in Blender's output; the test fails on any. Args: SCREENSHOT.png"""
+import math
 import os
 import sys
 import time
+import traceback
 
 import bpy
 
 sys.path[:0] = [os.environ["ROTBLEND_ADDON_DIR"], os.path.join(os.path.dirname(__file__), "..", "blender")]
 import rotblend_addon  # noqa: E402
 import scenes  # noqa: E402
+from rotblend_addon.blender.targets import GHOST  # noqa: E402
 
 out = sys.argv[sys.argv.index("--") + 1]
 rotblend_addon.register()
 # Blender 3.4 cannot switch sidebar tabs from Python: show the panels in the tabs open by default.
-for panel, tab in ((bpy.types.VIEW3D_PT_rotblend, "Item"), (bpy.types.GRAPH_PT_rotblend, "F-Curve")):
+from rotblend_addon.blender import panels  # noqa: E402
+for panel in reversed(panels.CLASSES):
     bpy.utils.unregister_class(panel)
-    panel.bl_category = tab
+for panel in panels.CLASSES:
+    panel.bl_category = "Item" if panel.bl_space_type == "VIEW_3D" else "F-Curve"
+    if getattr(panel, "bl_parent_id", None):
+        panel.bl_options = set()  # every subpanel open, so that each is drawn
     bpy.utils.register_class(panel)
 
 
@@ -61,25 +71,106 @@ def sidebars():
             area.spaces.active.show_region_ui = True
 
 
-def compare():
+def in_view3d(op, **props):
+    """An operator run as the sidebar's buttons run it: in the 3D Viewport, with the panel's settings."""
+    from rotblend_addon.blender import properties
+    s = bpy.context.scene.rotblend
     win, all_areas = areas()
     view3d = next(a for a in all_areas if a.type == "VIEW_3D")
     with bpy.context.temp_override(window=win, area=view3d):
-        assert bpy.ops.rotblend.compare() == {"FINISHED"}
-    assert len(bpy.context.scene.rotblend.compare_rows) == 2
+        assert op(**dict({n: getattr(s, n) for n in properties.bake_properties()}, **props)) == {"FINISHED"}
+
+
+def why_stale():
+    from rotblend_addon.blender import table
+    return table.why_stale(bpy.context.scene.rotblend)
+
+
+def compare():
+    in_view3d(bpy.ops.rotblend.compare)
+    s = bpy.context.scene.rotblend
+    assert len(s.compare_rows) == 2 and why_stale() is None, why_stale()
+    assert sorted(r.target for r in s.compare_rows) == ["ob_QUATERNION", "ob_XYZ"]
+    assert s.compare_actions and s.compare_frames == "frames 1-36", s.compare_frames
+    assert bpy.data.texts["rotblend compare"].as_string().startswith("target")
+
+
+def settings_change():
+    s = bpy.context.scene.rotblend
+    s.step = 0.5
+    assert why_stale() == "the settings changed"
+    s.step = 1.0
+    assert why_stale() is None
 
 
 def bake():
-    """The Bake button with the panel's settings set as an animator sets them: scheme c2, a tolerance."""
-    from rotblend_addon.blender import properties
+    """The Bake button with the panel's settings set as an animator sets them: scheme c2, a tolerance,
+    a ghost."""
     s = bpy.context.scene.rotblend
-    s.scheme, s.tolerance = "c2", 0.05
+    s.scheme, s.tolerance, s.ghost = "c2", math.radians(0.05), True  # shown as 0.05 degrees
+    in_view3d(bpy.ops.rotblend.bake)
+    obs = [o for o in bpy.context.scene.objects if o.animation_data and GHOST not in o]
+    assert obs and all(o.animation_data.action.name.endswith(".rotblend") for o in obs)
+    ghosts = [o for o in bpy.context.scene.objects if GHOST in o]
+    assert len(ghosts) == 2 and not any(g.select_get() for g in ghosts)
+    assert all(o.select_get() for o in obs)
+    assert why_stale() == "baked since"
+    text = bpy.data.texts["rotblend report"]
+    assert text.as_string().startswith("rotblend: baked 2 targets") and text.current_line_index == 0
+    assert "ob_XYZ ('ob_XYZAction' into 'ob_XYZAction.rotblend')" in text.as_string()
+
+
+def bake_again():
+    """The same Bake again, with another scheme: from the animator's keys, into the same copies."""
+    bpy.context.scene.rotblend.scheme = "squad"
+    in_view3d(bpy.ops.rotblend.bake)
+    names = sorted(a.name for a in bpy.data.actions)
+    assert names == ["ob_QUATERNIONAction", "ob_QUATERNIONAction.rotblend", "ob_XYZAction",
+                     "ob_XYZAction.rotblend"], names
+    assert len([o for o in bpy.context.scene.objects if GHOST in o]) == 2
+    assert "baked again from" in bpy.data.texts["rotblend report"].as_string()
+
+
+def compare_then_undo_a_bake():
+    """Compare, Bake, Ctrl+Z: the table is back as the comparison left it, and says it may be stale.
+    (An operator run from a script pushes no undo step; a click does, as undo_push does here.)"""
     win, all_areas = areas()
     view3d = next(a for a in all_areas if a.type == "VIEW_3D")
-    with bpy.context.temp_override(window=win, area=view3d):
-        assert bpy.ops.rotblend.bake(**{n: getattr(s, n) for n in properties.bake_properties()}) == {"FINISHED"}
-    obs = [o for o in bpy.context.scene.objects if o.animation_data]
-    assert obs and all(o.animation_data.action.name.endswith(".rotblend") for o in obs)
+    for op in (bpy.ops.rotblend.compare, bpy.ops.rotblend.bake):
+        in_view3d(op)
+        with bpy.context.temp_override(window=win, screen=win.screen, area=view3d):
+            bpy.ops.ed.undo_push(message=op.idname())
+    assert why_stale() == "baked since"
+    with bpy.context.temp_override(window=win, screen=win.screen, area=view3d):
+        assert bpy.ops.ed.undo.poll(), "nothing to undo"
+        bpy.ops.ed.undo()
+    assert len(bpy.context.scene.rotblend.compare_rows) == 2
+    assert why_stale() == "undo or redo since", why_stale()
+
+
+def invalid():
+    """Squad with method quaternion: the panel says why and greys the buttons; a click would fail."""
+    from rotblend_addon.blender import operators
+    s = bpy.context.scene.rotblend
+    s.method, s.scheme = "quaternion", "squad"
+    assert "works only with method 'geodesic'" in operators.settings_problem(s)
+
+
+def labels_and_range():
+    s = bpy.context.scene.rotblend
+    s.method, s.scheme = "geodesic", "catmull_rom"
+    items = {p: {i.identifier: i.name for i in s.bl_rna.properties[p].enum_items} for p in ("scheme", "timing",
+                                                                                         "quaternion_turns")}
+    assert items["scheme"]["catmull_rom"] == "Catmull-Rom" and items["scheme"]["c2"] == "C2 Interpolating"
+    assert items["timing"]["keys"] != items["quaternion_turns"]["keys"]
+    bpy.context.scene.frame_start, bpy.context.scene.frame_end = 5, 30
+    s.use_frame_range = True
+    assert (s.frame_start, s.frame_end) == (5.0, 30.0)
+    for area in areas()[1]:  # every subpanel open, to be drawn
+        if area.type in ("VIEW_3D", "GRAPH_EDITOR"):
+            for region in area.regions:
+                if region.type == "UI":
+                    region.tag_redraw()
 
 
 def shoot():
@@ -96,7 +187,9 @@ def graph_ready():
 
 # (what must hold before the step, the step); each step also waits for two more frames of both editors
 STEPS = [(lambda: drawn["VIEW_3D"] > 0, scene), (lambda: True, graph_editor), (graph_ready, sidebars),
-         (lambda: True, compare), (lambda: True, bake), (lambda: True, shoot)]
+         (lambda: True, compare), (lambda: True, settings_change), (lambda: True, bake),
+         (lambda: True, bake_again), (lambda: True, compare_then_undo_a_bake), (lambda: True, invalid),
+         (lambda: True, labels_and_range), (lambda: True, shoot)]
 state = {"step": 0, "since": dict(drawn), "t0": time.monotonic()}
 
 
@@ -112,7 +205,14 @@ def run():
     redrawn = all(drawn[k] - state["since"][k] >= 2 for k in drawn if state["since"][k] or k == "VIEW_3D")
     if not (ready() and (step == 0 or redrawn)):
         return 0.1
-    action()
+    try:
+        action()
+    except Exception:  # a failed step ends the test at once, with its traceback (run.sh fails on it)
+        traceback.print_exc()
+        print(f"FAILED: step {action.__name__}")
+        bpy.ops.wm.quit_blender()
+        return None
+    print(f"step {action.__name__}: ok")
     state["step"], state["since"] = step + 1, dict(drawn)
     return 0.1 if step + 1 < len(STEPS) else None
 

@@ -19,6 +19,16 @@ def test_option_names_are_rotblends():
     assert (d.method, d.scheme, d.knots, d.order) == ("geodesic", "catmull_rom", "time", "XYZ")
 
 
+def test_every_option_value_has_a_label():
+    # the panel's names: every value of every enum, and none of another
+    for name, values in (("method", options.METHODS), ("scheme", options.SCHEMES), ("knots", options.KNOTS),
+                         ("timing", options.TIMINGS), ("quaternion_turns", options.QUATERNION_TURNS)):
+        assert set(options.LABELS[name]) == set(values), name
+        labels = list(options.LABELS[name].values())
+        assert len(set(labels)) == len(labels) and all(label[0].isupper() for label in labels)
+    assert options.LABELS["timing"]["keys"] != options.LABELS["quaternion_turns"]["keys"]
+
+
 @pytest.mark.parametrize("change,message", [
     (dict(method="slerp"), "method: unknown method 'slerp'"),
     (dict(scheme="squad", method="expmap"), "'squad' works only with method 'geodesic'"),
