@@ -1,6 +1,6 @@
 """The `rotblend` command, run inside headless Blender (scripts/rotblend starts it):
 
-    rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--allow-downgrade]
+    rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--strict] [--allow-downgrade]
                   [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
@@ -78,6 +78,8 @@ def parser():
     b.add_argument("--in-place", action="store_true",
                    help="replace the original actions in the output (the input file is never written)")
     b.add_argument("--ghost", action="store_true", help="add a copy of each rig playing the original action")
+    b.add_argument("--strict", action="store_true",
+                   help="bake nothing where one target must be refused (default: bake the others, and say so)")
     b.add_argument("--allow-downgrade", action="store_true",
                    help="bake a .blend saved by a newer Blender than this one, losing what this one cannot read")
     c = sub.add_parser("compare", help="compare Blender's interpolation with rotblend's; changes nothing")
@@ -106,6 +108,7 @@ def _options(args):
                                tolerance=args.tolerance,
                                output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
                                in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False),
+                               strict=getattr(args, "strict", False),
                                actions=tuple(args.actions or ()), max_samples=args.max_samples,
                                all_actions=args.all_actions or (not args.actions and args.input.lower().endswith(
                                    ANIMATION_FILES)))

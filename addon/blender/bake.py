@@ -9,11 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import report as report_mod
-from ..core import segments
+from ..core import segments, steps
 from ..core.checks import Refusal
 from . import earlier, extrapolation, fcurves, read, switch, write
-from .output import in_place_refusals, output_actions, output_of
-from .plan import nothing_baked, prepare, refuse
+from .output import in_place_refusals, output_actions, output_of, writers
+from .plan import nothing_baked, prepare_steps, refuse
 
 
 def written_samples(plan, output):
@@ -71,20 +71,36 @@ def samples_and_fits(native, plans, outputs, options, which=None):
     """Per plan (where `which` is true, default all; None elsewhere): (written_samples, fit_of) of its
     Output. The fits of a bake with a tolerance run on all cores at once: Python threads, each mostly
     inside rotblend.fit_keys, which releases the GIL (numpy and native work alone, nothing of bpy)."""
+    return steps.drain(fit_steps(native, plans, outputs, options, which))
+
+
+
+def fit_steps(native, plans, outputs, options, which=None):
+    """samples_and_fits, as steps (core.steps): ("fitting", plans done, plans) as each is done."""
     which = [True] * len(plans) if which is None else which
 
     def job(plan, output):
         sampled = written_samples(plan, output)
         return sampled, fit_of(native, plan, output, options, sampled)
 
-    jobs = [(p, o) for p, o, w in zip(plans, outputs, which) if w]
+    jobs = [n for n, w in enumerate(which) if w]
+    out = [None] * len(plans)
     threads = min(len(jobs), os.cpu_count() or 1) if options.tolerance > 0 else 1
     if threads > 1:
         with concurrent.futures.ThreadPoolExecutor(threads) as pool:
-            done = iter([f.result() for f in [pool.submit(job, p, o) for p, o in jobs]])
+            futures = {pool.submit(job, plans[n], outputs[n]): n for n in jobs}
+            try:
+                for done, f in enumerate(concurrent.futures.as_completed(futures)):
+                    out[futures[f]] = f.result()
+                    yield "fitting", done + 1, len(jobs)
+            finally:  # stopped between steps: the fits not begun are dropped
+                for f in futures:
+                    f.cancel()
     else:
-        done = iter([job(p, o) for p, o in jobs])
-    return [next(done) if w else None for w in which]
+        for done, n in enumerate(jobs):
+            out[n] = job(plans[n], outputs[n])
+            yield "fitting", done + 1, len(jobs)
+    return out
 
 
 
@@ -196,16 +212,25 @@ def resample(native, plans, options):
 
 def bake(native, targets, options, progress=None, truth=None):
     """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
-    progress(done) is called after each target is written. truth: compare.key_rotations read before
-    the keys were thinned (--rekey): each curve is also measured against it."""
+    progress(phase, done, total) is called after each step (bake_steps). truth: compare.key_rotations
+    read before the keys were thinned (--rekey): each curve is also measured against it."""
+    return steps.drain(bake_steps(native, targets, options, truth), progress)
+
+
+
+def bake_steps(native, targets, options, truth=None):
+    """bake, as steps (core.steps): ("reading", ...) per target planned, ("resampling", 1, 1), ("fitting",
+    ...) per target fitted, then ("writing", 1, 1) once all is written. Stopped before the writing (the
+    generator closed), it has changed nothing; the writing is one step."""
     from . import compare  # the bake's report carries the comparison's summary
 
     phases = report_mod.Phases()
     report = report_mod.new_report(options, native.__version__)
-    plans = prepare(native, targets, options, report)
+    plans = yield from prepare_steps(native, targets, options, report)
     phases.done("plan")
     baked, pending = compare.analyse(native, plans, options)  # measured while the keys are written
     phases.done("resample")
+    yield "resampling", 1, 1
     outputs = []  # every refusal before any write; a refused target alone is not written
     for p, q in zip(plans, baked):
         try:
@@ -217,8 +242,8 @@ def bake(native, targets, options, progress=None, truth=None):
         outputs[n] = None
         refuse(report, plans[n].target.name, plans[n].action.name, e)
     chosen = [n for n, o in enumerate(outputs) if o is not None]
-    if not chosen:
-        nothing_baked(report)
+    if not chosen or options.strict:
+        nothing_baked(report, len(chosen) if options.strict else 0)
     metrics = pending.result()
     plans, baked, outputs, metrics = ([x[n] for n in chosen] for x in (plans, baked, outputs, metrics))
     modes = {}  # per owner, the rotation modes the original action was keyed for (the ghost keeps them)
@@ -228,8 +253,9 @@ def bake(native, targets, options, progress=None, truth=None):
     # a switch to quaternion rotation: the new channels hold their end keys, where the old ones moved on
     extrapolated = [p.target.name for p, o in zip(plans, outputs)
                     if o.prop != p.prop and any(fc is not None and extrapolation.moves(fc) for fc in p.curves)]
+    # the fits on all cores, then the actions to write into (the first change), and the writing
+    prepared = yield from fit_steps(native, plans, outputs, options, writers(plans, outputs))
     into, writes = output_actions(plans, outputs, options.in_place, report)
-    prepared = samples_and_fits(native, plans, outputs, options, writes)  # the fits on all cores, then the writing
     phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):
@@ -260,8 +286,6 @@ def bake(native, targets, options, progress=None, truth=None):
             written_channels=len(o.channels) if writes[n] else 0, segments=compare.segment_counts(p),
             frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], original_action=p.action.name,
             action=into[n].name, keys_read=compare.count_keys(p), **extra))
-        if progress:
-            progress(n + 1)
     for action in {a.name_full: a for a in into}.values():  # what each copy holds as the bake left it
         earlier.seal(action)
     phases.done("write")
@@ -308,6 +332,7 @@ def bake(native, targets, options, progress=None, truth=None):
         report["ghosts"] = [ghost.add(p.anim_data.id_data, p.action, modes[p.anim_data.id_data.name]).name
                             for p in owners.values()]
     phases.done("report")
+    yield "writing", 1, 1
     return report_mod.finish(report, phases)
 
 

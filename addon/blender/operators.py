@@ -1,10 +1,12 @@
 """rotblend.bake and rotblend.compare: small, as operators should be; the work is in bake.py and compare.py."""
 import json
 import textwrap
+import time
 
 import bpy
 
 from ..core import report as report_mod
+from ..core import steps
 from ..core.checks import Refusal
 from ..core.options import OptionError
 from . import bake, compare, properties, table, targets
@@ -48,26 +50,83 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
         draw_settings(self.layout, self)
 
     def execute(self, context):
+        """Run from a script or the redo panel: the whole bake at once, the progress bar moving."""
         try:
             native = _native()
         except ImportError as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         wm = context.window_manager
-        chosen = targets.from_context(context)
-        wm.progress_begin(0, max(len(chosen), 1))
+        wm.progress_begin(0, 100)
         try:
-            report = bake.bake(native, chosen, properties.to_options(self), progress=wm.progress_update)
+            report = bake.bake(native, targets.from_context(context), properties.to_options(self),
+                               progress=lambda *step: wm.progress_update(100 * steps.fraction(*step)))
         except (Refusal, OptionError, ValueError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         finally:
             wm.progress_end()
+        return self.finish(context, report)
+
+    def invoke(self, context, event):
+        """Run from the panel or a menu: step by step, with the progress in the status bar, and Esc
+        stopping it before anything is written (nothing changed)."""
+        try:
+            native = _native()
+        except ImportError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        self._steps = bake.bake_steps(native, targets.from_context(context), properties.to_options(self))
+        LAST_BAKE.update(steps=[], end=None)
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.02, window=context.window)
+        wm.modal_handler_add(self)
+        wm.progress_begin(0, 100)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        if event.type == "ESC" and event.value == "PRESS":
+            self.stop(context)
+            self._steps.close()  # before the writing: nothing has changed
+            self.report({"WARNING"}, "rotblend: bake stopped; nothing changed")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"RUNNING_MODAL"}  # the keys stay as they are read while the bake runs
+        deadline = time.monotonic() + 0.1
+        try:
+            while True:
+                step = next(self._steps)
+                LAST_BAKE["steps"].append(step)
+                if step[0] != "writing" and time.monotonic() > deadline:
+                    break  # the writing, once begun, goes on to the end: one step
+        except StopIteration as end:
+            self.stop(context)
+            return self.finish(context, end.value)
+        except (Refusal, OptionError, ValueError) as e:
+            self.stop(context)
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        phase, done, total = step
+        context.window_manager.progress_update(100 * steps.fraction(*step))
+        context.workspace.status_text_set(f"rotblend: {phase} {done} of {total}; Esc stops the bake")
+        return {"RUNNING_MODAL"}
+
+    def stop(self, context):
+        LAST_BAKE["end"] = time.monotonic()
+        context.window_manager.event_timer_remove(self._timer)
+        context.window_manager.progress_end()
+        context.workspace.status_text_set(None)
+
+    def finish(self, context, report):
         _write_texts("rotblend report", report, report_mod.bake_text(report))
         table.stale(context.scene.rotblend, "baked since")
         # a target refused alone: the others are baked, and the refusal shown as a warning
         self.report({"WARNING"} if report.get("refused") else {"INFO"}, report_mod.summary_line(report))
         return {"FINISHED"}
+
+
+LAST_BAKE = {"steps": [], "end": None}  # the last bake run from the panel: its steps (phase, done, total), when it
+#                                        ended (time.monotonic(); None while it runs)
 
 
 class ROTBLEND_OT_compare(bpy.types.Operator):
@@ -132,6 +191,7 @@ def draw_output(layout, s):
     col.prop(s, "in_place")
     col.prop(s, "bake_modifiers")
     col.prop(s, "ghost")
+    col.prop(s, "strict")
 
 
 # the options as the sidebar's subpanels and the redo panel show them, in this order

@@ -144,6 +144,18 @@ def in_place_refusals(plans, outputs, in_place):
 
 
 
+def writers(plans, outputs):
+    """Per plan whether it writes its action (output_actions): those of the first owner of each group
+    of owners of an action; the others share what it writes. Nothing is changed here."""
+    writes = [False] * len(plans)
+    for _, owners, groups in owner_groups(plans, outputs):
+        for members in groups:
+            for n in owners[members[0]]:
+                writes[n] = True
+    return writes
+
+
+
 def output_actions(plans, outputs, in_place, report):
     """Per plan, the action it is written into, and whether this plan writes it (one plan per target of
     each action and group of owners writes; the others share the result). Each group of owners of one

@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 
 from ..core import frames as frames_mod
-from ..core import segments
+from ..core import segments, steps
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
 from . import earlier, read, timing, write
 from .targets import EULER_MODES, GHOST
@@ -296,6 +296,12 @@ def prepare(native, targets, options, report):
     report['skipped'], with why). A target that must not be baked is refused alone, with why, in
     report['refused']; raises Refusal, having changed nothing, where nothing at all can be baked, or the
     bake as a whole must not be (bad options, a named action none has, the sample budget)."""
+    return steps.drain(prepare_steps(native, targets, options, report))
+
+
+
+def prepare_steps(native, targets, options, report):
+    """prepare, as steps (core.steps): ("reading", targets read, targets) after each target."""
     options.check()
     if not targets:
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
@@ -304,7 +310,7 @@ def prepare(native, targets, options, report):
     in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""
     rigs = {t.owner.name for t in targets if t.bone is not None}
     edits = {}  # per earlier copy, whether it was edited since its bake
-    for t in targets:
+    for n, t in enumerate(targets):
         if GHOST in t.owner:  # it plays the original action, for comparison: never baked
             report["skipped"].append({"target": t.name, "action": None,
                                       "why": f"a ghost of '{t.owner[GHOST]}', which plays its original action"})
@@ -337,6 +343,7 @@ def prepare(native, targets, options, report):
                 budget -= len(p.samples)
         if not actions[t.owner.name]:
             report["skipped"].append({"target": t.name, "action": None, "why": unbaked_why(t, "no action", report)})
+        yield "reading", n + 1, len(targets)
     if not plans:
         nothing_baked(report)
         held = [x for x in report["skipped"] if x["why"] == "one rotation key"]
@@ -394,10 +401,13 @@ def refuse(report, target, action, refusal):
 
 
 
-def nothing_baked(report):
-    """Where every target was refused (report['refused']): raises the first refusal, counting the others."""
+def nothing_baked(report, others=0):
+    """Where every target was refused (report['refused']), or some and the bake is strict (`others`
+    targets could be baked): raises the first refusal, counting the others."""
     refused = report.get("refused", [])
     if refused:
         more = len(refused) - 1
         counted = f" (and {more} more target{'s' if more > 1 else ''} refused)" if more else ""
-        raise Refusal(refused[0]["why"] + counted)
+        strict = f"; strict: nothing baked (without strict the other {others} {'is' if others == 1 else 'are'} " \
+                 "baked)" if others else ""
+        raise Refusal(refused[0]["why"] + counted + strict)

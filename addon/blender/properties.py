@@ -64,6 +64,9 @@ def bake_properties():
         "ghost": BoolProperty(name="Ghost", default=False,
                               description="Add a copy of each rig playing the original action, in another color, "
                                           "beside the baked one"),
+        "strict": BoolProperty(name="Strict", default=False,
+                               description="Bake nothing where one target must be refused (a driver, a modifier; "
+                                           "off: bake the others, and say which was refused and why)"),
         "bake_actions": EnumProperty(name="Actions", items=ACTIONS, default="ACTIVE",
                                      description="Which of each target's actions to bake"),
         "action": StringProperty(name="Action", default="",
@@ -79,7 +82,7 @@ def to_options(p):
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
         step=p.step, tolerance=math.degrees(p.tolerance), in_place=p.in_place, output_mode=p.output_mode,
-        bake_modifiers=p.bake_modifiers, ghost=p.ghost, all_actions=p.bake_actions == "ALL",
+        bake_modifiers=p.bake_modifiers, ghost=p.ghost, strict=p.strict, all_actions=p.bake_actions == "ALL",
         actions=(p.action,) if p.bake_actions == "NAMED" else ())
 
 

@@ -14,7 +14,8 @@ BETTER, WORSE, SAME = "CHECKMARK", "ERROR", "DOT"
 
 def _options(report):
     """The report's options without those that do not change what a comparison measures."""
-    return json.dumps({k: v for k, v in report["options"].items() if k not in ("in_place", "ghost")}, sort_keys=True)
+    return json.dumps({k: v for k, v in report["options"].items() if k not in ("in_place", "ghost", "strict")},
+                      sort_keys=True)
 
 
 def fill(settings, report):

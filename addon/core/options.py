@@ -75,6 +75,7 @@ class BakeOptions:
     actions: Tuple[str, ...] = ()  # bake these actions of the targets (active or in NLA strips); () the active one
     all_actions: bool = False  # bake every action of the targets: the active one and their NLA strips'
     max_samples: int = MAX_SAMPLES  # refuse a bake of more samples than this, all targets together
+    strict: bool = False  # refuse the whole bake where one target must be refused (else: bake the rest, and say so)
     tolerance: float = 0.0  # degrees: write the fewest BEZIER keys playing the rebake this close; 0: every step
 
     def check(self):

@@ -65,6 +65,10 @@ def summary_line(report):
     if played:
         parts.append(f"Blender plays them within {played['max_angle_deg']:.3g} degrees of the rebake at every "
                      f"1/{played['points_per_frame']} frame (worst: {played['target']}, frame {played['frame']:g})")
+    unchanged = sum(1 for x in report["targets"] if "written_channels" in x and not x["written_channels"])
+    if unchanged:
+        parts.append(f"{unchanged} with nothing to mend (Blender already plays {'it' if unchanged == 1 else 'them'} "
+                     "right)")
     if report["skipped"]:
         whys = sorted({x["why"] if isinstance(x, dict) else "no rotation keys" for x in report["skipped"]})
         parts.append(f"{len(report['skipped'])} skipped: {', '.join(whys)}")

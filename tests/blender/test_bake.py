@@ -12,6 +12,7 @@ import channels
 import scenes
 from rotblend_addon.blender import bake, plan, targets
 from rotblend_addon.core import report as report_mod
+from rotblend_addon.core import steps
 from rotblend_addon.core.options import BakeOptions
 from scenes import MODES, angle, holder_quaternion
 
@@ -329,3 +330,29 @@ def test_add_keys_makes_the_keys_keyframe_points_add_makes(n):
             assert (new["interpolation"], new["handle_left_type"], new["handle_right_type"]) == \
                 ("BEZIER", "AUTO_CLAMPED", "AUTO_CLAMPED")
             assert new["select_control_point"]
+
+
+def test_a_bake_stopped_while_it_fits_changes_nothing(native):
+    # what Esc does to a bake run from the panel (operators.py): its steps closed in the middle of the
+    # fitting, with fits running on other threads; every action as it was, no copy, nothing assigned
+    scenes.hand_keyed_scene(objects=5)
+    before = {a.name: scenes.snapshot(a) for a in bpy.data.actions}
+    played = {o.name: o.animation_data.action for o in bpy.data.objects if o.animation_data}
+    run = bake.bake_steps(native, targets.from_names(), BakeOptions(tolerance=0.05))
+    seen = []
+    for step in run:
+        seen.append(step)
+        if step[0] == "fitting":
+            break
+    run.close()
+    assert seen[0][0] == "reading" and seen[-1][0] == "fitting" and seen[-1][1] < seen[-1][2], seen
+    assert {a.name: scenes.snapshot(a) for a in bpy.data.actions} == before
+    assert {o.name: o.animation_data.action for o in bpy.data.objects if o.animation_data} == played
+    # and run to the end, the same steps bake it: each phase in turn, the writing last
+    phases = []
+    report = steps.drain(bake.bake_steps(native, targets.from_names(), BakeOptions(tolerance=0.05)),
+                         lambda *s: phases.append(s[0]))
+    assert [p for n, p in enumerate(phases) if n == 0 or phases[n - 1] != p] == \
+        ["reading", "resampling", "fitting", "writing"]
+    assert report["totals"]["targets"] == 5 and all(o.animation_data.action.name.endswith(".rotblend")
+                                                   for o in bpy.data.objects if o.animation_data)

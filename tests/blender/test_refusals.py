@@ -216,6 +216,12 @@ def test_targets_refused_alone_are_listed_and_the_rest_baked():
     channels.of(muted).find("rotation_euler", index=2).mute = True  # the rebake would turn it: refused at output
     native = __import__("rotblend_addon").native.load()
     keys = {o.name: scenes.snapshot(o.animation_data.action) for o in (driven, muted)}
+    # strict: one refused, nothing baked, and the message says how to bake the rest
+    before = state()
+    with pytest.raises(Refusal, match=r"^driven: rotation_quaternion\[2\] has a driver.*\(and 1 more target refused\)"
+                                      r"; strict: nothing baked \(without strict the other 1 is baked\)"):
+        bake.bake(native, [targets.Target(o) for o in (good, driven, muted)], BakeOptions(strict=True))
+    assert state() == before
     r = bake.bake(native, [targets.Target(o) for o in (good, driven, muted)], BakeOptions())
     assert [x["target"] for x in r["refused"]] == ["driven", "muted"]
     assert r["refused"][0]["why"].startswith("driven: rotation_quaternion[2] has a driver")

@@ -19,6 +19,7 @@ import scenes  # noqa: E402
 from rotblend_addon.blender.targets import GHOST  # noqa: E402
 
 out = sys.argv[sys.argv.index("--") + 1]
+DATA = os.path.join(os.path.dirname(__file__), "..", "data")
 rotblend_addon.register()
 # Blender 3.4 cannot switch sidebar tabs from Python: show the panels in the tabs open by default.
 from rotblend_addon.blender import panels  # noqa: E402
@@ -71,14 +72,17 @@ def sidebars():
             area.spaces.active.show_region_ui = True
 
 
-def in_view3d(op, **props):
-    """An operator run as the sidebar's buttons run it: in the 3D Viewport, with the panel's settings."""
+def in_view3d(op, invoke=False, **props):
+    """An operator run as the sidebar's buttons run it: in the 3D Viewport, with the panel's settings
+    (invoke: as a click runs it, the bake then running on as a modal operator)."""
     from rotblend_addon.blender import properties
     s = bpy.context.scene.rotblend
     win, all_areas = areas()
     view3d = next(a for a in all_areas if a.type == "VIEW_3D")
+    args = ("INVOKE_DEFAULT",) if invoke else ()
     with bpy.context.temp_override(window=win, area=view3d):
-        assert op(**dict({n: getattr(s, n) for n in properties.bake_properties()}, **props)) == {"FINISHED"}
+        got = op(*args, **dict({n: getattr(s, n) for n in properties.bake_properties()}, **props))
+        assert got == ({"RUNNING_MODAL"} if invoke else {"FINISHED"}), got
 
 
 def why_stale():
@@ -148,6 +152,49 @@ def compare_then_undo_a_bake():
     assert why_stale() == "undo or redo since", why_stale()
 
 
+def bake_from_the_panel():
+    """The Bake button as a click runs it (invoke): step by step, the progress in the status bar."""
+    from rotblend_addon.blender import operators
+    bpy.context.scene.rotblend.scheme = "catmull_rom"
+    in_view3d(bpy.ops.rotblend.bake, invoke=True)
+    assert operators.LAST_BAKE["end"] is None  # running: the UI goes on drawing
+
+
+def bake_from_the_panel_done():
+    from rotblend_addon.blender import operators
+    phases = [step[0] for step in operators.LAST_BAKE["steps"]]
+    assert phases[0] == "reading" and phases[-1] == "writing", phases
+    assert phases.index("resampling") < phases.index("fitting") < phases.index("writing")
+    assert "baked again from" in bpy.data.texts["rotblend report"].as_string()
+
+
+def bake_and_escape():
+    """The CMU clip, every 8th key, with a tolerance: Bake from the panel, and Esc at once. The Esc
+    is read before the bake's first step (its timer's first event comes after): it stops the bake
+    with nothing changed. (test_bake stops one in the middle of its fitting the same way.)"""
+    from rotblend_addon.blender import importers, operators
+    for ob in list(bpy.data.objects):  # the same UI (its editors), a scene of its own
+        bpy.data.objects.remove(ob)
+    importers.open_input(os.path.join(DATA, "cmu_131_01.bvh"), None)
+    importers.rekey_rotations(8)
+    rig = next(o for o in bpy.context.scene.objects if o.type == "ARMATURE")
+    scenes.select_only(rig)
+    state["keys"] = {a.name: scenes.snapshot(a) for a in bpy.data.actions}
+    bpy.context.scene.rotblend.tolerance = math.radians(0.1)
+    in_view3d(bpy.ops.rotblend.bake, invoke=True)
+    assert operators.LAST_BAKE["end"] is None
+    areas()[0].event_simulate(type="ESC", value="PRESS")
+
+
+def escaped():
+    """Esc stopped the bake before it wrote: nothing changed."""
+    from rotblend_addon.blender import operators
+    assert not any(step[0] == "writing" for step in operators.LAST_BAKE["steps"]), operators.LAST_BAKE["steps"]
+    assert {a.name: scenes.snapshot(a) for a in bpy.data.actions} == state["keys"]  # no copy either
+    rig = next(o for o in bpy.context.scene.objects if o.type == "ARMATURE")
+    assert not rig.animation_data.action.name.endswith(".rotblend")
+
+
 def invalid():
     """Squad with method quaternion: the panel says why and greys the buttons; a click would fail."""
     from rotblend_addon.blender import operators
@@ -174,9 +221,17 @@ def labels_and_range():
 
 
 def shoot():
+    bpy.ops.screen.screenshot(filepath=out)
+
+
+def bake_ended():
+    from rotblend_addon.blender import operators
+    return operators.LAST_BAKE["end"] is not None
+
+
+def quit():
     for space, h in handlers:
         space.draw_handler_remove(h, "WINDOW")
-    bpy.ops.screen.screenshot(filepath=out)
     print("PANELS DRAWN")
     bpy.ops.wm.quit_blender()
 
@@ -188,8 +243,10 @@ def graph_ready():
 # (what must hold before the step, the step); each step also waits for two more frames of both editors
 STEPS = [(lambda: drawn["VIEW_3D"] > 0, scene), (lambda: True, graph_editor), (graph_ready, sidebars),
          (lambda: True, compare), (lambda: True, settings_change), (lambda: True, bake),
-         (lambda: True, bake_again), (lambda: True, compare_then_undo_a_bake), (lambda: True, invalid),
-         (lambda: True, labels_and_range), (lambda: True, shoot)]
+         (lambda: True, bake_again), (lambda: True, compare_then_undo_a_bake),
+         (lambda: True, bake_from_the_panel), (bake_ended, bake_from_the_panel_done), (lambda: True, invalid),
+         (lambda: True, labels_and_range), (lambda: True, shoot), (lambda: True, bake_and_escape),
+         (bake_ended, escaped), (lambda: True, quit)]
 state = {"step": 0, "since": dict(drawn), "t0": time.monotonic()}
 
 

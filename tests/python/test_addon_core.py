@@ -128,6 +128,9 @@ def test_report_lines_and_json(tmp_path):
     assert lines[2].startswith("t1") and lines[3].startswith("t0")  # worst first
     report.write_json(r, tmp_path / "r.json")
     assert json.load(open(tmp_path / "r.json")) == r
+    # a bake's target that writes nothing is said to have nothing to mend, in the line
+    r["targets"][0]["written_channels"], r["targets"][1]["written_channels"] = 0, 3
+    assert report.summary_line(r).endswith("; 1 with nothing to mend (Blender already plays it right)")
 
 
 def test_plot_size_and_the_message_without_matplotlib(tmp_path, monkeypatch):
