@@ -49,7 +49,7 @@ def fit_of(native, plan, output, options, sampled=None):
     between them too (write.hermite_keys). None where nothing is written, or, without a tolerance, no
     segment from its samples."""
     a, b = plan.span
-    if not output.channels or not (options.tolerance > 0 or (output.modes[a:b] == write.SAMPLES).any()):
+    if not output.channels or not (options.tolerance > 0 or (output.modes[a:b] == segments.SAMPLES).any()):
         return None
     samples, values, held, fine = sampled or written_samples(plan, output)
     frames = plan.key_frames[a:b + 1]

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..core import segments
 from ..core.checks import Refusal
-from . import earlier, fcurves, read, switch, write
+from . import earlier, fcurves, read, switch
 from .plan import segment_modes
 from .targets import CHANNELS, EULER_MODES
 
@@ -22,7 +22,7 @@ class Output:
     values: np.ndarray  # (S, channels)
     continued: np.ndarray  # (S, channels): where values jump to another branch, the sample continued (to_channels)
     signs: np.ndarray  # (K,) -1 where a quaternion key's sign is flipped to continue the samples before it
-    modes: np.ndarray  # (K-1,) per segment how it is written: write.KEEP, STEP, STEPS or SAMPLES
+    modes: np.ndarray  # (K-1,) per segment how it is written: segments.KEEP, STEP, STEPS or SAMPLES
     channels: list  # the channels written (none where Blender already plays every segment right)
     new: list  # of them, those the action did not animate before (the rebake turns them)
 
@@ -68,8 +68,8 @@ def output_of(native, plan, quats, options):
     a, b = plan.span
     still = plan.kinds[a:b] == segments.STILL
     if options.tolerance > 0:  # the fit thins the keys of sampled holds to one: those are written
-        still &= ~write.sampled_segments(plan.key_frames[a:b + 1], options.step)
-    untouched = (modes[a:b] == write.KEEP) | still
+        still &= ~segments.sampled_segments(plan.key_frames[a:b + 1], options.step)
+    untouched = (modes[a:b] == segments.KEEP) | still
     if same and untouched.all() and (signs[a:b + 1] > 0).all() and not options.bake_modifiers:
         # Blender already plays it right (its segments kept, or holding still): nothing changes
         return Output(prop, mode, values, continued, signs, modes, [], [])

@@ -10,7 +10,7 @@ import numpy as np
 from ..core import frames as frames_mod
 from ..core import segments, steps
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
-from . import earlier, read, timing, write
+from . import earlier, read, timing
 from .targets import EULER_MODES, GHOST
 
 
@@ -181,7 +181,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # there too, so that the keys written play it at every instant (write.hermite_keys, the fit)
     same = options.output_mode != "QUATERNION" or mode == "QUATERNION"
     modes = modes_of(keep, codes, span, frames, same, options)
-    probes = segments.probe_frames(samples, frames, modes == write.SAMPLES)
+    probes = segments.probe_frames(samples, frames, modes == segments.SAMPLES)
     at = np.searchsorted(path, samples)
     arc, blender_progress = reading["arc_progress"][at], reading["path_progress"][at]
     # every sample a key: the plan holds their arrays once (a large rig holds them until it is written)
@@ -232,12 +232,12 @@ def modes_of(keep, kinds, span, key_frames, same_channels, options):
     CONSTANT key (a step), or the samples (CONSTANT ones for a step baked through modifiers, whose
     playback may not hold still). With a tolerance, kept segments of sampled motion inside the range
     are samples too (of Blender's own playback there), so that the fit thins their keys as well."""
-    step = write.STEPS if options.bake_modifiers else write.STEP
+    step = segments.STEPS if options.bake_modifiers else segments.STEP
     keep = keep.copy()
     if options.tolerance > 0:
         a, b = span
-        keep[a:b] &= ~write.sampled_segments(key_frames[a:b + 1], options.step)
-    return np.where(keep & same_channels, write.KEEP, np.where(kinds == segments.STILL, step, write.SAMPLES)) \
+        keep[a:b] &= ~segments.sampled_segments(key_frames[a:b + 1], options.step)
+    return np.where(keep & same_channels, segments.KEEP, np.where(kinds == segments.STILL, step, segments.SAMPLES)) \
         .astype(np.int8)
 
 

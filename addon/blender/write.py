@@ -7,7 +7,8 @@ before each jump between Euler angle sets (with_holds)."""
 import numpy as np
 
 from ..core.frames import member, search
-from ..core.segments import BEZIER, CONSTANT, KEY_GAP, LINEAR, segment_of
+from ..core.segments import BEZIER, CONSTANT, KEEP, KEY_GAP, LINEAR, REBAKED, SAMPLES, STEP, STEPS, \
+    sampled_segments, segment_of
 from .read import ENUM, key_array
 
 # every per-key property, with its numbers per key and dtype; enums are read and written as codes
@@ -27,10 +28,6 @@ ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line 
 DEFAULT_HANDLE = 4  # AUTO_CLAMPED, what keyframe_points.add gives
 BLENDER_HANDLE = np.array([0, 3, 2, 1, 4], np.int8)  # HANDLE_NAMES' values in Blender (HD_FREE, HD_ALIGN, ...)
 FIT_HANDLES = ("left", "right", "left_x", "right_x")  # a fit's handle values and frames, per channel
-# how a segment is written (small integer codes, per target an array of them: masks cost no Python
-# step per segment): its old keys kept, one CONSTANT key, the samples held CONSTANT, the samples
-KEEP, STEP, STEPS, SAMPLES = 0, 1, 2, 3
-REBAKED = (STEP, STEPS, SAMPLES)
 
 
 class OldKeys:
@@ -328,12 +325,6 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
             worst = max(worst, r["max_angle"])
         k = end
     return fit, worst
-
-
-def sampled_segments(key_frames, step):
-    """(K-1,) bool: key segments of sampled motion, a step (or a frame) long or less: motion capture, an
-    earlier bake. A bake with a tolerance fits their keys like samples, rather than keeping each."""
-    return np.diff(key_frames) <= max(step, 1.0) + 1e-6
 
 
 def channel_fit(fit, c):

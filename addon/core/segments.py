@@ -157,6 +157,18 @@ def segment_of(frames, t):
 
 KEY_GAP = 0.0125  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
 
+# how a segment is written (the plan's modes, blender/write.py writes them; small integer codes, per
+# target an array of them: masks cost no Python step per segment): its old keys kept, one CONSTANT
+# key, the samples held CONSTANT, the samples
+KEEP, STEP, STEPS, SAMPLES = 0, 1, 2, 3
+REBAKED = (STEP, STEPS, SAMPLES)
+
+
+def sampled_segments(key_frames, step):
+    """(K-1,) bool: key segments of sampled motion, a step (or a frame) long or less: motion capture, an
+    earlier bake. A bake with a tolerance fits their keys like samples, rather than keeping each."""
+    return np.diff(key_frames) <= max(step, 1.0) + 1e-6
+
 
 def with_keys(samples, frames):
     """The sample frames with every key frame inside their range added: keys stay keys. A sample
