@@ -7,6 +7,7 @@ import time
 
 import bpy
 
+from ..core import options as opts
 from . import properties
 
 BETTER, WORSE, SAME = "CHECKMARK", "ERROR", "DOT"
@@ -32,12 +33,14 @@ def fill(settings, report):
         row.rougher = len(c["rougher_corners_at"]) + len(c["rougher_acceleration_at"])
         row.long_way, row.steps = c["long_way_segments"], c["steps_kept"]
         row.unchanged = c["max_deviation_deg"] < 1e-6
-    settings.compare_options = _options(report)
     o = report["options"]
-    settings.compare_settings = f"{o['method']} {o['scheme']}, timing {o['timing']}, step {o['step']:g}"
+    settings.compare_options = _options(report)
+    names = {k: opts.LABELS[k][o[k]] for k in ("method", "scheme", "timing")}  # as the panel names them
+    settings.compare_settings = f"{names['method']} {names['scheme']}, {names['timing']}, step {o['step']:g}"
     settings.compare_actions = "\n".join(sorted({t["action"] for t in report["targets"]}))
-    settings.compare_frames = f"frames {min(t['frames'][0] for t in report['targets']):g}-" \
-                              f"{max(t['frames'][1] for t in report['targets']):g}"
+    first = o["frame_start"] if o["frame_start"] is not None else min(t["frames"][0] for t in report["targets"])
+    last = o["frame_end"] if o["frame_end"] is not None else max(t["frames"][1] for t in report["targets"])
+    settings.compare_frames = f"frames {first:g}-{last:g}"
     settings.compare_when = time.strftime("%H:%M")
     settings.compare_file = bpy.data.filepath
     settings.compare_stale = ""
@@ -75,25 +78,40 @@ def _mark(a, b):
     return SAME
 
 
+def _numbers(col, name, blender, rebaked):
+    """One number as three columns (the sidebar is narrow): its name, Blender's, the rebake's, marked."""
+    split = col.split(factor=0.4, align=True)
+    split.label(text=name)
+    split.label(text=f"{blender:.3g}")
+    split.label(text=f"{rebaked:.3g}", icon=_mark(blender, rebaked))
+
+
 def draw(layout, settings, count=8):
-    """The last comparison, worst first: grouped by object, each target's full name on its own line, a
-    line per number with Blender's value, the rebake's and whether it is better or worse."""
+    """The last comparison, worst first: what it measured, and when; grouped by object, each target's
+    full name on its own line, then its numbers, Blender's against the rebake's, marked better or worse
+    (short lines: the sidebar is narrow; the Text 'rotblend compare' has them all)."""
     rows = list(settings.compare_rows)
     if not rows:
         return
     box = layout.box()
     why = why_stale(settings)
     head = box.column(align=True)
-    head.label(text="Blender vs rebaked, worst first", icon="GRAPH")
-    actions = settings.compare_actions.split("\n")
-    head.label(text=f"{', '.join(actions[:2])}{', ...' if len(actions) > 2 else ''}, {settings.compare_frames}")
-    head.label(text=f"{settings.compare_settings}, at {settings.compare_when}")
+    for action in settings.compare_actions.split("\n")[:3]:
+        head.label(text=action, icon="ACTION")
+    head.label(text=settings.compare_frames)
+    for part in settings.compare_settings.split(", "):
+        head.label(text=part)
+    head.label(text=f"compared at {settings.compare_when}")
     if why:
-        warn = box.row()
+        warn = box.column(align=True)
         warn.alert = True
-        warn.label(text=f"Stale: {why}; compare again", icon="FILE_REFRESH")
+        warn.label(text="Stale: compare again", icon="FILE_REFRESH")
+        warn.label(text=why)
     body = box.column()
     body.active = why is None
+    split = body.split(factor=0.4, align=True)
+    for text in ("worst first", "Blender", "rebake"):
+        split.label(text=text)
     owner = None
     for row in rows[:count]:
         if row.owner != owner:
@@ -103,20 +121,17 @@ def draw(layout, settings, count=8):
         if row.bone:
             col.label(text=row.bone, icon="BONE_DATA")
         if row.unchanged:
-            col.label(text="nothing to mend: Blender plays it right", icon="CHECKMARK")
+            col.label(text="nothing to mend", icon="CHECKMARK")
             continue
-        col.label(text=f"{row.max_deviation:.2f}\u00b0 off at frame {row.frame:g}")
-        col.label(text=f"corner {row.corner_blender:.3g} \u2192 {row.corner_rebaked:.3g}\u00b0/frame",
-                  icon=_mark(row.corner_blender, row.corner_rebaked))
-        col.label(text=f"acceleration {row.acceleration_blender:.3g} \u2192 {row.acceleration_rebaked:.3g}"
-                       "\u00b0/frame\u00b2", icon=_mark(row.acceleration_blender, row.acceleration_rebaked))
+        col.label(text=f"{row.max_deviation:.3g}\u00b0 apart, frame {row.frame:g}")
+        _numbers(col, "corner \u00b0/f", row.corner_blender, row.corner_rebaked)
+        _numbers(col, "accel. \u00b0/f\u00b2", row.acceleration_blender, row.acceleration_rebaked)
         if row.steps:
-            col.label(text=f"{row.steps} step{'s' if row.steps > 1 else ''} kept as keyed", icon="IPO_CONSTANT")
+            col.label(text=f"{row.steps} step{'s' if row.steps > 1 else ''} kept", icon="IPO_CONSTANT")
         if row.long_way:
-            col.label(text=f"{row.long_way} long-way segment{'s' if row.long_way > 1 else ''} mended", icon="ERROR")
+            col.label(text=f"{row.long_way} long way{'s' if row.long_way > 1 else ''} mended", icon="CHECKMARK")
         if row.rougher:
-            col.label(text=f"rougher than Blender at {row.rougher} key{'s' if row.rougher > 1 else ''} or segments",
-                      icon="ERROR")
+            col.label(text=f"rougher at {row.rougher}", icon="ERROR")
     if len(rows) > count:
         box.label(text=f"{len(rows) - count} more in Text 'rotblend compare'")
 

@@ -26,7 +26,7 @@ def test_the_table_says_what_it_measured_and_shows_steps_as_steps():
     rows = {r.target: r for r in s.compare_rows}
     assert set(rows) == {"ob", "stepped"} and s.compare_actions.split("\n") == ["obAction", "steppedAction"]
     assert s.compare_frames == f"frames {FRAMES[0]:g}-{FRAMES[-1]:g}"
-    assert s.compare_settings == "geodesic catmull_rom, timing keys, step 1" and table.why_stale(s) is None
+    assert s.compare_settings == "Geodesic Catmull-Rom, Blender's Timing, step 1" and table.why_stale(s) is None
     # a stepped target: Blender's jump at each step is kept, and is no corner of the bake's
     report = __import__("json").loads(bpy.data.texts["rotblend compare.json"].as_string())
     c = next(t["compare"] for t in report["targets"] if t["target"] == "stepped")

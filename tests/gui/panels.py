@@ -27,8 +27,10 @@ for panel in reversed(panels.CLASSES):
     bpy.utils.unregister_class(panel)
 for panel in panels.CLASSES:
     panel.bl_category = "Item" if panel.bl_space_type == "VIEW_3D" else "F-Curve"
-    if getattr(panel, "bl_parent_id", None):
-        panel.bl_options = set()  # every subpanel open, so that each is drawn
+    if getattr(panel, "bl_parent_id", None):  # the Graph Editor's subpanels open, so that each is drawn; the
+        # 3D Viewport's closed, so that the screenshot shows its compare table
+        panel.bl_options = set() if panel.bl_space_type == "GRAPH_EDITOR" or "compare" in panel.__name__ \
+            else {"DEFAULT_CLOSED"}
     bpy.utils.register_class(panel)
 
 
@@ -220,6 +222,12 @@ def labels_and_range():
                     region.tag_redraw()
 
 
+def compare_in_range():
+    """Compare once more (frames 5-30 now), for the screenshot: a table that is current."""
+    in_view3d(bpy.ops.rotblend.compare)
+    assert why_stale() is None and bpy.context.scene.rotblend.compare_frames == "frames 5-30"
+
+
 def shoot():
     bpy.ops.screen.screenshot(filepath=out)
 
@@ -245,7 +253,7 @@ STEPS = [(lambda: drawn["VIEW_3D"] > 0, scene), (lambda: True, graph_editor), (g
          (lambda: True, compare), (lambda: True, settings_change), (lambda: True, bake),
          (lambda: True, bake_again), (lambda: True, compare_then_undo_a_bake),
          (lambda: True, bake_from_the_panel), (bake_ended, bake_from_the_panel_done), (lambda: True, invalid),
-         (lambda: True, labels_and_range), (lambda: True, shoot), (lambda: True, bake_and_escape),
+         (lambda: True, labels_and_range), (lambda: True, compare_in_range), (lambda: True, shoot), (lambda: True, bake_and_escape),
          (bake_ended, escaped), (lambda: True, quit)]
 state = {"step": 0, "since": dict(drawn), "t0": time.monotonic()}
 
