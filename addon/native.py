@@ -34,4 +34,4 @@ def load():
                    f"load ({e})")
         raise NativeModuleError(
             f"rotblend: {why}. This Blender runs {running} and needs {wanted}: build the add-on for it with "
-            f"cmake -DROTBLEND_BLENDER=/path/to/blender (see README, 'Official Blender builds').") from e
+            f"cmake -DROTBLEND_BLENDER=/path/to/blender (see docs/install.md, 'Official Blender builds').") from e

@@ -1,4 +1,4 @@
-"""The README's picture of what a default bake keeps (docs/timing.png), run in headless Blender:
+"""The picture of what a default bake keeps (docs/timing.png, in docs/what-a-bake-keeps.md), run in headless Blender:
 
     blender -b --factory-startup --python scripts/timing_picture.py -- docs/timing.png
 

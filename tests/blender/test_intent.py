@@ -275,7 +275,7 @@ def test_multi_axis_bezier_segments_take_the_schemes_path_at_blenders_timing(nat
             lo, hi = grid[max(n - 1, 0)], grid[min(n + 1, 40)]
         assert min(d) < 1e-5, (i, min(d))
     # the timing: each key is passed at Blender's own angular speed there, and the velocity has no
-    # jump at a key (C1), where Blender's curves have none either; both within 5% (README: the speed
+    # jump at a key (C1), where Blender's curves have none either; both within 5% (docs/what-a-bake-keeps.md: the speed
     # is read from Blender's curves a thousandth of a frame from the key, and written as float32 keys)
     for n, key in enumerate(frames[1:-1]):
         into, out = velocity(ob, key - dt, dt), velocity(ob, key, dt)
