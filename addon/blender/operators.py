@@ -106,6 +106,9 @@ class ROTBLEND_OT_bake(bpy.types.Operator):
             self.stop(context)
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
+        except BaseException:  # anything else: the timer and the progress go with it
+            self.stop(context)
+            raise
         phase, done, total = step
         context.window_manager.progress_update(100 * steps.fraction(*step))
         context.workspace.status_text_set(f"rotblend: {phase} {done} of {total}; Esc stops the bake")
