@@ -40,8 +40,11 @@ find_package(Threads REQUIRED)
 target_link_libraries(rotblend_core PUBLIC Threads::Threads)
 
 if(ROTBLEND_PYTHON)
+# The binding: module.cpp and one file per area (python/bind_*.cpp), sharing python/arrays.hpp.
+set(ROTBLEND_BINDING_SOURCES python/module.cpp python/bind_math.cpp python/bind_tracks.cpp python/bind_compare.cpp
+    python/bind_resample.cpp python/bind_playback.cpp python/bind_keys.cpp)
 # `import rotblend` for the Python that CMake found (scripts, tests, pipelines without Blender).
-pybind11_add_module(rotblend_python python/module.cpp)
+pybind11_add_module(rotblend_python ${ROTBLEND_BINDING_SOURCES})
 set_target_properties(rotblend_python PROPERTIES OUTPUT_NAME rotblend
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(rotblend_python PRIVATE rotblend_core)
@@ -62,7 +65,7 @@ if(BLENDER_PYTHON_VERSION)
       message(FATAL_ERROR "rotblend: ${BLENDER_PYTHON_INCLUDE} has no Python.h. Install the headers of Python "
         "${BLENDER_PYTHON_VERSION} (e.g. python${BLENDER_PYTHON_VERSION}-dev) and pass -DBLENDER_PYTHON_INCLUDE=<dir>")
     endif()
-    add_library(rotblend_blender MODULE python/module.cpp)
+    add_library(rotblend_blender MODULE ${ROTBLEND_BINDING_SOURCES})
     target_include_directories(rotblend_blender PRIVATE ${BLENDER_PYTHON_INCLUDE})
     target_link_libraries(rotblend_blender PRIVATE rotblend_core pybind11::headers)
     target_compile_definitions(rotblend_blender PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
@@ -98,7 +101,7 @@ foreach(inc ${ROTBLEND_EXTRA_PYTHONS})
     file(CREATE_LINK ${root}/usr/include/pybind11 ${shim}/pybind11 SYMBOLIC)
     set(pybind11_include ${shim})
   endif()
-  add_library(rotblend_py3${minor} MODULE python/module.cpp)
+  add_library(rotblend_py3${minor} MODULE ${ROTBLEND_BINDING_SOURCES})
   target_include_directories(rotblend_py3${minor} PRIVATE ${pybind11_include} ${inc} ${shim})
   target_link_libraries(rotblend_py3${minor} PRIVATE rotblend_core)
   target_compile_definitions(rotblend_py3${minor} PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
