@@ -94,3 +94,19 @@ TEST(Quaternion, ArcIsExactAtItsEndsAndOfConstantSpeed) {
     const Quat a = quat::identity(), b = quat::exp(Vec3(0, 0, 1.2));
     EXPECT_LT((quat::slerp(a, -b, 0.5) - quat::slerp(a, b, 0.5)).norm(), 1e-15);
 }
+
+TEST(Quaternion, BodyVelocityIsSecondOrderAndNeverOverflows) {
+    // r(t) = log(q0^-1 q(t)) = w t + c t^2: the two-sample velocity is w exactly, on either side
+    const Quat q0 = quat::from_rotvec(Vec3(0.3, -0.2, 0.9));
+    const Vec3 w(0.02, -0.05, 0.03), c(0.004, 0.001, -0.002);
+    const auto at = [&](double t) { return quat::mul(q0, quat::from_rotvec(w * t + c * t * t)); };
+    for (const double h : {0.25, -0.25, 1.0 / 16}) {
+        const Vec3 v = quat::body_velocity(q0, at(h), h, at(2.5 * h), 2.5 * h);
+        EXPECT_LT((v - w).norm(), 1e-12) << h;
+        EXPECT_GT((quat::body_velocity(q0, at(h), h) - w).norm(), 1e-4);  // the chord's alone: first order
+    }
+    // samples 1e193 frames apart (the fuzzer's): finite, the near sample's chord
+    const Vec3 far = quat::body_velocity(q0, at(0.625), 0.625, at(2.0), 1.5584641767312629e+193);
+    ASSERT_TRUE(far.allFinite());
+    EXPECT_LT((far - quat::body_velocity(q0, at(0.625), 0.625)).norm(), 1e-15);
+}

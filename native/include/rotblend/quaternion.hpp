@@ -160,10 +160,13 @@ inline double rotation_angle(const Quat& a, const Quat& b) {
 // on one side of it: q1 dt1 frames away and q2 dt2 (the same side, farther), with r(t) = log(q0^-1
 // q(t)) taken as w t + c t^2 through both (second order); from q1 alone, its chord's.
 inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1) { return to_rotvec(mul(conjugate(q0), q1)) / dt1; }
+// To second order from two samples on one side, dt1 nearer than dt2: (r1 dt2^2 - r2 dt1^2) / (dt1 dt2
+// (dt2 - dt1)), written with t = dt1 / dt2 so that no product of the times overflows (frames 1e193
+// apart gave inf / inf).
 inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1, const Quat& q2, double dt2) {
     const Quat inverse = conjugate(q0);
-    return (to_rotvec(mul(inverse, q1)) * (dt2 * dt2) - to_rotvec(mul(inverse, q2)) * (dt1 * dt1)) /
-           (dt1 * dt2 * (dt2 - dt1));
+    const double t = dt1 / dt2;
+    return (to_rotvec(mul(inverse, q1)) / dt1 - to_rotvec(mul(inverse, q2)) * (t / dt2)) / (1.0 - t);
 }
 
 }  // namespace rotblend::quat
