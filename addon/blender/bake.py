@@ -12,7 +12,7 @@ from ..core import report as report_mod
 from ..core import segments, steps
 from ..core.checks import Refusal
 from . import earlier, extrapolation, fcurves, read, switch, write
-from .output import in_place_refusals, output_actions, output_of, writers
+from .output import in_place_refusals, output_actions, output_of, owner_groups, writers
 from .plan import nothing_baked, prepare_steps, refuse
 
 
@@ -254,8 +254,10 @@ def bake_steps(native, targets, options, truth=None):
     extrapolated = [p.target.name for p, o in zip(plans, outputs)
                     if o.prop != p.prop and any(fc is not None and extrapolation.moves(fc) for fc in p.curves)]
     # the fits on all cores, then the actions to write into (the first change), and the writing
-    prepared = yield from fit_steps(native, plans, outputs, options, writers(plans, outputs))
-    into, writes = output_actions(plans, outputs, options.in_place, report)
+    groups = owner_groups(plans, outputs)
+    writes = writers(plans, groups)
+    prepared = yield from fit_steps(native, plans, outputs, options, writes)
+    into = output_actions(plans, groups, options.in_place, report)
     phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison
     for n, (p, o) in enumerate(zip(plans, outputs)):

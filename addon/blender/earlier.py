@@ -7,21 +7,19 @@ import hashlib
 
 from . import fcurves, read
 
-KEYS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, read.ENUM),
-        ("easing", 1, read.ENUM), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float))
-
 SOURCE = "rotblend_source"  # on a copy: the action it was baked from (an ID property)
 WRITTEN = "rotblend_written"  # on a copy: the fingerprint of its F-curves as the bake left them
 SUFFIX = ".rotblend"
 
 
 def fingerprint(action):
-    """A digest of every key of every F-curve of the action, read in bulk: frames, values, handles
-    (where a handle type's change moves them), interpolation and easing; and the curves' modifiers."""
+    """A digest of every key of every F-curve of the action, of each property read in bulk (read.BULK):
+    frames, values, handles (where a handle type's change moves them), interpolation, easing and key
+    type; and the curves' modifiers."""
     h = hashlib.sha1()
     for fc in sorted(fcurves.every_curve(action), key=lambda f: (f.data_path, f.array_index)):
         h.update(f"{fc.data_path}[{fc.array_index}] {fc.mute} {[m.type for m in fc.modifiers]}".encode())
-        for name, width, dtype in KEYS:
+        for name, width, dtype in read.BULK:
             h.update(read.key_array(fc.keyframe_points, name, width, dtype).tobytes())
     return h.hexdigest()
 

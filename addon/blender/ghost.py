@@ -14,20 +14,22 @@ def add(owner, original_action, modes):
     """modes: {bone name, or None for the object itself: the rotation mode the original action was keyed
     for}, since a bake may have switched the rig to quaternions. A ghost the owner has already (an
     earlier bake's) plays it: a bake again never adds a second one."""
-    ghost = next((o for o in bpy.data.objects if o.get(GHOST) == owner.name and o.type == owner.type), None)
-    if ghost is not None and ghost.animation_data is not None:
-        for bone, mode in modes.items():
-            (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode
-        fcurves.assign(ghost.animation_data, original_action)
-        return ghost
-    ghost = _copy(owner, owner.users_collection)
+    ghost = next((o for o in bpy.data.objects if o.get(GHOST) == owner.name and o.type == owner.type
+                  and o.animation_data is not None), None) or _new(owner)
     for bone, mode in modes.items():
         (ghost.pose.bones[bone] if bone else ghost).rotation_mode = mode
+    fcurves.assign(ghost.animation_data, original_action)
+    ghost.select_set(False)
+    return ghost
+
+
+def _new(owner):
+    """A new ghost of owner, with its children, beside it and in its own color."""
+    ghost = _copy(owner, owner.users_collection)
     ghost.name = owner.name + ".original"
     ghost[GHOST] = owner.name
     if ghost.animation_data is None:
         ghost.animation_data_create()
-    fcurves.assign(ghost.animation_data, original_action)
     # beside the original: delta transforms add to whatever the action animates
     width = max(max(owner.dimensions), max((max(c.dimensions) for c in owner.children), default=0.0), 1.0)
     ghost.delta_location = (owner.delta_location[0] + 1.2 * width, owner.delta_location[1], owner.delta_location[2])
@@ -50,7 +52,6 @@ def add(owner, original_action, modes):
             c.animation_data_clear()  # the ghost's own motion is its parent's
         _paint(c)
         c.select_set(False)
-    ghost.select_set(False)
     return ghost
 
 

@@ -144,11 +144,12 @@ def in_place_refusals(plans, outputs, in_place):
 
 
 
-def writers(plans, outputs):
-    """Per plan whether it writes its action (output_actions): those of the first owner of each group
-    of owners of an action; the others share what it writes. Nothing is changed here."""
+def writers(plans, groups):
+    """Per plan whether it writes its action (output_actions), from owner_groups' `groups`: those of the
+    first owner of each group of owners of an action; the others share what it writes. Nothing is
+    changed here."""
     writes = [False] * len(plans)
-    for _, owners, groups in owner_groups(plans, outputs):
+    for _, owners, groups in groups:
         for members in groups:
             for n in owners[members[0]]:
                 writes[n] = True
@@ -156,16 +157,15 @@ def writers(plans, outputs):
 
 
 
-def output_actions(plans, outputs, in_place, report):
-    """Per plan, the action it is written into, and whether this plan writes it (one plan per target of
-    each action and group of owners writes; the others share the result). Each group of owners of one
-    action (owner_groups) gets a copy: `<action>.rotblend`, or where they differ (other rotation modes,
+def output_actions(plans, groups, in_place, report):
+    """Per plan, the action it is written into (writers says which plan writes it; the others share the
+    result), from owner_groups' `groups`. Each group of owners of one action gets a copy: `<action>.rotblend`, or where they differ (other rotation modes,
     other rest values) `<action>.rotblend.<owner>`. The original keeps a fake user. In place, the
     action itself (in_place_refusals has left one group to each). Lists the copies in
     report['actions']['copies']."""
-    into, writes = [None] * len(plans), [False] * len(plans)
+    into = [None] * len(plans)
     copies = report["actions"].setdefault("copies", [])
-    for action, owners, groups in owner_groups(plans, outputs):
+    for action, owners, groups in groups:
         for members in groups:
             replaced = {plans[n].replaces.name_full: plans[n].replaces for owner in members for n in owners[owner]
                         if plans[n].replaces is not None}
@@ -179,9 +179,9 @@ def output_actions(plans, outputs, in_place, report):
                 copies.append({"action": out.name, "original": action.name, "owners": members})
             if in_place:  # a copy edited since its bake, baked in place: the animator's own action now
                 earlier.forget(action)
-            for m, owner in enumerate(members):
+            for owner in members:
                 for n in owners[owner]:
-                    into[n], writes[n] = out, m == 0
+                    into[n] = out
                 p = plans[owners[owner][0]]
                 _use(p.anim_data, p.replaces or action, out)
             for old in replaced.values():  # the earlier copy, replaced where nothing else plays it
@@ -192,7 +192,7 @@ def output_actions(plans, outputs, in_place, report):
                     copies[-1]["replaces"] = name
                 else:
                     copies[-1]["beside"] = name
-    return into, writes
+    return into
 
 
 

@@ -17,6 +17,15 @@ def rotation_curves(target, action, user, prop=None):
 
 
 ENUM = np.int8  # a key's enum properties, as Blender stores them (one byte each), read and written as codes
+# every per-key property, with its numbers per key and dtype; enums are read and written as codes
+# (ENUM), except the handle types, which foreach_get and foreach_set do not reach in 3.4 (garbage
+# read, nothing written): write.py keeps them as codes too (HANDLE_NAMES), set in bulk as Blender's
+# own enum values where it takes them (4.3 does), else key by key where not the default
+HANDLE_TYPES = ("handle_left_type", "handle_right_type")
+KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, ENUM),
+             ("easing", 1, ENUM), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
+             ("type", 1, ENUM), ("handle_left_type", 1, ENUM), ("handle_right_type", 1, ENUM))
+BULK = [p for p in KEY_PROPS if p[0] not in HANDLE_TYPES]  # those read and written in bulk
 
 
 def key_array(keyframe_points, name, width=1, dtype=float):

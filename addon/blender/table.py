@@ -148,18 +148,20 @@ def _keys_changed(scene, depsgraph):
             return
 
 
-@bpy.app.handlers.persistent
-def _undone(scene, *_):
+def _every_table(why):
     for s in bpy.data.scenes:
         if getattr(s, "rotblend", None) is not None:
-            stale(s.rotblend, "undo or redo since")
+            stale(s.rotblend, why)
+
+
+@bpy.app.handlers.persistent
+def _undone(*_):
+    _every_table("undo or redo since")
 
 
 @bpy.app.handlers.persistent
 def _loaded(*_):
-    for s in bpy.data.scenes:
-        if getattr(s, "rotblend", None) is not None:
-            stale(s.rotblend, "measured before the file was opened")
+    _every_table("measured before the file was opened")
 
 
 HANDLERS = (("depsgraph_update_post", _keys_changed), ("undo_post", _undone), ("redo_post", _undone),

@@ -9,19 +9,10 @@ import numpy as np
 from ..core.frames import member, search
 from ..core.segments import BEZIER, CONSTANT, KEEP, KEY_GAP, LINEAR, REBAKED, SAMPLES, STEP, STEPS, \
     sampled_segments, segment_of
-from .read import ENUM, key_array
+from .read import BULK, ENUM, HANDLE_TYPES, KEY_PROPS, key_array
 
-# every per-key property, with its numbers per key and dtype; enums are read and written as codes
-# (read.ENUM), except the handle types, which foreach_get and foreach_set do not reach in 3.4 (garbage
-# read, nothing written): they are codes here too (HANDLE_NAMES), set in bulk as Blender's own enum
-# values where it takes them (4.3 does), else key by key where not the default
-HANDLE_TYPES = ("handle_left_type", "handle_right_type")
-KEY_PROPS = (("co", 2, float), ("handle_left", 2, float), ("handle_right", 2, float), ("interpolation", 1, ENUM),
-             ("easing", 1, ENUM), ("back", 1, float), ("amplitude", 1, float), ("period", 1, float),
-             ("type", 1, ENUM), ("handle_left_type", 1, ENUM), ("handle_right_type", 1, ENUM))
-BULK = [p for p in KEY_PROPS if p[0] not in HANDLE_TYPES]
 EASING = ("easing", "back", "amplitude", "period", "type")  # what only old keys need: new ones are LINEAR
-HANDLE_NAMES = ("FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED")
+HANDLE_NAMES = ("FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED")  # the handle types as codes (read.KEY_PROPS)
 OLD_HANDLE = -1  # an old key's handle type, not read until write_keys keeps it
 FREE = 0  # a handle Blender leaves where it is when it recomputes automatic handles
 ALIGNED = 1  # the fit's smooth keys: Blender keeps the two handles on one line when they are edited
