@@ -4,9 +4,10 @@
                   [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
 
-options: --method M --scheme S --knots K --timing T --quaternion-turns Q --order O --step N --tolerance DEG
-         --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME --all-actions
-         --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N --max-samples N
+options: --method M --scheme S --knots K --tangents T --timing T --quaternion-turns Q --order O --step N
+         --tolerance DEG --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME
+         --all-actions --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N
+         --max-samples N
          (--objects, --bones and --action repeat; in a NAME,... list \\, is a comma of a name)
 Exits 0 when something was baked (a target refused alone is listed in the report and a note); 2
 with one line `rotblend: error: ...`, having written nothing, where nothing could be, or the options,
@@ -35,6 +36,9 @@ def _common(p):
     p.add_argument("--method", default="geodesic", choices=list(opts.METHODS))
     p.add_argument("--scheme", default="catmull_rom", choices=list(opts.SCHEMES))
     p.add_argument("--knots", default="time", choices=list(opts.KNOTS))
+    p.add_argument("--tangents", default="clamped", choices=list(opts.TANGENTS),
+                   help="clamped: no key's handle reaches past its neighbour or far off its segment, so a "
+                        "slow segment beside a fast one never loops (default); scheme: the scheme's own")
     p.add_argument("--timing", default="keys", choices=list(opts.TIMINGS),
                    help="keys: each segment keeps Blender's own timing (default); scheme: the scheme's")
     p.add_argument("--quaternion-turns", default="short", choices=list(opts.QUATERNION_TURNS),
@@ -102,8 +106,8 @@ def _names(option, given):
 
 def _options(args):
     """The bake's options from the arguments, checked: raises OptionError."""
-    options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, timing=args.timing,
-                               quaternion_turns=args.quaternion_turns, order=args.order,
+    options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, tangents=args.tangents,
+                               timing=args.timing, quaternion_turns=args.quaternion_turns, order=args.order,
                                frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
                                tolerance=args.tolerance,
                                output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,

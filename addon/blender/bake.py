@@ -193,7 +193,8 @@ def resample(native, plans, options):
     q = native.resample_many(
         _offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
         np.vstack([p.key_quats for p in plans]), offsets, np.concatenate([p.samples for p in plans]),
-        method=options.method, scheme=options.scheme, knots=options.knots, order=[p.order for p in plans],
+        method=options.method, scheme=options.scheme, knots=options.knots, tangents=options.tangents,
+        order=[p.order for p in plans],
         turns=np.vstack([p.turns for p in plans]), kinds=np.concatenate([p.kinds for p in plans]),
         progress=np.concatenate([p.progress for p in plans]), cyclic=[p.cyclic for p in plans],
         velocities=None if all(p.velocities is None for p in plans) else np.vstack(

@@ -162,6 +162,8 @@ def draw_path(layout, s):
     layout.prop(s, "method")
     layout.prop(s, "scheme")
     layout.prop(s, "knots")
+    if s.method == "geodesic" and s.scheme in ("catmull_rom", "squad"):
+        layout.prop(s, "tangents")
     if s.method == "euler":
         layout.prop(s, "order")
         layout.prop(s, "target_order")

@@ -165,8 +165,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     # curve, the rebake continues its motion
     codes[bare & (codes == segments.CURVE)] = segments.LINE
     timed_by_blender &= ~bare
-    speeds = dict(method=options.method, scheme=options.scheme, knots=options.knots, order=order,
-                  turns=reading["turns"], kinds=codes, cyclic=cyclic)
+    speeds = dict(method=options.method, scheme=options.scheme, knots=options.knots, tangents=options.tangents,
+                  order=order, turns=reading["turns"], kinds=codes, cyclic=cyclic)
     velocities, junction_speeds = timing.junction_velocities(native, target, channel_values, frames, codes,
                                                              as_blender | ~inside, short, key_quats, speeds)
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if user == anim_data else {}

@@ -32,6 +32,8 @@ def bake_properties():
                                description="How the keys are blended"),
         "knots": EnumProperty(name="Knots", items=_items("knots", opts.KNOTS), default="time",
                               description="On which scale the cubic schemes place the keys"),
+        "tangents": EnumProperty(name="Tangents", items=_items("tangents", opts.TANGENTS), default="clamped",
+                                 description="How far a key's tangent may carry the curve (Catmull-Rom, Squad)"),
         "timing": EnumProperty(name="Timing", items=_items("timing", opts.TIMINGS), default="keys",
                                description="Whose timing each key segment keeps"),
         "quaternion_turns": EnumProperty(name="Quaternion Turns", items=_items("quaternion_turns", opts.QUATERNION_TURNS), default="short",
@@ -77,8 +79,8 @@ def bake_properties():
 def to_options(p):
     """A core BakeOptions from an operator or the scene settings."""
     return opts.BakeOptions(
-        method=p.method, scheme=p.scheme, knots=p.knots, timing=p.timing, quaternion_turns=p.quaternion_turns,
-        order=p.order, target_order=p.target_order,
+        method=p.method, scheme=p.scheme, knots=p.knots, tangents=p.tangents, timing=p.timing,
+        quaternion_turns=p.quaternion_turns, order=p.order, target_order=p.target_order,
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
         step=p.step, tolerance=math.degrees(p.tolerance), in_place=p.in_place, output_mode=p.output_mode,

@@ -22,6 +22,11 @@ KNOTS = {
     "time": "Key times as knots: unevenly spaced keys cause no speed jumps",
     "uniform": "Every segment on [0, 1], as in the lecture's weights",
 }
+TANGENTS = {
+    "clamped": "No key's handle reaches past its neighbour or far off its segment (as Blender's Auto "
+               "Clamped handles): a slow segment beside a fast one never loops out and back",
+    "scheme": "The scheme's own tangents, as published (a slow segment beside a fast one can loop)",
+}
 TIMINGS = {
     "keys": "Each segment keeps Blender's own timing (handles, easing); the scheme gives the path",
     "scheme": "The scheme's own timing through every key (turns, steps and holds are still kept)",
@@ -37,6 +42,7 @@ LABELS = {
     "scheme": {"catmull_rom": "Catmull-Rom", "linear": "Linear", "bspline": "B-spline (C2, approximating)",
                "squad": "Squad", "c2": "C2 Interpolating"},
     "knots": {"time": "Key Times", "uniform": "Uniform"},
+    "tangents": {"clamped": "Clamped", "scheme": "Scheme's Own"},
     "timing": {"keys": "Blender's Timing", "scheme": "Scheme's Own"},
     "quaternion_turns": {"short": "Short Way", "keys": "As Blender Plays"},
 }
@@ -61,6 +67,7 @@ class BakeOptions:
     method: str = "geodesic"
     scheme: str = "catmull_rom"
     knots: str = "time"
+    tangents: str = "clamped"  # geodesic catmull_rom and squad: see TANGENTS
     timing: str = "keys"
     quaternion_turns: str = "short"
     order: str = "XYZ"  # for method euler, on targets not in an Euler mode (or all, see target_order)
@@ -79,8 +86,8 @@ class BakeOptions:
     tolerance: float = 0.0  # degrees: write the fewest BEZIER keys playing the rebake this close; 0: every step
 
     def check(self):
-        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("timing", TIMINGS),
-                              ("quaternion_turns", QUATERNION_TURNS), ("order", ORDERS),
+        for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("tangents", TANGENTS),
+                              ("timing", TIMINGS), ("quaternion_turns", QUATERNION_TURNS), ("order", ORDERS),
                               ("output_mode", OUTPUT_MODES)):
             value = getattr(self, name)
             if value not in allowed:

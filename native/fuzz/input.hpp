@@ -61,7 +61,9 @@ inline Options options(Input& in) {
     o.scheme = static_cast<Scheme>(in.byte() % scheme_names.size());
     o.knots = static_cast<Knots>(in.byte() % knots_names.size());
     o.order = static_cast<euler::Order>(in.byte() % euler::order_names.size());
-    o.simd = in.byte() & 1;
+    const auto flags = in.byte();  // one byte, as before the tangents: the corpus keeps its meaning
+    o.simd = flags & 1;
+    o.tangents = flags & 2 ? Tangents::clamped : Tangents::scheme;
     return o;
 }
 

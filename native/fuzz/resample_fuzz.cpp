@@ -31,8 +31,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt}, {"key_quats", &kq},
                                    {"sample_times", &st}, {"turns", &turns}, {"progress", &progress}})
         fuzz::show(name, *v);
-    fuzz::show("method scheme knots order simd cyclic",
-               {double(o.method), double(o.scheme), double(o.knots), double(o.order), double(o.simd), double(cyclic)});
+    fuzz::show("method scheme knots order simd tangents cyclic",
+               {double(o.method), double(o.scheme), double(o.knots), double(o.order), double(o.simd),
+                double(o.tangents), double(cyclic)});
     fuzz::show("kinds", std::vector<double>(kinds.begin(), kinds.end()));
     std::vector<double> out(4 * S);
     try {

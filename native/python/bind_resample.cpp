@@ -8,12 +8,13 @@ namespace rotblend::python {
 namespace {
 
 rotblend::Options options(const std::string& method, const std::string& scheme, const std::string& knots,
-                          const std::string& order) {
+                          const std::string& order, const std::string& tangents) {
     rotblend::Options o;
     o.method = rotblend::parse_method(method);
     o.scheme = rotblend::parse_scheme(scheme);
     o.knots = rotblend::parse_knots(knots);
     o.order = rotblend::euler::parse_order(order);
+    o.tangents = rotblend::parse_tangents(tangents);
     rotblend::check_options(o);
     return o;
 }
@@ -92,8 +93,9 @@ void read_intent(IntentArrays& ia, const py::object& turns, const py::object& ki
 py::array_t<double> resample(const py::handle& key_times, const py::handle& key_quats, const py::handle& sample_times,
                              const std::string& method, const std::string& scheme, const std::string& knots,
                              const std::string& order, const py::object& turns, const py::object& kinds,
-                             const py::object& progress, const py::object& cyclic, const py::object& velocities) {
-    const rotblend::Options o = options(method, scheme, knots, order);
+                             const py::object& progress, const py::object& cyclic, const py::object& velocities,
+                             const std::string& tangents) {
+    const rotblend::Options o = options(method, scheme, knots, order, tangents);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const auto K = static_cast<std::size_t>(kt.shape(0)), S = static_cast<std::size_t>(st.shape(0));
@@ -134,7 +136,8 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
                                   const std::string& knots, const py::object& order, unsigned threads,
                                   const py::object& turns, const py::object& kinds, const py::object& progress,
-                                  const py::object& cyclic, const py::object& velocities) {
+                                  const py::object& cyclic, const py::object& velocities,
+                                  const std::string& tangents) {
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
@@ -146,9 +149,9 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
     std::vector<rotblend::euler::Order> orders;
     rotblend::Options o;
     if (py::isinstance<py::str>(order)) {
-        o = options(method, scheme, knots, order.cast<std::string>());
+        o = options(method, scheme, knots, order.cast<std::string>(), tangents);
     } else {
-        o = options(method, scheme, knots, "XYZ");
+        o = options(method, scheme, knots, "XYZ", tangents);
         std::vector<std::string> names;
         try {
             names = order.cast<std::vector<std::string>>();
@@ -180,8 +183,8 @@ template <void (*Speeds)(const double*, const double*, std::size_t, const rotble
 py::array_t<double> key_speeds(const py::handle& key_times, const py::handle& key_quats, const std::string& method,
                                const std::string& scheme, const std::string& knots, const std::string& order,
                                const py::object& turns, const py::object& kinds, const py::object& cyclic,
-                               const py::object& velocities) {
-    const rotblend::Options o = options(method, scheme, knots, order);
+                               const py::object& velocities, const std::string& tangents) {
+    const rotblend::Options o = options(method, scheme, knots, order, tangents);
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     IntentArrays ia;
     read_intent(ia, turns, kinds, py::none(), cyclic, std::max<py::ssize_t>(kt.shape(0) - 1, 0), 0, 1, velocities);
@@ -197,13 +200,17 @@ void bind_resample(py::module_& m) {
           py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
           py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
           py::arg("progress") = py::none(), py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(),
+          py::arg("tangents") = "scheme",
           R"(Rotations between keys, blended properly.
 
 key_times (K,) strictly increasing frames; key_quats (K, 4) (w, x, y, z), any non-zero norm and sign;
 sample_times (S,) any frames (outside the keys the end rotation is held).
 method: what is blended (quaternion, expmap, euler, matrix, geodesic); scheme: how (linear,
 catmull_rom, bspline, squad - geodesic only); knots: uniform (each segment on [0, 1]) or time (the key
-times); order: the Euler order for method euler.
+times); order: the Euler order for method euler; tangents: scheme (the scheme's own) or clamped
+(geodesic catmull_rom and squad take at each key the tangent nearest their own whose Bezier handles
+reach neither past the neighbouring keys nor far off their segments, as Blender's Auto Clamped
+handles keep to their neighbours: a slow segment beside a fast one does not loop; still C1).
 What the animator meant, each optional: turns (K-1, 3) rotation vectors, key k to key k+1, of any
 angle (default: the short way); kinds (K-1,) 'curve', 'linear' or 'constant' (or codes 0, 1, 2;
 default curve; equal keys with no turn hold); progress (S,) the fraction of its segment each sample
@@ -219,14 +226,14 @@ Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous o
     m.def("scheme_speeds", &key_speeds<rotblend::scheme_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
-          py::arg("velocities") = py::none(),
+          py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
           R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
 each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
 segment on that side.)");
     m.def("way_speeds", &key_speeds<rotblend::way_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
-          py::arg("velocities") = py::none(),
+          py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
           R"(The mean angular speed of the scheme's curve along each curve segment (the angle its way turns
 through over the segment's time), on each side of each key as scheme_speeds: (K, 2) radians per frame,
 NaN where there is no curve segment on that side. resample travels a curve segment timed by progress by
@@ -236,6 +243,7 @@ its way, at this speed times the progress's rate.)");
           py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
           py::arg("threads") = 0, py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
           py::arg("progress") = py::none(), py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(),
+          py::arg("tangents") = "scheme",
           R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
 threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
 sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track; turns

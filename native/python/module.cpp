@@ -27,6 +27,7 @@ PYBIND11_MODULE(rotblend, m) {
     m.attr("METHODS") = names_tuple(rotblend::method_names);
     m.attr("SCHEMES") = names_tuple(rotblend::scheme_names);
     m.attr("KNOTS") = names_tuple(rotblend::knots_names);
+    m.attr("TANGENTS") = names_tuple(rotblend::tangents_names);
     m.attr("ORDERS") = names_tuple(rotblend::euler::order_names);
 
     namespace rp = rotblend::python;

@@ -21,6 +21,7 @@
 #include "rotblend/quaternion.hpp"
 #include "rotblend/weights.hpp"
 #include "arc_length.hpp"
+#include "clamped_tangent.hpp"
 #include "segment_cursor.hpp"
 
 #ifdef ROTBLEND_AVX2
@@ -476,20 +477,32 @@ constexpr double wrap_limit = 2.0 * so3::pi / 3.0;
 
 // At each key: the logs towards the next and previous key (L+, L-), the knot intervals before and
 // after (h0, h1), and the Catmull-Rom tangent on these knots, in quaternion-log units per knot unit:
-// v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1 (uniform knots: (L+ - L-)/2).
+// v = -L-/h0 - (L+ - L-)/(h0 + h1) + L+/h1 (uniform knots: (L+ - L-)/2). clamped: v was moved.
 struct KeyTangent {
     Vec3 lp, lm, v;
     double h0, h1;
+    bool clamped = false;
 };
 
-std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys) {
+// With Tangents::clamped, each v the nearest tangent whose handles stay on their segments
+// (detail::clamped_tangent). Only the segments that are the track's count (not a phantom's past a
+// natural, still or velocity end), and a velocity end keeps the tangent asked for.
+std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys, Tangents tangents) {
+    const long K = static_cast<long>(keys.K);
     std::vector<KeyTangent> out(keys.K);
-    for (long k = 0; k < static_cast<long>(keys.K); ++k) {
+    const auto across = [](End e) { return e == End::neighbour || e == End::wrap; };
+    for (long k = 0; k < K; ++k) {
         KeyTangent& t = out[k];
         t.lp = keys.w(k);
         t.lm = -keys.w(k - 1);
         t.h0 = keys.knot(k) - keys.knot(k - 1), t.h1 = keys.knot(k + 1) - keys.knot(k);
         t.v = -t.lm / t.h0 - (t.lp - t.lm) / (t.h0 + t.h1) + t.lp / t.h1;
+        if (tangents != Tangents::clamped) continue;
+        if ((k == 0 && keys.start_end == End::velocity) || (k == K - 1 && keys.end_end == End::velocity)) continue;
+        const bool before = k > 0 || across(keys.start_end), after = k < K - 1 || across(keys.end_end);
+        const Vec3 v = detail::clamped_tangent(t.v, before ? std::optional<Vec3>(t.lm) : std::nullopt, t.h0,
+                                               after ? std::optional<Vec3>(t.lp) : std::nullopt, t.h1);
+        if (v != t.v) t.v = v, t.clamped = true;
     }
     return out;
 }
@@ -501,10 +514,11 @@ std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys) {
 // where that would carry a point more than wrap_limit around the sphere (very uneven or very large
 // keys), two points can pass through antipodal and the arc between them jump sides. Such a segment is
 // evaluated as the spherical Bezier (De Casteljau of slerps) with the same end tangents, the
-// pyramid's own at the keys, so the curve stays C1.
+// pyramid's own at the keys, so the curve stays C1. So is each segment next to a key whose tangent
+// is clamped (Tangents::clamped), with that tangent there.
 class Pyramid {
 public:
-    Pyramid(const Keys& keys, const std::vector<Arc>& arc) : keys_(keys), arc_(arc) {
+    Pyramid(const Keys& keys, const std::vector<Arc>& arc, Tangents tangents) : keys_(keys), arc_(arc) {
         const long K = static_cast<long>(keys.K);
         use_bezier_.assign(keys.K - 1, 0);
         bool any = false;
@@ -516,8 +530,14 @@ public:
             use_bezier_[i] = beyond + arc[i + 1].angle > wrap_limit;
             any = any || use_bezier_[i];
         }
-        if (!any) return;  // the usual case: neither the tangents nor the Bezier arcs are needed
-        const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
+        // the usual case: neither the tangents nor the Bezier arcs are needed
+        if (!any && tangents == Tangents::scheme) return;
+        const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys, tangents);
+        for (long i = 0; i + 1 < K; ++i) {  // a clamped tangent is not the pyramid's: the Bezier takes it
+            use_bezier_[i] = use_bezier_[i] || tangent[i].clamped || tangent[i + 1].clamped;
+            any = any || use_bezier_[i];
+        }
+        if (!any) return;
         bezier_.resize(keys.K - 1);
         for (long i = 0; i + 1 < K; ++i) {
             if (!use_bezier_[i]) continue;
@@ -575,9 +595,9 @@ private:
 // tangent at each key: key k leaves towards s_out and arrives from s_in; with uniform knots both are
 // Shoemake's q exp(-(L+ + L-)/4). s_in, s_out carry their key's sign, so like the keys' arcs these need
 // no flip; and the outer slerp, between two moving points, must not flip (see Pyramid).
-std::vector<Arc> squad_inner_arcs(const Keys& keys) {
+std::vector<Arc> squad_inner_arcs(const Keys& keys, Tangents tangents) {
     const long K = static_cast<long>(keys.K);
-    const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys);
+    const std::vector<KeyTangent> tangent = catmull_rom_tangents(keys, tangents);
     std::vector<Quat> s_in(keys.K), s_out(keys.K);
     for (long k = 0; k < K; ++k) {
         const KeyTangent& t = tangent[k];
@@ -602,7 +622,7 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
             return f([&](long i, double u, double) { return arc[i + 1](u); });
 
         case Scheme::catmull_rom: {
-            const Pyramid pyramid(keys, arc);
+            const Pyramid pyramid(keys, arc, o.tangents);
             return f(pyramid);
         }
 
@@ -640,7 +660,7 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
         }
 
         case Scheme::squad: {
-            const std::vector<Arc> inner = squad_inner_arcs(keys);
+            const std::vector<Arc> inner = squad_inner_arcs(keys, o.tangents);
             return f([&](long i, double u, double) {
                 return Arc(arc[i + 1](u), inner[i](u), false)(2.0 * u * (1.0 - u));
             });
@@ -723,11 +743,13 @@ bool resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
         for (long j = -1; j < static_cast<long>(keys.K); ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
         if (o.scheme == Scheme::catmull_rom) {
             // dense segments through Chebyshev series: only the pyramid costs more per sample than they do
-            sample_avx2(keys, Pyramid(keys, arc).segments(), st, S, out, detail::pyramid8_avx2, o.dense_series);
+            sample_avx2(keys, Pyramid(keys, arc, o.tangents).segments(), st, S, out, detail::pyramid8_avx2,
+                        o.dense_series);
             return true;
         }
         // a slerp on the arc of each segment at the sample's fraction of it, and for squad the inner arc
-        const std::vector<Arc> inner = o.scheme == Scheme::squad ? squad_inner_arcs(keys) : std::vector<Arc>();
+        const std::vector<Arc> inner =
+            o.scheme == Scheme::squad ? squad_inner_arcs(keys, o.tangents) : std::vector<Arc>();
         std::vector<detail::PyramidSegment> seg(keys.K - 1);
         for (long i = 0; i + 1 < static_cast<long>(keys.K); ++i) {
             const double* kn = &keys.knot(i);
@@ -903,6 +925,7 @@ bool simd_available() {
 Method parse_method(std::string_view name) { return parse<Method>(name, method_names, "method"); }
 Scheme parse_scheme(std::string_view name) { return parse<Scheme>(name, scheme_names, "scheme"); }
 Knots parse_knots(std::string_view name) { return parse<Knots>(name, knots_names, "knots"); }
+Tangents parse_tangents(std::string_view name) { return parse<Tangents>(name, tangents_names, "tangents"); }
 
 void check_options(const Options& o) {
     if (o.scheme == Scheme::c2 && o.method != Method::geodesic)

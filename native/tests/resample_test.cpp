@@ -208,6 +208,55 @@ TEST(Resample, BadInputIsAnInputErrorNamingTheIndex) {
     EXPECT_THROW(parse_method("slerp"), InputError);
     EXPECT_THROW(parse_scheme("hermite"), InputError);
     EXPECT_THROW(parse_knots("chordal"), InputError);
+    EXPECT_THROW(parse_tangents("free"), InputError);
+}
+
+// The angle the curve turns through over [a, b], read at n intervals.
+double way(const Track& tr, double a, double b, const Options& o, int n = 4000) {
+    std::vector<double> st;
+    for (int m = 0; m <= n; ++m) st.push_back(a + (b - a) * m / n);
+    const std::vector<Quat> q = run(tr, st, o);
+    double sum = 0;
+    for (std::size_t s = 1; s < q.size(); ++s) sum += test::rotation_angle(q[s - 1], q[s]);
+    return sum;
+}
+
+// A fast segment (150 degrees in 3 frames) and then a slow one (40 degrees in 26): the scheme's own
+// tangent at the key between them carries the fast motion into the slow segment, which loops out and
+// back; clamped, no handle turns past the next key, so the slow segment turns little more than its
+// keys are apart, and the curve still passes every key, C1. Elsewhere clamping changes nothing.
+TEST(Resample, ClampedTangentsKeepASlowSegmentFromLooping) {
+    Track tr;
+    tr.times = {1, 4, 30, 40};
+    const Quat q0 = quat::identity(), q1 = quat::mul(q0, quat::exp(so3::Vec3(0, 0, 0.5 * 2.618)));
+    const Quat q2 = quat::mul(q1, quat::exp(so3::Vec3(0.5 * 0.698, 0, 0)));
+    const Quat q3 = quat::mul(q2, quat::exp(so3::Vec3(0, 0.5, 0)));
+    for (const Quat& q : {q0, q1, q2, q3}) tr.quats.insert(tr.quats.end(), q.data(), q.data() + 4);
+    for (Scheme scheme : {Scheme::catmull_rom, Scheme::squad}) {
+        Options o{Method::geodesic, scheme, Knots::time, euler::Order::XYZ};
+        const double own = way(tr, 4, 30, o);
+        o.tangents = Tangents::clamped;
+        const double clamped = way(tr, 4, 30, o);
+        EXPECT_GT(own, 1.6 * 0.698) << name(o);
+        EXPECT_LT(clamped, 1.25 * 0.698) << name(o);
+        const std::vector<Quat> at_keys = run(tr, tr.times, o);
+        for (std::size_t k = 0; k < 4; ++k) EXPECT_LT(test::rotation_angle(at_keys[k], key(tr, k)), 1e-12) << name(o);
+        // C1 at the clamped key: the angular velocity just before it and just after it agree
+        const double h = 1e-5;
+        const std::vector<Quat> near = run(tr, {4 - 2 * h, 4 - h, 4, 4 + h, 4 + 2 * h}, o);
+        const so3::Vec3 into = quat::body_velocity(near[2], near[1], -h, near[0], -2 * h);
+        const so3::Vec3 out = quat::body_velocity(near[2], near[3], h, near[4], 2 * h);
+        EXPECT_LT((into - out).norm(), 1e-4 * out.norm()) << name(o);
+    }
+    std::mt19937_64 rng(5);
+    const Track gentle = random_track(rng, 12, 0.3, false);  // even keys, even turns: nothing to clamp
+    std::vector<double> st;
+    for (double t = gentle.times.front(); t < gentle.times.back(); t += 0.1) st.push_back(t);
+    Options o{Method::geodesic, Scheme::catmull_rom, Knots::time, euler::Order::XYZ};
+    const std::vector<Quat> own = run(gentle, st, o);
+    o.tangents = Tangents::clamped;
+    const std::vector<Quat> clamped = run(gentle, st, o);
+    for (std::size_t s = 0; s < st.size(); ++s) EXPECT_EQ(own[s], clamped[s]);
 }
 
 TEST(Resample, ManyTracksMatchOneByOne) {
@@ -294,8 +343,9 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
         // in any order, holds among the others (each sample's sign follows the one before in this order)
         if (n >= 3) std::shuffle(st.begin(), st.end(), rng);
         for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad})
-            for (Knots k : {Knots::uniform, Knots::time}) {
-                Options o{Method::geodesic, scheme, k, euler::Order::XYZ};
+            for (Knots k : {Knots::uniform, Knots::time})
+            for (Tangents tangents : {Tangents::scheme, Tangents::clamped}) {
+                Options o{Method::geodesic, scheme, k, euler::Order::XYZ, tangents};
                 const std::vector<Quat> fast = run(tr, st, o);
                 o.simd = false;
                 const std::vector<Quat> scalar = run(tr, st, o);

@@ -66,13 +66,16 @@ def test_linear_keys_bake_to_constant_speed_great_arcs_along_blenders_own_turns(
     assert all(h.rotation_mode in MODES for _, h in holders)
 
 
-@pytest.mark.parametrize("method,scheme,knots", [("geodesic", "catmull_rom", "time"), ("geodesic", "bspline", "time"),
-                                                 ("geodesic", "squad", "uniform"), ("quaternion", "catmull_rom", "time"),
-                                                 ("expmap", "linear", "time"), ("euler", "catmull_rom", "uniform"),
-                                                 ("matrix", "bspline", "time"), ("geodesic", "c2", "time"),
-                                                 ("geodesic", "c2", "uniform")])
-def test_bake_matches_rotblend_resample(native, method, scheme, knots):
-    # BEZIER keys with the scheme's own timing: the bake is rotblend.resample along Blender's turns
+@pytest.mark.parametrize("method,scheme,knots,tangents", [
+    ("geodesic", "catmull_rom", "time", "clamped"), ("geodesic", "catmull_rom", "time", "scheme"),
+    ("geodesic", "bspline", "time", "clamped"), ("geodesic", "squad", "uniform", "clamped"),
+    ("geodesic", "squad", "uniform", "scheme"), ("quaternion", "catmull_rom", "time", "clamped"),
+    ("expmap", "linear", "time", "clamped"), ("euler", "catmull_rom", "uniform", "clamped"),
+    ("matrix", "bspline", "time", "clamped"), ("geodesic", "c2", "time", "clamped"),
+    ("geodesic", "c2", "uniform", "clamped")])
+def test_bake_matches_rotblend_resample(native, method, scheme, knots, tangents):
+    # BEZIER keys with the scheme's own timing: the bake is rotblend.resample along Blender's turns, with
+    # the bake's tangents (clamped unless asked)
     holders = all_targets()
     for ob in {o for o, _ in holders}:
         for fc in channels.of(ob):
@@ -80,7 +83,9 @@ def test_bake_matches_rotblend_resample(native, method, scheme, knots):
                 kp.interpolation = "BEZIER"
     keys = shown(holders, FRAMES)
     turns = oracle_turns(holders)
-    assert bpy.ops.rotblend.bake(method=method, scheme=scheme, knots=knots, timing="scheme", step=0.5) == {"FINISHED"}
+    given = {} if tangents == "clamped" else {"tangents": tangents}
+    assert bpy.ops.rotblend.bake(method=method, scheme=scheme, knots=knots, timing="scheme", step=0.5,
+                                 **given) == {"FINISHED"}
     frames = np.arange(FRAMES[0], FRAMES[-1] + 0.25, 0.5)
     baked = shown(holders, frames)
     for n, (_, h) in enumerate(holders):
@@ -88,7 +93,7 @@ def test_bake_matches_rotblend_resample(native, method, scheme, knots):
         # method euler blends in the target's own order where it has one (the default)
         order = h.rotation_mode if h.rotation_mode in scenes.EULER_MODES else "XYZ"
         want = native.resample(FRAMES, kq, frames, method=method, scheme=scheme, knots=knots, order=order,
-                               turns=turns[n])
+                               turns=turns[n], tangents=tangents)
         if method == "euler" and h.rotation_mode not in scenes.EULER_MODES:
             continue  # keys read from quaternion/axis-angle curves; Blender shows the same rotations (checked above)
         worst = max(angle(got, Quaternion(w)) for got, w in zip(baked[id(h)], want))

@@ -270,7 +270,7 @@ def test_multi_axis_bezier_segments_take_the_schemes_path_at_blenders_timing(nat
         lo, hi = f[i], f[i + 1]
         for _ in range(6):  # a finer and finer grid around the nearest point
             grid = np.linspace(lo, hi, 41)
-            d = [angle(g, c) for c in native.resample(f, keys, grid, scheme=scheme)]
+            d = [angle(g, c) for c in native.resample(f, keys, grid, scheme=scheme, tangents="clamped")]
             n = int(np.argmin(d))
             lo, hi = grid[max(n - 1, 0)], grid[min(n + 1, 40)]
         assert min(d) < 1e-5, (i, min(d))
@@ -393,3 +393,32 @@ def test_a_mended_long_way_meets_its_neighbours_in_motion_too():
     t = np.arange(10.0, 20.0, 0.25)
     steps = [angle(a, b) for a, b in zip(*(scenes.playback([ob], x)[0] for x in (t, t + 0.25)))]
     assert sum(steps) < 1.01 * angle(tuple(q[1]), tuple(q[2]))  # the short way, no detour
+
+
+
+def way_and_acceleration(quats, dt):
+    """The angle a played curve turns through (degrees), and its largest angular acceleration (degrees
+    per frame^2: the change of speed from one sample interval, dt long, to the next)."""
+    r = Rotation.from_quat(np.asarray(quats)[:, [1, 2, 3, 0]])
+    speed = np.degrees((r[:-1].inv() * r[1:]).magnitude()) / dt
+    return speed.sum() * dt, np.abs(np.diff(speed)).max() / dt
+
+
+@pytest.mark.parametrize("mode", ("QUATERNION", "XYZ"))
+def test_a_slow_segment_after_a_fast_one_takes_no_loop(mode):
+    # large keys, 149 degrees in 4 frames, then 69 degrees in 17: the scheme's own Catmull-Rom tangent at
+    # the key between them carries the fast motion into the slow segment, which loops out and back
+    # (182 degrees of way); clamped, it turns about as far as Blender's path does, and no more sharply
+    frames, quats = scenes.key_rotations()
+    ob = scenes.keyed_object("large", mode, frames, quats, interpolation="BEZIER", location=False)
+    dt = 1 / 16
+    inside = np.arange(frames[2], frames[3] + 1e-9, dt)[1:-1]  # the slow segment, its keys' corners apart
+    blender_way, blender_acceleration = way_and_acceleration(scenes.playback([ob], inside)[0], dt)
+    scenes.select_only(ob)
+    ways = {}
+    for tangents in ("scheme", "clamped"):  # the second bake bakes the source again (its copy replaced)
+        assert bpy.ops.rotblend.bake(tangents=tangents) == {"FINISHED"}
+        ways[tangents], acceleration = way_and_acceleration(scenes.playback([ob], inside)[0], dt)
+    assert ways["scheme"] > 2.3 * blender_way
+    assert ways["clamped"] < 1.15 * blender_way
+    assert acceleration < blender_acceleration

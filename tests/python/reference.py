@@ -138,8 +138,9 @@ def sphere_slerp(a, b, u):
     return (np.sin((1 - u) * omega) * a + np.sin(u * omega) * b) / np.sin(omega)
 
 
-def resample(times, quats, sample_times, method, scheme, knots, order="XYZ"):
+def resample(times, quats, sample_times, method, scheme, knots, order="XYZ", tangents="scheme"):
     tr = Track(times, quats, scheme, knots)
+    tr.tangents = tangents
     if len(tr.t) == 1:
         return tr.sample(sample_times, None)
     if method == "quaternion":
@@ -168,15 +169,40 @@ def resample(times, quats, sample_times, method, scheme, knots, order="XYZ"):
 
 def catmull_rom_tangents(tr, r):
     """Per key, the non-uniform Catmull-Rom tangent (rotation vector per knot unit) from the logs towards
-    the neighbouring keys (r holds the keys with phantoms, r[k + 1] is key k)."""
+    the neighbouring keys (r holds the keys with phantoms, r[k + 1] is key k); with tr.tangents
+    'clamped', the nearest tangent whose handles lie in their balls (clamped_tangent)."""
     K = len(tr.t)
     knot = tr.kv[2: 3 + K + 1]  # knots of keys -1 .. K
     out = []
+    tr.clamped = np.zeros(K, bool)
     for k in range(K):
         lp, lm = relative_rotvec(r[k + 1], r[k + 2]), relative_rotvec(r[k + 1], r[k])
         h0, h1 = knot[k + 1] - knot[k], knot[k + 2] - knot[k + 1]
-        out.append(-lm / h0 - (lp - lm) / (h0 + h1) + lp / h1)
+        v = -lm / h0 - (lp - lm) / (h0 + h1) + lp / h1
+        if getattr(tr, "tangents", "scheme") == "clamped":
+            # a plain resample's end keys have a phantom on one side, which does not count
+            sides = ([] if k == 0 else [(-lm, h0)]) + ([] if k == K - 1 else [(lp, h1)])
+            clamped = clamped_tangent(v, sides)
+            tr.clamped[k] = not np.allclose(clamped, v, rtol=0, atol=1e-12)
+            v = clamped if tr.clamped[k] else v
+        out.append(v)
     return out
+
+
+def clamped_tangent(v, sides):
+    """The tangent nearest v whose handle v h / 3 lies, for each side (chord, h), in the ball whose
+    diameter runs from the key to the chord's end (the handle of the segment before goes back along
+    -v: its side is given as -chord). Found by scipy's SLSQP, not by rotblend's closed form."""
+    from scipy.optimize import minimize
+    balls = [(3 * c / (2 * h), 3 * np.linalg.norm(c) / (2 * h)) for c, h in sides]  # center, radius
+    if all(np.linalg.norm(v - c) <= rad * (1 + 1e-12) for c, rad in balls):
+        return v
+    cons = [{"type": "ineq", "fun": lambda x, c=c, rad=rad: rad * rad - (x - c) @ (x - c),
+             "jac": lambda x, c=c: -2 * (x - c)} for c, rad in balls]
+    best = min((minimize(lambda x: (x - v) @ (x - v), x0, jac=lambda x: 2 * (x - v), constraints=cons,
+                         method="SLSQP", options={"ftol": 1e-16, "maxiter": 500}).x
+                for x0 in [c for c, _ in balls]), key=lambda x: (x - v) @ (x - v))
+    return best
 
 
 def geodesic(tr):
@@ -199,7 +225,7 @@ def geodesic(tr):
         def inside(i, u, tau, kn):
             t0, t1, t2, t3 = kn[1:5]
             beyond = max(((t2 - t0) / (t1 - t0) - 1) * omega[i], (t2 - t1) / (t3 - t2) * omega[i + 2])
-            if beyond + omega[i + 1] > 2 * np.pi / 3:
+            if beyond + omega[i + 1] > 2 * np.pi / 3 or tr.clamped[i] or tr.clamped[i + 1]:
                 # wraps too far for the pyramid: the spherical Bezier with the same end tangents
                 h = t2 - t1
                 b = [q[i + 1], moved(q[i + 1], v[i] * h / 3), moved(q[i + 2], -v[i + 1] * h / 3), q[i + 2]]

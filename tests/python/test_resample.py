@@ -296,3 +296,22 @@ def test_dense_segments_and_large_tangents_match_the_reference(scheme, spread):
         want = reference.resample(times, q, s, "geodesic", scheme, knots)
         assert angle_between(got, want).max() < 1e-12, knots
         assert np.abs(np.linalg.norm(got, axis=1) - 1).max() < 1e-14
+
+
+@pytest.mark.parametrize("scheme", ["catmull_rom", "squad"])
+@pytest.mark.parametrize("knots", rotblend.KNOTS)
+def test_clamped_tangents_match_the_reference(scheme, knots):
+    # uneven keys, fast and slow segments side by side: many tangents reach past their balls, and the
+    # reference finds each one's nearest in both balls by a general constrained minimiser
+    rng = np.random.default_rng(7)
+    times = np.cumsum(np.r_[1.0, rng.choice([0.5, 1.0, 8.0], 11)])
+    q = to_wxyz(Rotation.from_rotvec(np.cumsum(rng.normal(size=(12, 3)) * 0.9, axis=0)))
+    s = np.linspace(times[0], times[-1], 2001)
+    got = rotblend.resample(times, q, s, scheme=scheme, knots=knots, tangents="clamped")
+    want = reference.resample(times, q, s, "geodesic", scheme, knots, tangents="clamped")
+    assert angle_between(got, want).max() < 1e-8
+    own = rotblend.resample(times, q, s, scheme=scheme, knots=knots)
+    assert angle_between(got, own).max() > 0.05  # the clamp moved the curve: the check above is not vacuous
+    assert rotblend.TANGENTS == ("scheme", "clamped")
+    with pytest.raises(ValueError, match="tangents"):
+        rotblend.resample(times, q, s, tangents="free")

@@ -27,10 +27,13 @@ namespace rotblend {
 enum class Method { quaternion, expmap, euler, matrix, geodesic };
 enum class Scheme { linear, catmull_rom, bspline, squad, c2 };
 enum class Knots { uniform, time };
+// A key's tangent in geodesic catmull_rom and squad: the scheme's own, or clamped (see Options).
+enum class Tangents { scheme, clamped };
 
 inline constexpr std::array<std::string_view, 5> method_names = {"quaternion", "expmap", "euler", "matrix", "geodesic"};
 inline constexpr std::array<std::string_view, 5> scheme_names = {"linear", "catmull_rom", "bspline", "squad", "c2"};
 inline constexpr std::array<std::string_view, 2> knots_names = {"uniform", "time"};
+inline constexpr std::array<std::string_view, 2> tangents_names = {"scheme", "clamped"};
 
 // How a key segment is travelled: by the scheme; at constant speed on the great arc of its turn; or
 // not at all (the first key held until the next).
@@ -66,12 +69,27 @@ struct Intent {
 Method parse_method(std::string_view name);
 Scheme parse_scheme(std::string_view name);
 Knots parse_knots(std::string_view name);
+Tangents parse_tangents(std::string_view name);
+
+// A clamped tangent's Bezier handles (a third of the segment's knot interval along the tangent,
+// forward for the next segment, back for the one before) lie in the balls whose diameters run from
+// the key along each segment's chord, this share of the way to the neighbouring key: 1, so no handle
+// reaches past its neighbour, nor far sideways. Blender's Auto Clamped handles keep a channel's handle
+// within its neighbours' values the same way; along the chord it is Fritsch and Carlson's bound for a
+// monotone cubic (a tangent at most 3 times the secant).
+inline constexpr double clamped_handle = 1.0;
 
 struct Options {
     Method method = Method::geodesic;
     Scheme scheme = Scheme::catmull_rom;
     Knots knots = Knots::time;
     euler::Order order = euler::Order::XYZ;  // for method euler
+    // clamped: geodesic catmull_rom and squad take at each key the tangent nearest the scheme's own
+    // whose handles lie in their balls (clamped_handle), so that a slow segment next to a fast one
+    // does not loop out and back (at a reversal, the chords on both sides the same way, it vanishes);
+    // the key keeps one tangent, so the curve stays C1, and a velocity a run is asked to start or end
+    // with (Intent) is kept as asked. The other schemes and methods have no tangents to clamp.
+    Tangents tangents = Tangents::scheme;
     bool simd = true;  // vector kernels where the processor has them (off: the scalar path, for tests)
     // with simd, geodesic catmull_rom's segments of 256 samples or more through a Chebyshev series of
     // the kernel's curve, within 2e-15 of it (off: every sample through the kernel, for tests)
