@@ -87,12 +87,24 @@ def changed_keys(plan):
     return at_key
 
 
+def keyed_corners(plan):
+    """(K,) the keys between two LINEAR segments: a corner the animator keyed. There the rebake turns
+    from one great arc to the next at constant speed, the scheme timed by itself; Blender's corner is
+    smaller only because nlerp and linear Euler channels slow down next to the key (the speed swing a
+    bake mends), so it is no bar for the rebake's."""
+    linear = segments.kind_is(plan.kind_bits, "linear")
+    keyed = np.zeros(len(plan.key_frames), bool)
+    keyed[1:-1] = linear[:-1] & linear[1:]
+    return keyed
+
+
 def rougher(plan, m):
     """Where the rebake plays rougher than Blender where it changes Blender's playback: the key frames
     whose corner (the turn of the angular velocity across the key, over intervals 1/16 frame long) is
-    sharper, and the segments (their first key frame) whose largest acceleration is larger."""
+    sharper, but for keyed corners (keyed_corners), and the segments (their first key frame) whose
+    largest acceleration is larger."""
     changed = ~np.asarray(plan.as_blender, bool)
-    at_key = changed_keys(plan)
+    at_key = changed_keys(plan) & ~keyed_corners(plan)
     factor, margin = ROUGHER
     with np.errstate(invalid="ignore"):
         corner = at_key & (np.asarray(m["corners_rebaked"]) > factor * np.asarray(m["corners_blender"]) + margin)

@@ -198,3 +198,34 @@ def test_a_series_filled_with_one_value_lists_as_tolist_does():
               np.array(["linear"] * 3), np.array(["linear", "curve"]), np.zeros(0), np.array([None, 1.0], dtype=object)):
         got = _as_list(v)
         assert json.dumps(got) == json.dumps(v.tolist()) and [type(x) for x in got] == [type(x) for x in v.tolist()]
+
+
+def test_a_corner_the_animator_keyed_linear_is_no_roughness():
+    # LINEAR quaternion keys about 70 degrees apart: the rebake turns from one great arc to the next at
+    # constant speed, a sharper corner than Blender's nlerp, which slows next to each key (the speed
+    # swing a bake mends); BEZIER keys have no corner to keep, and a sharper one there is rougher
+    from rotblend_addon import native
+    from rotblend_addon.blender import compare, plan, targets
+    from rotblend_addon.core.options import BakeOptions
+    q = [Quaternion((0, 0, 1), math.radians(a)) @ Quaternion((1, 0, 0), math.radians(b))
+         for a, b in ((0, 0), (70, 20), (140, -10), (210, 30))]
+    for n in range(1, 4):  # the short way between keys: no long way for Blender to spin
+        q[n] = q[n] if q[n].dot(q[n - 1]) >= 0 else -q[n]
+    frames = [1.0, 11.0, 21.0, 31.0]
+    scenes.keyed_object("linear", "QUATERNION", frames, q, interpolation="LINEAR", location=False)
+    scenes.keyed_object("bezier", "QUATERNION", frames, q, interpolation="BEZIER", location=False)
+    rb, options = native.load(), BakeOptions()
+    plans = plan.prepare(rb, targets.from_names(["linear", "bezier"]), options, {"skipped": [], "actions": {}})
+    _, pending = compare.analyse(rb, plans, options)
+    for p, m in zip(plans, pending.result()):
+        name = p.target.as_dict()["object"]
+        inner = np.asarray(m["corners_rebaked"])[1:-1], np.asarray(m["corners_blender"])[1:-1]
+        if name == "linear":
+            factor, margin = compare.ROUGHER
+            assert (inner[0] > factor * inner[1] + margin).all()  # sharper than Blender's, and keyed
+            assert compare.keyed_corners(p).tolist() == [False, True, True, False]
+            assert compare.rougher(p, m)[0] == []
+        else:
+            assert not compare.keyed_corners(p).any()
+            sharper = dict(m, corners_rebaked=np.asarray(m["corners_rebaked"]) * 0 + 2 * inner[1].max() + 1)
+            assert compare.rougher(p, sharper)[0] == frames  # every key, the ends too (0 at each for Blender)
