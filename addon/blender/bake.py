@@ -1,111 +1,21 @@
-"""The bake: plan every target (plan.py), resample all of them in one native call, take their outputs
-(output.py), fit and write the keys, and measure what Blender plays of them. Nothing is changed until
+"""The bake: plan every target (plan.py), resample all of them in one native call (rebake.py, through
+compare.analyse, which measures them meanwhile), take their outputs (output.py), fit (fit.py) and
+write the keys, and measure what Blender plays of them. Nothing is changed until
 every target that is baked has passed its checks; a target refused is refused alone."""
-import concurrent.futures
 import math
-import os
-from dataclasses import dataclass
 
 import numpy as np
 
 from ..core import report as report_mod
 from ..core import segments, steps
 from ..core.checks import Refusal
-from . import earlier, extrapolation, fcurves, read, switch, write
+from . import compare, earlier, extrapolation, fcurves, fit, read, switch, write
 from .output import in_place_refusals, output_actions, output_of, owner_groups, writers
 from .plan import nothing_baked, prepare_steps, refuse
 
 
-def written_samples(plan, output):
-    """The samples of the plan's range that its Output is written at, with their values, the holds
-    before jumps (write.with_holds) and which are points between the samples (Plan.fine)."""
-    a, b = plan.span
-    frames = plan.key_frames[a:b + 1]
-    inside = (plan.samples >= frames[0]) & (plan.samples <= frames[-1])
-    if inside.all():  # views, not copies: a large rig holds these until it is written
-        inside = slice(None)
-    samples, values, held = write.with_holds(plan.samples[inside], output.values[inside], output.continued[inside],
-                                             frames, output.modes[a:b])
-    fine = np.zeros(len(samples), bool)
-    if plan.fine is not None:
-        fine[~held] = plan.fine[inside]
-    return samples, values, held, fine
-
-
-
-@dataclass
-class Fitted:
-    """The keys a plan's Output is written with where it writes samples (fit_of)."""
-    keys: dict  # write.fitted_keys' form: the fit's with a tolerance, else a key every step (write.hermite_keys)
-    angle: float  # radians: the largest angle at a point between the rebake and the keys' playback
-    frame: float  # where it is (a key every step; None for a fit)
-    every: dict = None  # with a tolerance: the keys of a key every step, in the same form
-
-
-
-def fit_of(native, plan, output, options, sampled=None):
-    """The Fitted keys of the plan's Output (over the written samples: `sampled`, or written_samples):
-    with a tolerance, the fit's (write.fitted_keys), else a key every step that plays the rebake
-    between them too (write.hermite_keys). None where nothing is written, or, without a tolerance, no
-    segment from its samples."""
-    a, b = plan.span
-    if not output.channels or not (options.tolerance > 0 or (output.modes[a:b] == segments.SAMPLES).any()):
-        return None
-    samples, values, held, fine = sampled or written_samples(plan, output)
-    frames = plan.key_frames[a:b + 1]
-    linear = ((plan.kinds == segments.LINE) & ~plan.as_blender)[a:b]
-    every, angle, frame = write.hermite_keys(native, samples, values, output.modes[a:b], linear, frames, output.mode,
-                                             fine, held, math.radians(write.SUBFRAME_BOUND) * 0.9)
-    if not options.tolerance > 0:
-        return Fitted(every, angle, frame)
-    # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision. The fit may key
-    # what a key every step keys (the points between samples it needed where the curve turns fast)
-    fit, fit_angle = write.fitted_keys(native, samples, values, output.modes[a:b], frames, output.mode,
-                                       math.radians(options.tolerance) * (1 - 1e-3), options.step, held,
-                                       fine & ~every["key"])
-    return Fitted(fit, fit_angle, None, every)
-
-
-
-def samples_and_fits(native, plans, outputs, options, which=None):
-    """Per plan (where `which` is true, default all; None elsewhere): (written_samples, fit_of) of its
-    Output. The fits of a bake with a tolerance run on all cores at once: Python threads, each mostly
-    inside rotblend.fit_keys, which releases the GIL (numpy and native work alone, nothing of bpy)."""
-    return steps.drain(fit_steps(native, plans, outputs, options, which))
-
-
-
-def fit_steps(native, plans, outputs, options, which=None):
-    """samples_and_fits, as steps (core.steps): ("fitting", plans done, plans) as each is done."""
-    which = [True] * len(plans) if which is None else which
-
-    def job(plan, output):
-        sampled = written_samples(plan, output)
-        return sampled, fit_of(native, plan, output, options, sampled)
-
-    jobs = [n for n, w in enumerate(which) if w]
-    out = [None] * len(plans)
-    threads = min(len(jobs), os.cpu_count() or 1) if options.tolerance > 0 else 1
-    if threads > 1:
-        with concurrent.futures.ThreadPoolExecutor(threads) as pool:
-            futures = {pool.submit(job, plans[n], outputs[n]): n for n in jobs}
-            try:
-                for done, f in enumerate(concurrent.futures.as_completed(futures)):
-                    out[futures[f]] = f.result()
-                    yield "fitting", done + 1, len(jobs)
-            finally:  # stopped between steps: the fits not begun are dropped
-                for f in futures:
-                    f.cancel()
-    else:
-        for done, n in enumerate(jobs):
-            out[n] = job(plans[n], outputs[n])
-            yield "fitting", done + 1, len(jobs)
-    return out
-
-
-
 def write_plan(native, plan, action, output, options, prepared):
-    """Writes the plan's Output into action, with its samples and fit `prepared` (samples_and_fits);
+    """Writes the plan's Output into action, with its samples and fit `prepared` (fit.samples_and_fits);
     returns (F-curve points written, modifiers baked away, the report's `fit` for the target with a
     tolerance (keys, keys with a key every step, the largest angle measured), else None; the jumps
     between angle sets held, write.with_holds; the report's `subframe` (played), else None)."""
@@ -181,36 +91,6 @@ def played_back(native, plan, action, output, samples, values, fine):
 
 
 
-def _offsets(arrays):
-    return np.cumsum([0] + [len(a) for a in arrays])
-
-
-
-def resample(native, plans, options):
-    """One native call for all plans: the rebaked rotations at each plan's samples, a list of (S, 4)
-    arrays. Where Blender already plays a segment right, what it holds is Blender's own playback."""
-    offsets = _offsets([p.samples for p in plans])
-    q = native.resample_many(
-        _offsets([p.key_frames for p in plans]), np.concatenate([p.key_frames for p in plans]),
-        np.vstack([p.key_quats for p in plans]), offsets, np.concatenate([p.samples for p in plans]),
-        method=options.method, scheme=options.scheme, knots=options.knots, tangents=options.tangents,
-        order=[p.order for p in plans],
-        turns=np.vstack([p.turns for p in plans]), kinds=np.concatenate([p.kinds for p in plans]),
-        progress=np.concatenate([p.progress for p in plans]), cyclic=[p.cyclic for p in plans],
-        velocities=None if all(p.velocities is None for p in plans) else np.vstack(
-            [p.velocities if p.velocities is not None else np.full((len(p.key_frames), 3), np.nan) for p in plans]))
-    out = []
-    for n, p in enumerate(plans):
-        r = q[offsets[n]: offsets[n + 1]]
-        seg = segments.segment_of(p.key_frames, p.samples)
-        blender = (seg >= 0) & (seg < len(p.key_frames) - 1)
-        blender[blender] = p.as_blender[seg[blender]]
-        r[blender] = p.blender_quats[blender] / np.linalg.norm(p.blender_quats[blender], axis=1, keepdims=True)
-        out.append(r)
-    return out
-
-
-
 def bake(native, targets, options, progress=None, truth=None):
     """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
     progress(phase, done, total) is called after each step (bake_steps). truth: compare.key_rotations
@@ -223,8 +103,6 @@ def bake_steps(native, targets, options, truth=None):
     """bake, as steps (core.steps): ("reading", ...) per target planned, ("resampling", 1, 1), ("fitting",
     ...) per target fitted, then ("writing", 1, 1) once all is written. Stopped before the writing (the
     generator closed), it has changed nothing; the writing is one step."""
-    from . import compare  # the bake's report carries the comparison's summary
-
     phases = report_mod.Phases()
     report = report_mod.new_report(options, native.__version__)
     plans = yield from prepare_steps(native, targets, options, report)
@@ -257,7 +135,7 @@ def bake_steps(native, targets, options, truth=None):
     # the fits on all cores, then the actions to write into (the first change), and the writing
     groups = owner_groups(plans, outputs)
     writes = writers(plans, groups)
-    prepared = yield from fit_steps(native, plans, outputs, options, writes)
+    prepared = yield from fit.fit_steps(native, plans, outputs, options, writes)
     into = output_actions(plans, groups, options.in_place, report)
     phases.done("outputs")
     entries = []  # per plan, what its line in the report says besides the comparison

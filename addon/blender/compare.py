@@ -8,7 +8,7 @@ from ..core import frames as frames_mod
 from ..core import report as report_mod
 from ..core import segments
 from ..core.checks import Refusal
-from . import bake, output, plan, read
+from . import fit, output, plan, read, rebake
 from .targets import EULER_MODES
 
 
@@ -17,7 +17,7 @@ def analyse(native, plans, options, all_cores=False):
     Blender's curves, started (rotblend.compare_many: checked now, measured on a thread of its own
     while the caller goes on, on one core or, all_cores, on all; its result() is each plan's
     rotblend.compare dict)."""
-    rebaked = bake.resample(native, plans, options)
+    rebaked = rebake.resample(native, plans, options)
     return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)], all_cores)
 
 
@@ -237,7 +237,7 @@ def fit_entries(native, plans, rebaked, options):
             outputs.append(output.output_of(native, p, q, options))
         except Refusal as e:
             outputs.append(str(e))
-    fitted = bake.samples_and_fits(native, plans, outputs, options, [not isinstance(o, str) for o in outputs])
+    fitted = fit.samples_and_fits(native, plans, outputs, options, [not isinstance(o, str) for o in outputs])
     return [{"refused": o} if isinstance(o, str) else _fit_entry(*f) for o, f in zip(outputs, fitted)]
 
 
@@ -259,11 +259,11 @@ def compare(native, targets, options, truth=None):
     rebaked, pending = analyse(native, plans, options, all_cores=options.tolerance == 0)  # waited for at once
     phases.done("resample")
     fits = fit_entries(native, plans, rebaked, options) if options.tolerance > 0 else [None] * len(plans)
-    for p, q, m, fit in zip(plans, rebaked, pending.result(), fits):
+    for p, q, m, fitted in zip(plans, rebaked, pending.result(), fits):
         extra = {"ground_truth": against_truth(native, p, q, truth[p.target.name])} \
             if truth and p.target.name in truth else {}
-        if fit is not None:
-            extra["fit"] = fit
+        if fitted is not None:
+            extra["fit"] = fitted
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m),
                                        frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], **extra))
     on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]

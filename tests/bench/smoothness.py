@@ -21,7 +21,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "build", "addon")))
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
 from rotblend_addon import native  # noqa: E402
-from rotblend_addon.blender import bake, compare, importers, output, plan, targets, write  # noqa: E402
+from rotblend_addon.blender import bake, compare, fit, importers, output, plan, rebake, targets, write  # noqa: E402
 from rotblend_addon.core.options import BakeOptions  # noqa: E402
 import scenes  # noqa: E402
 
@@ -70,7 +70,7 @@ def row(name, build, extra, timing):
     worst = lambda k: max((x[k] or 0.0) for x in c)  # noqa: E731
     rougher = sum(len(x["rougher_corners_at"]) + len(x["rougher_acceleration_at"]) for x in c)
     plans = plan.prepare(rb, chosen, options, {"skipped": [], "actions": {}})
-    rebaked = bake.resample(rb, plans, options)
+    rebaked = rebake.resample(rb, plans, options)
     linear = [0, 0.0]
     hermite = [0, 0.0]
     for p, q in zip(plans, rebaked):
@@ -78,7 +78,7 @@ def row(name, build, extra, timing):
         a, b = p.span
         if not (out.modes[a:b] == write.SAMPLES).any():
             continue
-        samples, values, held, fine = bake.written_samples(p, out)
+        samples, values, held, fine = fit.written_samples(p, out)
         lin = ((p.kinds == 1) & ~p.as_blender)[a:b]
         pieces = write.pieces_of(samples, p.key_frames[a:b + 1], out.modes[a:b], np.ones_like(lin), held)
         for acc, kind in ((linear, pieces), (hermite, np.where(pieces == write.LINE, write.CUBIC, pieces))):

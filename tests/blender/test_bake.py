@@ -10,7 +10,7 @@ from mathutils import Quaternion
 
 import channels
 import scenes
-from rotblend_addon.blender import bake, plan, targets
+from rotblend_addon.blender import bake, plan, rebake, targets
 from rotblend_addon.core import report as report_mod
 from rotblend_addon.core import steps
 from rotblend_addon.core.options import BakeOptions
@@ -159,7 +159,7 @@ def test_between_its_samples_a_default_bake_plays_rotblends_curve(native):
             for kp in fc.keyframe_points:
                 kp.interpolation = "BEZIER"
     plans = plan.prepare(native, targets.from_names(), BakeOptions(), {"skipped": [], "actions": {}})
-    rebaked = bake.resample(native, plans, BakeOptions())
+    rebaked = rebake.resample(native, plans, BakeOptions())
     assert bpy.ops.rotblend.bake() == {"FINISHED"}
     report = {t["target"]: t for t in json.loads(bpy.data.texts["rotblend report.json"].as_string())["targets"]}
     assert len(plans) == len(holders) == len(report)

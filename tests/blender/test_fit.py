@@ -12,7 +12,7 @@ from mathutils import Euler, Quaternion
 
 import channels
 import scenes
-from rotblend_addon.blender import bake, importers, plan, targets
+from rotblend_addon.blender import bake, importers, plan, rebake, targets
 from rotblend_addon.core.options import BakeOptions
 
 DATA = os.path.join(os.path.dirname(__file__), "..", "data")
@@ -231,7 +231,7 @@ def test_the_benchmarks_hand_keyed_scene_bakes_to_two_and_a_half_times_its_key_f
 
 
 def test_fits_made_on_all_cores_at_once_are_each_targets_own(native):
-    # the fits of a bake's targets run on several threads at once (bake.samples_and_fits): each target
+    # the fits of a bake's targets run on several threads at once (fit.samples_and_fits): each target
     # gets, bit for bit, the keys of a bake of it alone, whose one fit runs on the caller's thread
     bpy.ops.wm.read_homefile(use_empty=True)
     obs = scenes.hand_keyed_scene()
@@ -362,7 +362,7 @@ def test_fox_plays_the_rebake_between_its_samples(native, tolerance):
     options = BakeOptions(tolerance=tolerance, all_actions=True)
     chosen = targets.from_names()
     plans = plan.prepare(native, chosen, options, {"skipped": [], "actions": {}})
-    rebaked = bake.resample(native, plans, options)
+    rebaked = rebake.resample(native, plans, options)
     bound = tolerance or 0.01
     report = bake.bake(native, chosen, options)
     entries = {(t["target"], t["original_action"]): t for t in report["targets"]}
