@@ -91,15 +91,16 @@ def densities(S, repeat):
         kinds = np.zeros(K - 1, np.int32)
         progress = np.full(S, np.nan)
         slerp, spline = Slerp(key_times, rots), RotationSpline(key_times, rots)
-        lin, slerp_t, lin_ratio = interleaved(lambda: rotblend.resample(key_times, key_quats, samples, scheme="linear"),
-                                              lambda: slerp(samples), repeat)
-        cr, spline_t, cr_ratio = interleaved(lambda: rotblend.resample(key_times, key_quats, samples), lambda: spline(samples),
-                                             repeat)
+        lin, _, lin_ratio = interleaved(lambda: rotblend.resample(key_times, key_quats, samples, scheme="linear"),
+                                        lambda: slerp(samples), repeat)
+        cr, _, cr_ratio = interleaved(lambda: rotblend.resample(key_times, key_quats, samples),
+                                      lambda: spline(samples), repeat)
         many = statistics.median(seconds(lambda: rotblend.resample_many(
             [0, K], key_times, key_quats, [0, S], samples, threads=1, turns=turns, kinds=kinds, progress=progress))
             for _ in range(repeat))
         per_sample[per] = (lin, cr, many, K)
-        print(f"{per:>17} {1e9 * lin / S:8.0f} {lin_ratio:8.1f}x {1e9 * cr / S:12.0f} {cr_ratio:17.1f}x {1e9 * many / S:14.0f}")
+        print(f"{per:>17} {1e9 * lin / S:8.0f} {lin_ratio:8.1f}x {1e9 * cr / S:12.0f} {cr_ratio:17.1f}x "
+              f"{1e9 * many / S:14.0f}")
     (l1, c1, m1, k1), (l2, c2, m2, k2) = per_sample[1], per_sample[2]
     setup = [(x1 - x2) / (k1 - k2) * 1e9 for x1, x2 in ((l1, l2), (c1, c2), (m1, m2))]
     print(f"a segment before its first sample: linear {setup[0]:.0f} ns, catmull_rom {setup[1]:.0f} ns, "
