@@ -74,7 +74,7 @@ def densities(S, repeat):
     """Per density (samples a segment, keys a frame apart, S samples in all): ns a sample of
     geodesic/linear and catmull_rom, each with its scipy peer's ratio, and of resample_many with the
     intent a bake passes (curve segments timed by their time fraction); then the cost of a segment
-    before its first sample, from the two sparsest densities (t = segments x setup + samples x each)."""
+    before its first sample, fitted over the densities (t = segments x setup + samples x each)."""
     print(f"\n{S:,} samples at each density, keys a frame apart, one thread (ns a sample; ratio: the peer's time "
           "over ours)")
     print(f"{'samples a segment':>17} {'linear':>8} {'vs Slerp':>9} {'catmull_rom':>12} {'vs RotationSpline':>18} "
@@ -101,8 +101,10 @@ def densities(S, repeat):
         per_sample[per] = (lin, cr, many, K)
         print(f"{per:>17} {1e9 * lin / S:8.0f} {lin_ratio:8.1f}x {1e9 * cr / S:12.0f} {cr_ratio:17.1f}x "
               f"{1e9 * many / S:14.0f}")
-    (l1, c1, m1, k1), (l2, c2, m2, k2) = per_sample[1], per_sample[2]
-    setup = [(x1 - x2) / (k1 - k2) * 1e9 for x1, x2 in ((l1, l2), (c1, c2), (m1, m2))]
+    # t = segments x setup + a constant (the samples are the same at every density): least squares
+    rows = np.array(list(per_sample.values()))
+    fit = np.linalg.lstsq(np.c_[rows[:, 3], np.ones(len(rows))], rows[:, :3], rcond=None)[0]
+    setup = 1e9 * fit[0]
     print(f"a segment before its first sample: linear {setup[0]:.0f} ns, catmull_rom {setup[1]:.0f} ns, "
           f"resample_many {setup[2]:.0f} ns")
 
