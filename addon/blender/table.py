@@ -35,8 +35,11 @@ def fill(settings, report):
         row.unchanged = c["max_deviation_deg"] < 1e-6
     o = report["options"]
     settings.compare_options = _options(report)
-    names = {k: opts.LABELS[k][o[k]] for k in ("method", "scheme", "timing")}  # as the panel names them
-    settings.compare_settings = f"{names['method']} {names['scheme']}, {names['timing']}, step {o['step']:g}"
+    names = {k: opts.LABELS[k][o[k]] for k in ("method", "scheme", "timing", "tangents")}  # as the panel names them
+    parts = [f"{names['method']} {names['scheme']}", f"{names['timing']}", f"step {o['step']:g}"]
+    if o["tangents"] != "clamped" and o["method"] == "geodesic" and o["scheme"] in ("catmull_rom", "squad"):
+        parts.insert(1, f"{names['tangents']} Tangents")  # named where it is not the default
+    settings.compare_settings = ", ".join(parts)
     settings.compare_actions = "\n".join(sorted({t["action"] for t in report["targets"]}))
     first = o["frame_start"] if o["frame_start"] is not None else min(t["frames"][0] for t in report["targets"])
     last = o["frame_end"] if o["frame_end"] is not None else max(t["frames"][1] for t in report["targets"])

@@ -41,6 +41,12 @@ def test_the_table_goes_stale_when_keys_settings_or_the_file_change():
     s.scheme = "bspline"
     assert table.why_stale(s) == "the settings changed"
     s.scheme = "catmull_rom"
+    s.tangents = "scheme"
+    assert table.why_stale(s) == "the settings changed"
+    assert bpy.ops.rotblend.compare(tangents="scheme") == {"FINISHED"}  # tangents not the default are named
+    assert s.compare_settings == "Geodesic Catmull-Rom, Scheme's Own Tangents, Blender's Timing, step 1"
+    s.tangents = "clamped"
+    assert bpy.ops.rotblend.compare() == {"FINISHED"}
     s.ghost = True  # what is written, not what is measured
     assert table.why_stale(s) is None
     kp = channels.of(ob).find("rotation_euler", index=0).keyframe_points[1]
