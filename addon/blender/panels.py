@@ -44,7 +44,7 @@ def _classes():
     for space, prefix in (("VIEW_3D", "VIEW3D"), ("GRAPH_EDITOR", "GRAPH")):
         parent = type(f"{prefix}_PT_rotblend", (RotblendPanel, bpy.types.Panel), {"bl_space_type": space})
         out.append(parent)
-        for n, (name, draw) in enumerate(operators.SECTIONS):
+        for name, draw in operators.SECTIONS:
             out.append(type(f"{prefix}_PT_rotblend_{name.lower()}", (RotblendSection, bpy.types.Panel), {
                 "bl_space_type": space, "bl_label": name, "bl_parent_id": parent.__name__,
                 "draw_section": staticmethod(draw),
