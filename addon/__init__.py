@@ -4,7 +4,7 @@ rotations as rotations (native C++ module), and rebakes them onto the rig."""
 bl_info = {
     "name": "rotblend",
     "author": "rotblend developers",
-    "version": (0, 1, 0),
+    "version": (0, 0, 0),  # the build writes the project's version here (CMakeLists.txt)
     "blender": (3, 4, 0),
     "location": "3D Viewport and Graph Editor > Sidebar > rotblend; Object/Pose > Animation",
     "description": "Rebake rotations between keys as real rotations (slerp, spherical Catmull-Rom, C2 B-spline, ...)",

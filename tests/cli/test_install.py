@@ -88,16 +88,19 @@ def test_extension_zip_has_its_manifest_at_the_root():
     with zipfile.ZipFile(z) as f:
         names = f.namelist()
         manifest = tomllib.loads(f.read("blender_manifest.toml").decode())
+        init = f.read("__init__.py").decode()
     assert "__init__.py" in names and any(n.startswith("rotblend.") and n.endswith(".so") for n in names)
     assert manifest["schema_version"] == "1.0.0" and manifest["id"] == "rotblend" and manifest["type"] == "add-on"
     assert manifest["platforms"] and manifest["blender_version_min"] >= "4.2.0"
     for field in ("version", "name", "tagline", "maintainer", "license"):
         assert manifest[field]
-    # one version: bl_info's (Blender 3.x) is the manifest's (4.2+)
-    tree = ast.parse(open(os.path.join(ROOT, "addon", "__init__.py")).read())
-    bl_info = next(ast.literal_eval(n.value) for n in tree.body
+    # one version, the project's (CMakeLists.txt), which names the zip: the build writes it into bl_info
+    # (Blender 3.x) and the manifest (4.2+)
+    bl_info = next(ast.literal_eval(n.value) for n in ast.parse(init).body
                    if isinstance(n, ast.Assign) and n.targets[0].id == "bl_info")
-    assert ".".join(map(str, bl_info["version"])) == manifest["version"]
+    project = re.search(r"project\(rotblend VERSION ([0-9.]+)", open(os.path.join(ROOT, "CMakeLists.txt")).read())[1]
+    assert ".".join(map(str, bl_info["version"])) == manifest["version"] == project
+    assert os.path.basename(z) == f"rotblend-{project}-extension.zip"
 
 
 def test_the_zips_carry_a_module_for_this_blenders_python():
