@@ -81,7 +81,7 @@ def build_rig():
 def main():
     os.makedirs(OUT, exist_ok=True)
     mod = native.load()
-    rig = build_rig()
+    build_rig()
     chosen = targets.from_names(["demo_rig"], list(BONES))
     compared = compare.compare(mod, chosen, options.BakeOptions(step=0.25))  # between frames too
     baked = bake.bake(mod, chosen, options.BakeOptions(ghost=True))

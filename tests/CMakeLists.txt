@@ -1,3 +1,8 @@
+# The Python sources read by pyflakes (Debian's python3-pyflakes): no unused or undefined name.
+add_test(NAME lint.pyflakes COMMAND ${Python3_EXECUTABLE} -m pyflakes addon tests scripts native/bench
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(lint.pyflakes PROPERTIES LABELS lint)
+
 # The Python module's tests (pytest, with scipy and numpy as oracles), one ctest test per file.
 file(GLOB ROTBLEND_PY_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
 foreach(file ${ROTBLEND_PY_TESTS})

@@ -90,24 +90,25 @@ def to_options(p):
 
 class RotblendCompareRow(bpy.types.PropertyGroup):
     """One target of the last comparison, as the panel's table shows it (table.py)."""
-    target: StringProperty(description="The target's full name")
-    owner: StringProperty(description="Its object")
-    bone: StringProperty(description="Its bone (empty for an object's own rotation)")
-    action: StringProperty(description="The action compared")
-    max_deviation: FloatProperty(description="Blender's largest deviation from the rebake, degrees")
-    frame: FloatProperty(description="Frame of the largest deviation")
-    corner_blender: FloatProperty(description="Sharpest corner at a key the bake changes, Blender: the jump of "
-                                              "angular velocity, degrees per frame (0: smooth)")
-    corner_rebaked: FloatProperty(description="Sharpest corner at a key the bake changes, rebaked: the jump of "
-                                              "angular velocity, degrees per frame (0: smooth)")
-    acceleration_blender: FloatProperty(description="Largest angular acceleration in a segment, Blender, degrees "
-                                                    "per frame^2")
-    acceleration_rebaked: FloatProperty(description="Largest angular acceleration in a segment, rebaked, degrees "
-                                                    "per frame^2")
-    rougher: bpy.props.IntProperty(description="Keys and segments where the rebake plays rougher than Blender")
-    steps: bpy.props.IntProperty(description="Steps (CONSTANT keys) kept as keyed")
-    long_way: bpy.props.IntProperty(description="Key segments where Blender turns the long way")
-    unchanged: BoolProperty(description="Blender already plays it right: a bake changes nothing")
+    __annotations__ = dict(
+        target=StringProperty(description="The target's full name"),
+        owner=StringProperty(description="Its object"),
+        bone=StringProperty(description="Its bone (empty for an object's own rotation)"),
+        action=StringProperty(description="The action compared"),
+        max_deviation=FloatProperty(description="Blender's largest deviation from the rebake, degrees"),
+        frame=FloatProperty(description="Frame of the largest deviation"),
+        corner_blender=FloatProperty(description="Sharpest corner at a key the bake changes, Blender: the jump of "
+                                                 "angular velocity, degrees per frame (0: smooth)"),
+        corner_rebaked=FloatProperty(description="Sharpest corner at a key the bake changes, rebaked: the jump of "
+                                                 "angular velocity, degrees per frame (0: smooth)"),
+        acceleration_blender=FloatProperty(description="Largest angular acceleration in a segment, Blender, degrees "
+                                                       "per frame^2"),
+        acceleration_rebaked=FloatProperty(description="Largest angular acceleration in a segment, rebaked, degrees "
+                                                       "per frame^2"),
+        rougher=bpy.props.IntProperty(description="Keys and segments where the rebake plays rougher than Blender"),
+        steps=bpy.props.IntProperty(description="Steps (CONSTANT keys) kept as keyed"),
+        long_way=bpy.props.IntProperty(description="Key segments where Blender turns the long way"),
+        unchanged=BoolProperty(description="Blender already plays it right: a bake changes nothing"))
 
 
 class RotblendSettings(bpy.types.PropertyGroup):
