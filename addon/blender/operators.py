@@ -8,6 +8,7 @@ import bpy
 from ..core import report as report_mod
 from ..core import steps
 from ..core.checks import Refusal
+from ..core import options as opts
 from ..core.options import OptionError
 from . import bake, compare, properties, table, targets
 
@@ -162,7 +163,7 @@ def draw_path(layout, s):
     layout.prop(s, "method")
     layout.prop(s, "scheme")
     layout.prop(s, "knots")
-    if s.method == "geodesic" and s.scheme in ("catmull_rom", "squad"):
+    if opts.takes_tangents(s.method, s.scheme):
         layout.prop(s, "tangents")
     if s.method == "euler":
         layout.prop(s, "order")

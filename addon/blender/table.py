@@ -37,7 +37,7 @@ def fill(settings, report):
     settings.compare_options = _options(report)
     names = {k: opts.LABELS[k][o[k]] for k in ("method", "scheme", "timing", "tangents")}  # as the panel names them
     parts = [f"{names['method']} {names['scheme']}", f"{names['timing']}", f"step {o['step']:g}"]
-    if o["tangents"] != "clamped" and o["method"] == "geodesic" and o["scheme"] in ("catmull_rom", "squad"):
+    if o["tangents"] != "clamped" and opts.takes_tangents(o["method"], o["scheme"]):
         parts.insert(1, f"{names['tangents']} Tangents")  # named where it is not the default
     settings.compare_settings = ", ".join(parts)
     settings.compare_actions = "\n".join(sorted({t["action"] for t in report["targets"]}))

@@ -27,6 +27,14 @@ TANGENTS = {
                "Clamped handles): a slow segment beside a fast one never loops out and back",
     "scheme": "The scheme's own tangents, as published (a slow segment beside a fast one can loop)",
 }
+TANGENT_SCHEMES = ("catmull_rom", "squad")  # the geodesic schemes with a tangent at each key
+
+
+def takes_tangents(method, scheme):
+    """Whether `tangents` shapes the curve of this method and scheme (geodesic catmull_rom and squad)."""
+    return method == "geodesic" and scheme in TANGENT_SCHEMES
+
+
 TIMINGS = {
     "keys": "Each segment keeps Blender's own timing (handles, easing); the scheme gives the path",
     "scheme": "The scheme's own timing through every key (turns, steps and holds are still kept)",

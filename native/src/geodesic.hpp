@@ -35,7 +35,6 @@ struct KeyTangent {
 inline std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys, Tangents tangents) {
     const long K = static_cast<long>(keys.K);
     std::vector<KeyTangent> out(keys.K);
-    const auto across = [](End e) { return e == End::neighbour || e == End::wrap; };
     for (long k = 0; k < K; ++k) {
         KeyTangent& t = out[k];
         t.lp = keys.w(k);
@@ -44,7 +43,7 @@ inline std::vector<KeyTangent> catmull_rom_tangents(const Keys& keys, Tangents t
         t.v = -t.lm / t.h0 - (t.lp - t.lm) / (t.h0 + t.h1) + t.lp / t.h1;
         if (tangents != Tangents::clamped) continue;
         if ((k == 0 && keys.start_end == End::velocity) || (k == K - 1 && keys.end_end == End::velocity)) continue;
-        const bool before = k > 0 || across(keys.start_end), after = k < K - 1 || across(keys.end_end);
+        const bool before = k > 0 || key_beyond(keys.start_end), after = k < K - 1 || key_beyond(keys.end_end);
         const Vec3 v = detail::clamped_tangent(t.v, before ? std::optional<Vec3>(t.lm) : std::nullopt, t.h0,
                                                after ? std::optional<Vec3>(t.lp) : std::nullopt, t.h1);
         if (v != t.v) t.v = v, t.clamped = true;

@@ -69,6 +69,10 @@ struct Track {
 // continues into the first), or with a given angular velocity (Intent::velocities).
 enum class End { natural, still, neighbour, wrap, velocity };
 
+// Whether the key past such an end is one of the track's (a linear neighbour's, or the key across a
+// cycle's seam), not a phantom.
+inline bool key_beyond(End e) { return e == End::neighbour || e == End::wrap; }
+
 // The keys of one run (track keys a .. b, b > a: a one-key track never gets here), with their knots
 // and the phantom keys past both ends.
 // Index k runs from -1 to K for keys, -1 to K-1 for turns (w(k): key k to key k+1), and -2 to K+1
@@ -93,8 +97,7 @@ public:
         }
         start_end = start, end_end = end;
         const std::size_t E = tr.w.size();  // the track's last key; at the seam, key E is key 0
-        const bool near_start = start == End::neighbour || start == End::wrap;
-        const bool near_end = end == End::neighbour || end == End::wrap;
+        const bool near_start = key_beyond(start), near_end = key_beyond(end);
         const double h0 = start == End::neighbour ? knot(0) - kn[a - 1]
                           : start == End::wrap    ? kn[E] - kn[E - 1]
                                                   : knot(1) - knot(0);
