@@ -46,9 +46,15 @@ def find(action, user, data_path, index):
 
 
 def new(action, user, data_path, index, group):
-    if is_layered(action):
-        return _channelbag(action, user, ensure=True).fcurves.new(data_path, index=index, group_name=group)
-    return action.fcurves.new(data_path, index=index, action_group=group)
+    if not is_layered(action):
+        return action.fcurves.new(data_path, index=index, action_group=group)
+    bag = _channelbag(action, user, ensure=True)
+    if "group_name" in bag.fcurves.bl_rna.functions["new"].parameters:  # 5.0+
+        return bag.fcurves.new(data_path, index=index, group_name=group)
+    fc = bag.fcurves.new(data_path, index=index)  # 4.4 and 4.5: the group is set after
+    if group:
+        fc.group = bag.groups.get(group) or bag.groups.new(group)
+    return fc
 
 
 def remove(action, user, fcurve):

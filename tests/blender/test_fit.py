@@ -120,8 +120,8 @@ def test_bezier_model_refuses_where_blender_plays_no_number(native):
     """A left handle 1e-30 frames before its key and 1e15 above it, the curve extrapolated
     linearly (found by the fuzzer). Blender 3.4 and 4.3 keep that handle, and their slope overflows
     single precision: they play inf, and the model, which follows that arithmetic, refuses to give a
-    number there. Blender 5.x moves the handle when the curve updates: the stored keys play a
-    number, and the model plays the same."""
+    number there. Blender 4.5 and 5.x (the official builds: 4.4 was not run) move the handle when
+    the curve updates: the stored keys play a number, and the model plays the same."""
     action = channels.new_action("overflow")
     fc = channels.of(action).new("location", index=0)
     co = np.array([[-5e-30, 768.0], [8.625, 6.25]])
@@ -133,7 +133,8 @@ def test_bezier_model_refuses_where_blender_plays_no_number(native):
     fc.keyframe_points.foreach_set("handle_right", (co + [[1.0, 0.0], [1.0, 0.0]]).ravel())
     fc.extrapolation = "LINEAR"
     theirs, k = fc.evaluate(-1e-4), keys_of(fc)
-    assert math.isfinite(theirs) == (bpy.app.version >= (5, 0, 0)), theirs
+    if bpy.app.version < (4, 4, 0) or bpy.app.version >= (4, 5, 0):
+        assert math.isfinite(theirs) == (bpy.app.version >= (4, 5, 0)), theirs
     args = (k["co"], k["handle_left"], k["handle_right"], k["interpolation"], [-1e-4], "LINEAR")
     if math.isfinite(theirs):
         assert native.evaluate_fcurve(*args)[0] == theirs
