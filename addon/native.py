@@ -1,4 +1,6 @@
-"""Loads the native rotblend module bundled beside this file, or says why it cannot."""
+"""Loads the package rotblend (its compiled module rotblend._core), or says why it cannot: bundled in
+this add-on (the legacy zip, Blender 3.x, and build/addon), or installed by Blender 4.2+ from one of
+the extension's wheels (wheels/, one per Python)."""
 import glob
 import os
 import re
@@ -11,21 +13,26 @@ class NativeModuleError(ImportError):
 
 
 def _python_of(filename):
-    """'rotblend.cpython-310-x86_64-linux-gnu.so' -> 'Python 3.10'."""
-    m = re.search(r"cpython-(\d)(\d+)", filename)
+    """'_core.cpython-310-x86_64-linux-gnu.so' or 'rotblend-0.1.0-cp310-cp310-linux_x86_64.whl' ->
+    'Python 3.10'."""
+    m = re.search(r"(?:cpython-|-cp)(\d)(\d+)", filename)
     return f"Python {m.group(1)}.{m.group(2)}" if m else f"an unknown Python ({filename})"
 
 
 def load():
+    here = os.path.dirname(os.path.abspath(__file__))
     try:
-        from . import rotblend  # the compiled module, bundled in this package
+        if os.path.isdir(os.path.join(here, "rotblend")):
+            from . import rotblend  # bundled
+        else:
+            import rotblend  # the extension's wheel, which Blender installed
         return rotblend
     except ImportError as e:
-        here = os.path.dirname(os.path.abspath(__file__))
-        found = [os.path.basename(p) for p in glob.glob(os.path.join(here, "rotblend*.so")) +
-                 glob.glob(os.path.join(here, "rotblend*.pyd"))]
+        found = [os.path.basename(p) for p in glob.glob(os.path.join(here, "rotblend", "_core*.so")) +
+                 glob.glob(os.path.join(here, "rotblend", "_core*.pyd")) +
+                 glob.glob(os.path.join(here, "wheels", "rotblend-*.whl"))]
         running = f"Python {sys.version_info.major}.{sys.version_info.minor}"
-        wanted = "rotblend" + (sysconfig.get_config_var("EXT_SUFFIX") or ".so")
+        wanted = "_core" + (sysconfig.get_config_var("EXT_SUFFIX") or ".so")
         if not found:
             why = f"no native module in {here}"
         else:

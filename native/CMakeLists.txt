@@ -43,10 +43,24 @@ if(ROTBLEND_PYTHON)
 # The binding: module.cpp and one file per area (python/bind_*.cpp), sharing python/arrays.hpp.
 set(ROTBLEND_BINDING_SOURCES python/module.cpp python/bind_math.cpp python/bind_tracks.cpp python/bind_compare.cpp
     python/bind_resample.cpp python/bind_playback.cpp python/bind_keys.cpp)
-# `import rotblend` for the Python that CMake found (scripts, tests, pipelines without Blender).
+# `import rotblend` for the Python that CMake found (scripts, tests, pipelines without Blender): the
+# package python/rotblend, staged with its compiled module _core in build/python/rotblend, and what
+# `pip install .` (pyproject.toml, scikit-build-core) installs.
+file(GLOB ROTBLEND_PACKAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/rotblend/*)
+set(ROTBLEND_PACKAGE_FILES "${ROTBLEND_PACKAGE_FILES}" CACHE INTERNAL "")
 pybind11_add_module(rotblend_python ${ROTBLEND_BINDING_SOURCES})
-set_target_properties(rotblend_python PROPERTIES OUTPUT_NAME rotblend
-                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+set_target_properties(rotblend_python PROPERTIES OUTPUT_NAME _core
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/rotblend)
+set(staged_package)
+foreach(f ${ROTBLEND_PACKAGE_FILES})
+  get_filename_component(name ${f} NAME)
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/python/rotblend/${name} DEPENDS ${f}
+                     COMMAND ${CMAKE_COMMAND} -E copy ${f} ${PROJECT_BINARY_DIR}/python/rotblend/${name})
+  list(APPEND staged_package ${PROJECT_BINARY_DIR}/python/rotblend/${name})
+endforeach()
+add_custom_target(rotblend_package ALL DEPENDS ${staged_package})
+install(TARGETS rotblend_python LIBRARY DESTINATION rotblend COMPONENT python)
+install(FILES ${ROTBLEND_PACKAGE_FILES} DESTINATION rotblend COMPONENT python)
 target_link_libraries(rotblend_python PRIVATE rotblend_core)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")  # pybind11's -flto links serially, with a warning saying so
   target_link_options(rotblend_python PRIVATE -flto=auto)
@@ -69,7 +83,7 @@ if(BLENDER_PYTHON_VERSION)
     target_include_directories(rotblend_blender PRIVATE ${BLENDER_PYTHON_INCLUDE})
     target_link_libraries(rotblend_blender PRIVATE rotblend_core pybind11::headers)
     target_compile_definitions(rotblend_blender PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
-    set_target_properties(rotblend_blender PROPERTIES OUTPUT_NAME rotblend PREFIX "" SUFFIX "${BLENDER_PYTHON_EXT_SUFFIX}"
+    set_target_properties(rotblend_blender PROPERTIES OUTPUT_NAME _core PREFIX "" SUFFIX "${BLENDER_PYTHON_EXT_SUFFIX}"
                           CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/blender-python)
     set(ROTBLEND_BLENDER_MODULE rotblend_blender CACHE INTERNAL "")
   endif()
@@ -105,7 +119,7 @@ foreach(inc ${ROTBLEND_EXTRA_PYTHONS})
   target_include_directories(rotblend_py3${minor} PRIVATE ${pybind11_include} ${inc} ${shim})
   target_link_libraries(rotblend_py3${minor} PRIVATE rotblend_core)
   target_compile_definitions(rotblend_py3${minor} PRIVATE ROTBLEND_VERSION="${PROJECT_VERSION}")
-  set_target_properties(rotblend_py3${minor} PROPERTIES OUTPUT_NAME rotblend PREFIX "" SUFFIX "${suffix}"
+  set_target_properties(rotblend_py3${minor} PROPERTIES OUTPUT_NAME _core PREFIX "" SUFFIX "${suffix}"
                         CXX_VISIBILITY_PRESET hidden
                         LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/extra-python/3.${minor})
   list(APPEND extra_modules rotblend_py3${minor})

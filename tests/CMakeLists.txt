@@ -1,5 +1,5 @@
 # The Python sources read by pyflakes (Debian's python3-pyflakes): no unused or undefined name.
-add_test(NAME lint.pyflakes COMMAND ${Python3_EXECUTABLE} -m pyflakes addon tests scripts native/bench
+add_test(NAME lint.pyflakes COMMAND ${Python3_EXECUTABLE} -m pyflakes addon tests scripts native/bench native/python
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(lint.pyflakes PROPERTIES LABELS lint)
 

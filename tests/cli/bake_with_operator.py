@@ -34,5 +34,5 @@ if __name__ == "__main__":
     native = [m for name, m in sys.modules.items() if name.endswith(".native") and "rotblend" in name]
     module = native[0].load() if native else None
     result["module"] = module.__name__ if module else None
-    result["module_file"] = getattr(module, "__file__", None)
+    result["module_file"] = getattr(getattr(module, "_core", None), "__file__", None)  # the compiled one
     print("\nRESULT " + json.dumps(result))

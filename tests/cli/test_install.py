@@ -1,9 +1,11 @@
 """The zips install as a user installs them, into a fresh Blender (the add-on installer on 3.x,
-`blender -c extension install-file` on 4.2+), and say clearly what is wrong when the native module is
+`blender -c extension install-file` on 4.2+, which installs the extension's wheel for its Python),
+and say clearly what is wrong when the native module is
 missing or built for another Python. scripts/matrix.sh passes the one release zip it built on the
 host (ROTBLEND_RELEASE_ZIP, with its modules for several Pythons) to every Blender of the matrix."""
 import ast
 import glob
+import io
 import json
 import os
 import re
@@ -57,7 +59,7 @@ def repacked(tmp_path, rename):
     """The legacy zip with its native modules left out, or (rename) one of them under that name."""
     out = tmp_path / "broken.zip"
     with zipfile.ZipFile(legacy_zip()) as src, zipfile.ZipFile(out, "w") as dst:
-        modules = [i for i in src.infolist() if os.path.basename(i.filename).startswith("rotblend.")
+        modules = [i for i in src.infolist() if os.path.basename(i.filename).startswith("_core.")
                    and i.filename.endswith(".so")]
         for item in src.infolist():
             if item not in modules:
@@ -75,12 +77,23 @@ def test_missing_native_module_is_explained(tmp_path):
 
 
 def test_module_for_another_python_is_explained(tmp_path):
-    r = run_blender("install_and_bake.py", repacked(tmp_path, "rotblend.cpython-310-x86_64-linux-gnu.so"),
+    r = run_blender("install_and_bake.py", repacked(tmp_path, "_core.cpython-310-x86_64-linux-gnu.so"),
                     env=fresh(tmp_path))
     assert not r["enabled"]
     assert "was built for Python 3.10" in r["enable_error"]
     assert f"This Blender runs Python {sys.version_info.major}.{sys.version_info.minor}" in r["enable_error"]
-    assert f"needs rotblend.cpython-{RUNNING}" in r["enable_error"]
+    assert f"needs _core.cpython-{RUNNING}" in r["enable_error"]
+
+
+def wheels_of(extension):
+    """{wheel file name: the names inside it} of an extension zip's wheels/."""
+    out = {}
+    with zipfile.ZipFile(extension) as f:
+        for n in f.namelist():
+            if n.startswith("wheels/") and n.endswith(".whl"):
+                with zipfile.ZipFile(io.BytesIO(f.read(n))) as w:
+                    out[os.path.basename(n)] = w.namelist()
+    return out
 
 
 def test_extension_zip_has_its_manifest_at_the_root():
@@ -89,7 +102,14 @@ def test_extension_zip_has_its_manifest_at_the_root():
         names = f.namelist()
         manifest = tomllib.loads(f.read("blender_manifest.toml").decode())
         init = f.read("__init__.py").decode()
-    assert "__init__.py" in names and any(n.startswith("rotblend.") and n.endswith(".so") for n in names)
+    assert "__init__.py" in names and not any(n.endswith(".so") for n in names)  # native code comes as wheels
+    # the wheels the manifest lists are those in the zip, each the package with one Python's module
+    wheels = wheels_of(z)
+    assert sorted(manifest["wheels"]) == sorted("./wheels/" + w for w in wheels) and wheels
+    for w, inside in wheels.items():
+        py = re.search(r"-cp3(\d+)-cp3\1-linux_x86_64\.whl$", w)[1]
+        assert {"rotblend/__init__.py", "rotblend/py.typed", f"rotblend/_core.cpython-3{py}-x86_64-linux-gnu.so"} <= set(inside)
+        assert any(n.endswith(".dist-info/RECORD") for n in inside)
     assert manifest["schema_version"] == "1.0.0" and manifest["id"] == "rotblend" and manifest["type"] == "add-on"
     assert manifest["platforms"] and manifest["blender_version_min"] >= "4.2.0"
     for field in ("version", "name", "tagline", "maintainer", "license"):
@@ -104,18 +124,21 @@ def test_extension_zip_has_its_manifest_at_the_root():
 
 
 def test_the_zips_carry_a_module_for_this_blenders_python():
-    for z in (legacy_zip(), extension_zip()):
-        with zipfile.ZipFile(z) as f:
-            assert any(n.endswith(f"rotblend.cpython-{RUNNING}-x86_64-linux-gnu.so") for n in f.namelist()), z
+    with zipfile.ZipFile(legacy_zip()) as f:
+        assert f"rotblend_addon/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in f.namelist()
+    assert f"rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in wheels_of(extension_zip())[
+        next(w for w in wheels_of(extension_zip()) if f"-cp{RUNNING}-" in w)]
 
 
 @pytest.mark.skipif(not RELEASE, reason="no release zip given (scripts/matrix.sh builds one on the host)")
 def test_the_release_zip_serves_the_pythons_of_official_builds():
     # official Blender 4.2 to 5.0 bundle CPython 3.11, 5.1 and later 3.13
-    with zipfile.ZipFile(RELEASE) as f:
-        names = f.namelist()
+    wheels = wheels_of(RELEASE)
     for py in ("311", "313"):
-        assert f"rotblend.cpython-{py}-x86_64-linux-gnu.so" in names
+        assert any(w.endswith(f"-cp{py}-cp{py}-linux_x86_64.whl") for w in wheels), wheels
+    with zipfile.ZipFile(legacy_zip()) as f:
+        for py in ("311", "313"):
+            assert f"rotblend_addon/rotblend/_core.cpython-{py}-x86_64-linux-gnu.so" in f.namelist()
 
 
 @pytest.mark.skipif(blender_version() < (4, 2), reason="Blender 4.2 brought the extension platform; 3.x installs "
@@ -133,6 +156,14 @@ def test_extension_zip_installs_with_blenders_own_command_and_bakes(tmp_path):
     lines = [line for line in p.stdout.splitlines() if line.startswith("RESULT ")]
     assert p.returncode == 0 and lines, p.stdout[-3000:] + p.stderr[-3000:]
     r = json.loads(lines[-1][len("RESULT "):])
-    assert r["module"].startswith("bl_ext.user_default.rotblend") and r["module_file"].endswith(
-        f"rotblend.cpython-{RUNNING}-x86_64-linux-gnu.so")
+    # the package came from the extension's wheel for this Python, which Blender installed
+    assert r["module"] == "rotblend" and r["module_file"].startswith(str(tmp_path / "user")) and r["module_file"].endswith(
+        f"site-packages/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so"), r
     assert r["bake"] == ["FINISHED"] and r["action"] == "obAction.rotblend" and r["keys"] == 21
+
+
+@pytest.mark.skipif(blender_version() < (4, 2), reason="Blender 4.2 brought `extension validate`")
+def test_blender_validates_the_extension_zip():
+    p = subprocess.run(["blender", "-b", "-c", "extension", "validate", extension_zip()], env=ENV,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0 and "Success" in p.stdout + p.stderr, p.stdout + p.stderr
