@@ -3,7 +3,7 @@
 # Quiet and quick when all are there. Uses sudo where not root.
 set -euo pipefail
 
-packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-numpy python3-scipy
+packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-venv python3-numpy python3-scipy
           python3-pytest python3-hypothesis python3-matplotlib python3-pyflakes libgtest-dev libbenchmark-dev xvfb
           xauth)
 

@@ -13,7 +13,14 @@
 # in official Blender 4.2 to 5.0 (3.11), 5.1+ (3.13) and Debian's Blenders. Every Blender of the matrix
 # installs that same zip (ROTBLEND_RELEASE_ZIP, tests/cli/test_install.py).
 #
-#   scripts/matrix.sh [host] [bookworm] [trixie] [sid]   (default: the host and the roots it needs)
+# Then official Blender builds, PyPI's bpy (scripts/official.sh; ROTBLEND_OFFICIAL lists the releases,
+# default 4.2 LTS, 4.5 LTS, 5.0 and the newest 5.x), each on the system of the matrix whose Python it
+# bundles: 4.2 to 5.0 on Debian 12's 3.11, 5.1+ on Debian 13's 3.13 (the host, or that root).
+#
+# And the Python package (scripts/package.sh): `pip install .` into a fresh venv, and the release's
+# wheels, tagged manylinux by auditwheel.
+#
+#   scripts/matrix.sh [host] [bookworm] [trixie] [sid] [official] [package]   (default: all of them)
 #   scripts/matrix.sh --shell sid                         (a shell in the sid root, for a look around)
 set -euo pipefail
 src="$(cd "$(dirname "$0")/.." && pwd)"
@@ -113,8 +120,16 @@ enter() {  # enter SUITE COMMAND...: runs COMMAND in the root, with /proc, /dev 
   done
   cp -L /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
   [ -e "$root/etc/mtab" ] || ln -sf ../proc/self/mounts "$root/etc/mtab"
+  # pip in the root reaches PyPI as this machine's pip does: through its certificates and its index
+  local ca="${PIP_CERT:-${SSL_CERT_FILE:-/etc/ssl/certs/ca-certificates.crt}}" pip_env=()
+  if [ -f "$ca" ]; then
+    cp -L "$ca" "$root/etc/rotblend-host-certificates.crt" && pip_env+=(PIP_CERT=/etc/rotblend-host-certificates.crt)
+  fi
+  local index
+  index=$(/usr/bin/python3 -m pip config get global.index-url 2>/dev/null || true)
+  [ -n "${PIP_INDEX_URL:-$index}" ] && pip_env+=(PIP_INDEX_URL="${PIP_INDEX_URL:-$index}")
   local status=0
-  chroot "$root" /usr/bin/env -i HOME=/root TERM="${TERM:-dumb}" LANG=C.UTF-8 \
+  chroot "$root" /usr/bin/env -i HOME=/root TERM="${TERM:-dumb}" LANG=C.UTF-8 "${pip_env[@]}" \
     PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin ${release_in_root:+ROTBLEND_RELEASE_ZIP=$release_in_root} \
     "$@" || status=$?
   unmount_all
@@ -138,6 +153,19 @@ ready_root() {
   enter "$1" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh'
 }
 
+# The cmake folder of a pybind11 from PyPI, in a venv at $1 made once: the release's modules read
+# NumPy 2's arrays (official Blender 5.1+ ship NumPy 2; Debian 12's pybind11 2.10 cannot).
+pybind11_from_pypi() {
+  if [ ! -f "$1/.rotblend-ready" ]; then
+    rm -rf "$1"
+    /usr/bin/python3 -m venv "$1" >&2
+    "$1/bin/pip" install -q "pybind11>=2.12" 2>&1 | grep -v "^WARNING: Location" >&2 || true
+    "$1/bin/python" -m pybind11 --cmakedir >/dev/null || { say "pybind11 could not be installed from PyPI into $1"; return 1; }
+    touch "$1/.rotblend-ready"
+  fi
+  "$1/bin/python" -m pybind11 --cmakedir
+}
+
 # The release zips, built in the oldest system of the matrix (the host where it is Debian 12, else the
 # Debian 12 root): its glibc is then the oldest any module inside needs, so that the zip loads in every
 # Blender of the matrix. Modules for that system's Python and, from the other systems' headers, for
@@ -156,7 +184,7 @@ release_zips() {
     "$src/scripts/bootstrap.sh"
     local IFS=';'
     PATH="/usr/bin:$PATH" cmake -S "$src" -B "$src/build/release" -DROTBLEND_TESTS=OFF -DROTBLEND_BENCHMARKS=OFF \
-      -DROTBLEND_EXTRA_PYTHONS="${extra[*]}" >/dev/null
+      -DROTBLEND_EXTRA_PYTHONS="${extra[*]}" -Dpybind11_DIR="$(pybind11_from_pypi "$cache/tools")" >/dev/null
     unset IFS
     PATH="/usr/bin:$PATH" cmake --build "$src/build/release" -j"$(nproc)" --target addon >/dev/null
   else
@@ -174,8 +202,9 @@ release_zips() {
     local IFS=';' joined
     joined="${extra[*]}"
     unset IFS
-    enter bookworm bash -c "cd /root/rotblend && cmake -S . -B build/release -DROTBLEND_TESTS=OFF \
-      -DROTBLEND_BENCHMARKS=OFF '-DROTBLEND_EXTRA_PYTHONS=$joined' >/dev/null && \
+    enter bookworm bash -c "cd /root/rotblend && source scripts/matrix.sh --functions && \
+      cmake -S . -B build/release -DROTBLEND_TESTS=OFF -DROTBLEND_BENCHMARKS=OFF '-DROTBLEND_EXTRA_PYTHONS=$joined' \
+      -Dpybind11_DIR=\$(pybind11_from_pypi /var/cache/rotblend-tools) >/dev/null && \
       cmake --build build/release -j$(nproc) --target addon >/dev/null" || { binds=(); return 1; }
     binds=()
     mkdir -p "$src/build/release/addon"
@@ -193,8 +222,9 @@ run_suite() {
     copy_tree "$suite"
     release_in_root=""
     if [ -n "${release:-}" ]; then
+      rm -rf "$cache/$suite/root/release"
       mkdir -p "$cache/$suite/root/release"
-      cp "$release" "$cache/$suite/root/release/"
+      cp "$(dirname "$release")"/rotblend-*.zip "$cache/$suite/root/release/"
       release_in_root="/root/release/$(basename "$release")"
     fi
     say "$suite: the test suite inside the root"
@@ -204,6 +234,39 @@ run_suite() {
   return $status
 }
 
+# Official builds (scripts/official.sh) on the host where its Python is theirs, else in that root.
+official_versions=(${ROTBLEND_OFFICIAL:-4.2.23 4.5.18 5.0.1 5.3.1})
+run_official() {
+  local py suite versions v t0=$SECONDS status
+  for py in 3.11 3.13; do
+    versions=()
+    for v in "${official_versions[@]}"; do
+      case "$v" in 4.* | 5.0.*) [ $py = 3.11 ] && versions+=("$v") ;; *) [ $py = 3.13 ] && versions+=("$v") ;; esac
+    done
+    [ ${#versions[@]} -eq 0 ] && continue
+    suite=$([ $py = 3.11 ] && echo bookworm || echo trixie)
+    status=0
+    if [ "$suite" = "$here_suite" ]; then
+      say "official: bpy ${versions[*]} on the host (Python $py)"
+      "$src/scripts/official.sh" "$release" "${versions[@]}" || status=$?
+    elif [ -f "$cache/$suite/.rotblend-root" ]; then
+      say "official: bpy ${versions[*]} in the $suite root (Python $py)"
+      copy_tree "$suite"
+      rm -rf "$cache/$suite/root/release" && mkdir -p "$cache/$suite/root/release"
+      cp "$(dirname "$release")"/rotblend-*.zip "$cache/$suite/root/release/"
+      enter "$suite" bash -c "cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh && \
+        scripts/official.sh /root/release/$(basename "$release") ${versions[*]}" || status=$?
+    else
+      say "official: bpy ${versions[*]} need Python $py, which neither the host nor a root of the matrix has"
+      status=1
+    fi
+    results+=("official (bpy ${versions[*]}): $([ $status -eq 0 ] && echo passed || echo "FAILED (exit $status)") in $((SECONDS - t0)) s")
+    [ $status -eq 0 ] || failed=1
+    t0=$SECONDS
+  done
+}
+
+[ "${1:-}" = "--functions" ] && return 0  # sourced for its functions (in a root: pybind11_from_pypi)
 if [ "${1:-}" = "--shell" ]; then
   need_root_tools
   ready_root "$2"
@@ -216,17 +279,19 @@ suites=("$@")
 if [ ${#suites[@]} -eq 0 ]; then  # the host, and a root for each Blender of the matrix it lacks
   suites=(host)
   for s in "${all_suites[@]}"; do [ "$s" = "$here_suite" ] || suites+=("$s"); done
+  suites+=(official package)
 fi
 for s in "${suites[@]}"; do
-  case "$s" in host | bookworm | trixie | sid) ;; *) say "unknown suite '$s' (host, bookworm, trixie or sid)"; exit 2 ;; esac
+  case "$s" in host | bookworm | trixie | sid | official | package) ;;
+    *) say "unknown suite '$s' (host, bookworm, trixie, sid, official or package)"; exit 2 ;; esac
 done
 say "this machine: Debian $(cat /etc/debian_version 2>/dev/null || echo '?') (${here_suite:-another system}); suites: ${suites[*]}"
-[ "${suites[*]}" = host ] || need_root_tools
+case " ${suites[*]} " in *" bookworm "* | *" trixie "* | *" sid "* | *" official "*) need_root_tools ;; esac
 results=()
 failed=0
 roots=()
 for s in "${suites[@]}"; do
-  [ "$s" = host ] && continue
+  [ "$s" = host ] || [ "$s" = official ] || [ "$s" = package ] && continue
   t0=$SECONDS
   if ready_root "$s"; then roots+=("$s"); else results+=("$s: FAILED to make the root"); failed=1; fi
   say "$s: root ready in $((SECONDS - t0)) s"
@@ -241,5 +306,12 @@ for s in host "${roots[@]}"; do
   [[ " ${suites[*]} " == *" $s "* ]] || continue
   run_suite "$s" || failed=1
 done
+[[ " ${suites[*]} " == *" official "* ]] && run_official
+if [[ " ${suites[*]} " == *" package "* ]]; then
+  t0=$SECONDS
+  "$src/scripts/package.sh" "$release" && status=0 || status=$?
+  results+=("package: $([ $status -eq 0 ] && echo passed || echo "FAILED (exit $status)") in $((SECONDS - t0)) s")
+  [ $status -eq 0 ] || failed=1
+fi
 printf 'rotblend matrix: %s\n' "${results[@]}" >&2
 exit $failed
