@@ -260,8 +260,9 @@ run_official() {
       say "official: bpy ${versions[*]} need Python $py, which neither the host nor a root of the matrix has"
       status=1
     fi
-    results+=("official (bpy ${versions[*]}): $([ $status -eq 0 ] && echo passed || echo "FAILED (exit $status)") in $((SECONDS - t0)) s")
-    [ $status -eq 0 ] || failed=1
+    results+=("official (bpy ${versions[*]}): $(case $status in 0) echo passed ;; 3) echo "passed, but some SKIPPED (above)" ;;
+      *) echo "FAILED (exit $status)" ;; esac) in $((SECONDS - t0)) s")
+    [ $status -eq 0 ] || [ $status -eq 3 ] || failed=1
     t0=$SECONDS
   done
 }

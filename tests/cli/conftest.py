@@ -13,6 +13,7 @@ sys.path.insert(0, os.path.join(ROOT, "tests"))
 from blender_noise import without_blender_noise  # noqa: E402
 
 ENV = dict(os.environ, PATH="/usr/bin:" + os.environ.get("PATH", ""), ROTBLEND_ADDON_DIR=ADDON_DIR)
+BLENDER = os.environ.get("ROTBLEND_BLENDER", "blender")  # scripts/rotblend's too; official.sh sets a bpy one
 
 
 def run_cli(*args, check=True):
@@ -26,7 +27,7 @@ def run_cli(*args, check=True):
 
 def run_blender(script, *args, env=None, blend=None):
     """Runs tests/cli/<script> in a fresh headless Blender; returns the JSON it prints after 'RESULT '."""
-    cmd = ["blender", "-b", "--factory-startup"] + ([blend] if blend else []) + [
+    cmd = [BLENDER, "-b", "--factory-startup"] + ([blend] if blend else []) + [
         "--python-exit-code", "1", "--python", os.path.join(HERE, script), "--", *args]
     p = subprocess.run(cmd, env=dict(ENV, **(env or {})), capture_output=True, text=True, timeout=600)
     lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
