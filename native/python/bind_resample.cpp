@@ -244,8 +244,8 @@ its way, at this speed times the progress's rate.)");
           py::arg("threads") = 0, py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
           py::arg("progress") = py::none(), py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(),
           py::arg("tangents") = "scheme",
-          R"(resample for many tracks in one call, the GIL released and the tracks spread over `threads`
-threads (0: all cores). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
+          R"(resample for many tracks in one call, the GIL released and the tracks spread over every core
+(threads=1: on the calling thread alone). Track n has keys key_offsets[n]:key_offsets[n+1] and samples
 sample_offsets[n]:sample_offsets[n+1]; order is one Euler order or a list of one per track; turns
 and kinds have K_n - 1 rows per track, velocities K_n, progress one per sample, end to end; cyclic
 one flag for all or one per track.

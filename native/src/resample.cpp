@@ -1,14 +1,11 @@
 #include "rotblend/resample.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "rotblend/errors.hpp"
@@ -17,6 +14,7 @@
 #include "rotblend/weights.hpp"
 #include "arc_length.hpp"
 #include "geodesic.hpp"
+#include "in_chunks.hpp"
 #include "keys.hpp"
 #include "vector_sampling.hpp"
 
@@ -423,30 +421,20 @@ void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, 
         validate_intent(intent_of(intent, n, ko, so), kq + 4 * ko[n], ko[n + 1] - ko[n], so[n + 1] - so[n],
                         ko[n] - n, so[n], "track " + std::to_string(n) + ": ");
     }
-    if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-    threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(tracks, 1)));
-
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    auto work = [&] {
-        for (std::size_t n; (n = next++) < tracks;) {
-            try {
-                Options track = o;
-                if (orders) track.order = orders[n];
-                resample_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], track,
-                               out + 4 * so[n], intent_of(intent, n, ko, so));
-            } catch (...) {  // only bad_alloc can reach here: the input was validated
-                const std::lock_guard<std::mutex> lock(error_mutex);
-                if (!error) error = std::current_exception();
-            }
-        }
+    const auto track = [&](std::size_t n) {
+        Options options = o;
+        if (orders) options.order = orders[n];
+        resample_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], options,
+                       out + 4 * so[n], intent_of(intent, n, ko, so));
     };
-    std::vector<std::thread> pool;
-    for (unsigned n = 1; n < threads; ++n) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    if (threads == 1) {
+        for (std::size_t n = 0; n < tracks; ++n) track(n);
+        return;
+    }
+    // the input was validated: only bad_alloc can be thrown, and in_chunks rethrows the first track's
+    detail::in_chunks(tracks, 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t n = begin; n < end; ++n) track(n);
+    });
 }
 
 }  // namespace rotblend

@@ -133,7 +133,8 @@ void way_speeds(const double* key_times, const double* key_quats, std::size_t K,
 
 // Many tracks in one call: track n has keys key_offsets[n] .. key_offsets[n+1] and samples
 // sample_offsets[n] .. sample_offsets[n+1], and Euler order orders[n] (orders may be null: every
-// track uses options.order). Tracks are spread over `threads` threads (0: all cores). Validates
+// track uses options.order). threads 1: on the caller's thread alone; any other count: spread over the
+// shared workers, one per core (in_chunks.hpp), as every parallel loop of the core is. Validates
 // every track before any work. intent: its arrays for all tracks end to end (turns and kinds: K_n - 1
 // rows for track n, progress: one per sample, cyclic: one per track), each optional.
 void resample_many(std::size_t tracks, const std::size_t* key_offsets, const double* key_times, const double* key_quats,
