@@ -31,7 +31,7 @@ BULK = [p for p in KEY_PROPS if p[0] not in HANDLE_TYPES]  # those read and writ
 def key_array(keyframe_points, name, width=1, dtype=float):
     """A key property of every key, (N, width), in bulk. Floats pass through a float32 buffer and
     enums through bytes (ENUM), as Blender stores them: foreach_get copies a buffer of the property's
-    own type directly, and any other element by element (6x slower measured here); float64 holds each
+    own type directly, and any other element by element, far slower; float64 holds each
     float32 exactly."""
     n = len(keyframe_points)
     a = np.empty(n * width, dtype=np.float32 if dtype is float else dtype)

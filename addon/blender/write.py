@@ -335,7 +335,7 @@ def add_keys(kps, n):
     """Adds n keys with Blender's defaults to keyframe_points, as kps.add(n) does, without faulting in
     fresh memory: into an empty curve Blender allocates zeroed memory, and its allocator (jemalloc)
     zeroes a reused block by handing its pages back to the system, so that every page of the new keys
-    faults in again (about 10 us a page measured here: 0.4 s for 2.4 M keys). One key first, then the
+    faults in again, which a rig of millions of keys feels. One key first, then the
     rest: growing a curve reallocates without zeroing, and reuses the blocks of keys just cleared."""
     if n:
         kps.add(1)

@@ -49,7 +49,7 @@ def curve_governed(governed, n):
 
 
 # a segment's kind by the bits of the kinds its moving channels say (channel_kinds): none, one, or more;
-# numpy strings, picked by index, compared in C (5x faster than Python strings in an object array)
+# numpy strings, picked by index, compared in C (not Python strings in an object array, far slower)
 _KIND_OF_BITS = np.array(["hold", "constant", "linear", "mixed", "curve", "mixed", "mixed", "mixed"])
 
 

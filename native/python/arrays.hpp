@@ -112,9 +112,9 @@ inline py::array_t<double> out_mat(const Eigen::MatrixXd& m) {
 
 // A (rows, cols) array for a native result. A large one (4 MB or more) starts on a 2 MB boundary and,
 // on Linux, asks for huge pages, so that the kernel backs all of it with 2 MB pages: 1,000,000
-// resampled rotations fault in 16 pages rather than 8,000 (~10 us each in a VM). numpy asks for huge
-// pages too, but its blocks seldom start on a boundary, and the 4 KB pages at their ends cost as
-// much as the work (linear resampling 15 -> 9 ms here).
+// resampled rotations fault in 16 pages rather than 8,000. numpy asks for huge pages too, but its
+// blocks seldom start on a boundary, and the faults of the 4 KB pages at their ends can cost as much
+// as the work (docs/benchmarks.md).
 inline py::array_t<double> rows_array(py::ssize_t rows, py::ssize_t cols) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     constexpr std::size_t huge = std::size_t{2} << 20;
@@ -164,7 +164,7 @@ py::array_t<T> to_numpy(const std::vector<T>& v) {
 }
 
 // The vector's own memory, handed to numpy: no copy (a bake holds every target's comparison at once,
-// and fresh memory costs a page fault per 4 KB, ~10 us in a VM).
+// and fresh memory costs a page fault per 4 KB).
 template <class T>
 py::array_t<T> to_numpy(std::vector<T>&& v) {
     auto* held = new std::vector<T>(std::move(v));

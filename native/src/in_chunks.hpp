@@ -1,7 +1,7 @@
 #pragma once
 // Independent loop items split into contiguous chunks, run on the caller's thread and the other cores'
 // workers: for loops over a long path that one call makes per target (a large rig makes hundreds of
-// them, each too short to start a thread for: ~40 us a start here, as long as some of the loops).
+// them, each too short to start a thread for: a thread's start takes as long as some of the loops).
 
 #include <algorithm>
 #include <atomic>
@@ -83,7 +83,7 @@ private:
         }
     }
 
-    const std::size_t cores_;  // asked once: glibc reads /sys for it, ~10 us a call
+    const std::size_t cores_;  // asked once: glibc reads /sys for it at every call
     std::mutex mutex_;
     std::condition_variable wake_, finished_;
     Job* job_ = nullptr;

@@ -56,7 +56,9 @@ TEST(ClampedTangent, ItIsTheNearestPointOfBothBalls) {
         const double best = (got - v).norm();
         for (int m = 0; m < 4000; ++m) {
             const Vec3 p = out.center + out.radius * Vec3(u(rng), u(rng), u(rng));
-            if (in.holds(p) && out.holds(p)) EXPECT_GE((p - v).norm(), best - 1e-12) << n;
+            if (in.holds(p) && out.holds(p)) {
+                EXPECT_GE((p - v).norm(), best - 1e-12) << n;
+            }
         }
     }
 }
