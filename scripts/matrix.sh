@@ -213,6 +213,15 @@ release_zips() {
   release=$(ls "$src"/build/release/addon/rotblend-*-extension.zip)
 }
 
+# The release zips (the extension's and the legacy one beside it) into the root's /root/release;
+# prints the extension zip's path there.
+copy_release() {
+  rm -rf "$cache/$1/root/release"
+  mkdir -p "$cache/$1/root/release"
+  cp "$(dirname "$release")"/rotblend-*.zip "$cache/$1/root/release/"
+  echo "/root/release/$(basename "$release")"
+}
+
 run_suite() {
   local suite="$1" t0=$SECONDS status=0
   if [ "$suite" = host ]; then
@@ -221,12 +230,7 @@ run_suite() {
   else
     copy_tree "$suite"
     release_in_root=""
-    if [ -n "${release:-}" ]; then
-      rm -rf "$cache/$suite/root/release"
-      mkdir -p "$cache/$suite/root/release"
-      cp "$(dirname "$release")"/rotblend-*.zip "$cache/$suite/root/release/"
-      release_in_root="/root/release/$(basename "$release")"
-    fi
+    [ -n "${release:-}" ] && release_in_root=$(copy_release "$suite")
     say "$suite: the test suite inside the root"
     enter "$suite" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/test.sh' || status=$?
   fi
@@ -252,10 +256,8 @@ run_official() {
     elif [ -f "$cache/$suite/.rotblend-root" ]; then
       say "official: bpy ${versions[*]} in the $suite root (Python $py)"
       copy_tree "$suite"
-      rm -rf "$cache/$suite/root/release" && mkdir -p "$cache/$suite/root/release"
-      cp "$(dirname "$release")"/rotblend-*.zip "$cache/$suite/root/release/"
       enter "$suite" bash -c "cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh && \
-        scripts/official.sh /root/release/$(basename "$release") ${versions[*]}" || status=$?
+        scripts/official.sh $(copy_release "$suite") ${versions[*]}" || status=$?
     else
       say "official: bpy ${versions[*]} need Python $py, which neither the host nor a root of the matrix has"
       status=1

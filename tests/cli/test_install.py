@@ -126,8 +126,8 @@ def test_extension_zip_has_its_manifest_at_the_root():
 def test_the_zips_carry_a_module_for_this_blenders_python():
     with zipfile.ZipFile(legacy_zip()) as f:
         assert f"rotblend_addon/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in f.namelist()
-    assert f"rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in wheels_of(extension_zip())[
-        next(w for w in wheels_of(extension_zip()) if f"-cp{RUNNING}-" in w)]
+    wheels = wheels_of(extension_zip())
+    assert f"rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in wheels[next(w for w in wheels if f"-cp{RUNNING}-" in w)]
 
 
 @pytest.mark.skipif(not RELEASE, reason="no release zip given (scripts/matrix.sh builds one on the host)")
