@@ -24,7 +24,8 @@ set(ROTBLEND_WARNINGS -Wall -Wextra)
 
 # The rotation math: header-only pieces plus the compiled engine.
 add_library(rotblend_core STATIC src/resample.cpp src/validate.cpp src/playback.cpp src/matrix_functions.cpp
-            src/metrics.cpp src/fcurve.cpp src/fit.cpp src/hermite.cpp src/c2_spline.cpp src/tracks.cpp)
+            src/metrics.cpp src/fcurve.cpp src/fit.cpp src/hermite.cpp src/c2_spline.cpp src/tracks.cpp
+            src/background_loop.cpp)
 target_include_directories(rotblend_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rotblend_core PUBLIC Eigen3::Eigen)
 # errno is never read: lets sin and cos of one angle become one sincos call.

@@ -85,6 +85,11 @@ def stubs(module):
         elif inspect.isclass(o):
             lines += ["", f"class {n}:"]
             for mname in sorted(m for m in vars(o) if not m.startswith("_")):
+                member = vars(o)[mname]
+                if isinstance(member, property):  # read-only: its getter's "(arg0: ...) -> type"
+                    _, _, returns = parameters(mname + member.fget.__doc__)
+                    lines += ["    @property", f"    def {mname}(self) -> {returns}: ..."]
+                    continue
                 _, params, returns = parameters(getattr(o, mname).__doc__)
                 lines.append(def_line(mname, params, returns, "    "))
             lines.append("")
@@ -103,7 +108,7 @@ def package_stubs(module, rotations):
     lines = ['"""Type stubs of the package rotblend, written by scripts/stubs.py: the names of rotblend._core, and',
              'those that also take scipy\'s Rotation and scalar_first (rotblend._rotations)."""',
              "from typing import Any", "", "import numpy as np", "from numpy.typing import ArrayLike, NDArray",
-             "from scipy.spatial.transform import Rotation", "", "from ._core import *", "",
+             "from scipy.spatial.transform import Rotation", "", "from ._core import *  # noqa: F403", "",
              "__version__: str", ""]
     for n in sorted(rotations):
         quats, gives = rotations[n]

@@ -14,9 +14,9 @@ from .targets import EULER_MODES
 
 def analyse(native, plans, options, all_cores=False):
     """The rebaked rotations at each plan's samples (one native call) and their comparison with
-    Blender's curves, started (rotblend.compare_many: checked now, measured on a thread of its own
-    while the caller goes on, on one core or, all_cores, on all; its result() is each plan's
-    rotblend.compare dict)."""
+    Blender's curves, started (rotblend.compare_many: checked now, measured by the core's workers
+    while the caller goes on, all_cores: each comparison's two curves on two cores; its result() is
+    each plan's rotblend.compare dict)."""
     rebaked = rebake.resample(native, plans, options)
     return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)], all_cores)
 
@@ -264,9 +264,11 @@ def compare(native, targets, options, truth=None):
             if truth and p.target.name in truth else {}
         if fitted is not None:
             extra["fit"] = fitted
-        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m),
-                                       frames=[float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])], **extra))
-    on_keys = [t["target"] for p, t in zip(plans, report["targets"]) if frames_mod.member(p.samples, p.key_frames).all()]
+        span = [float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])]
+        report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), frames=span,
+                                       **extra))
+    on_keys = [t["target"] for p, t in zip(plans, report["targets"])
+               if frames_mod.member(p.samples, p.key_frames).all()]
     notes = report.setdefault("notes", [])
     notes += [f"refused: {x['why']}" for x in report.get("refused", [])]
     if on_keys:

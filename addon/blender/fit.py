@@ -1,9 +1,7 @@
 """The keys each target's Output is written with (after output.py, before write_plan): a key every
 step whose playback follows the rebake between the samples too (write.hermite_keys), or with a
-tolerance the fewest keys within it (write.fitted_keys, rotblend.fit_keys), fitted on all cores."""
-import concurrent.futures
+tolerance the fewest keys within it (write.fitted_keys, rotblend.fit_keys_many), fitted on all cores."""
 import math
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,19 +29,31 @@ def written_samples(plan, output):
 
 @dataclass
 class Fitted:
-    """The keys a plan's Output is written with where it writes samples (fit_of)."""
+    """The keys a plan's Output is written with where it writes samples (fit_of, fit_steps)."""
     keys: dict  # write.fitted_keys' form: the fit's with a tolerance, else a key every step (write.hermite_keys)
     angle: float  # radians: the largest angle at a point between the rebake and the keys' playback
     frame: float  # where it is (a key every step; None for a fit)
     every: dict = None  # with a tolerance: the keys of a key every step, in the same form
 
 
+@dataclass
+class ToFit:
+    """A plan's keys with a tolerance, waiting for their fits (rotblend.fit_keys' arguments, `curves`)."""
+    every: Fitted  # a key every step
+    fit: dict  # write.fit_curves' keys kept
+    curves: list  # write.fit_curves' (first sample, fit_keys' arguments)
+
+    def fitted(self, results):
+        fit, angle = write.fitted_keys(self.fit, self.curves, results)
+        return Fitted(fit, angle, None, self.every.keys)
+
 
 def fit_of(native, plan, output, options, sampled=None):
     """The Fitted keys of the plan's Output (over the written samples: `sampled`, or written_samples):
-    with a tolerance, the fit's (write.fitted_keys), else a key every step that plays the rebake
-    between them too (write.hermite_keys). None where nothing is written, or, without a tolerance, no
-    segment from its samples."""
+    without a tolerance a key every step that plays the rebake between them too (write.hermite_keys);
+    with one, the fits still to make (a ToFit; its fitted() gives the Fitted keys of
+    write.fitted_keys). None where nothing is written, or, without a tolerance, no segment from its
+    samples."""
     a, b = plan.span
     if not output.channels or not (options.tolerance > 0 or (output.modes[a:b] == segments.SAMPLES).any()):
         return None
@@ -56,44 +66,43 @@ def fit_of(native, plan, output, options, sampled=None):
         return Fitted(every, angle, frame)
     # a hair inside the tolerance: Blender realigns ALIGNED handles in single precision. The fit may key
     # what a key every step keys (the points between samples it needed where the curve turns fast)
-    fit, fit_angle = write.fitted_keys(native, samples, values, output.modes[a:b], frames, output.mode,
-                                       math.radians(options.tolerance) * (1 - 1e-3), options.step, held,
-                                       fine & ~every["key"])
-    return Fitted(fit, fit_angle, None, every)
-
+    fit, curves = write.fit_curves(samples, values, output.modes[a:b], frames, output.mode,
+                                   math.radians(options.tolerance) * (1 - 1e-3), options.step, held,
+                                   fine & ~every["key"])
+    return ToFit(Fitted(every, angle, frame), fit, curves)
 
 
 def samples_and_fits(native, plans, outputs, options, which=None):
-    """Per plan (where `which` is true, default all; None elsewhere): (written_samples, fit_of) of its
-    Output. The fits of a bake with a tolerance run on all cores at once: Python threads, each mostly
-    inside rotblend.fit_keys, which releases the GIL (numpy and native work alone, nothing of bpy)."""
+    """Per plan (where `which` is true, default all; None elsewhere): (written_samples, its Fitted
+    keys) of its Output. The fits of a bake with a tolerance run on all cores."""
     return steps.drain(fit_steps(native, plans, outputs, options, which))
 
 
-
 def fit_steps(native, plans, outputs, options, which=None):
-    """samples_and_fits, as steps (core.steps): ("fitting", plans done, plans) as each is done."""
+    """samples_and_fits, as steps (core.steps): ("fitting", plans done, plans) as each is done; with a
+    tolerance, every plan's key every step first, then ("fitting", curves fitted, curves) as the fits
+    of all plans come in (rotblend.fit_keys_many: the core's workers and this thread)."""
     which = [True] * len(plans) if which is None else which
-
-    def job(plan, output):
-        sampled = written_samples(plan, output)
-        return sampled, fit_of(native, plan, output, options, sampled)
-
     jobs = [n for n, w in enumerate(which) if w]
     out = [None] * len(plans)
-    threads = min(len(jobs), os.cpu_count() or 1) if options.tolerance > 0 else 1
-    if threads > 1:
-        with concurrent.futures.ThreadPoolExecutor(threads) as pool:
-            futures = {pool.submit(job, plans[n], outputs[n]): n for n in jobs}
-            try:
-                for done, f in enumerate(concurrent.futures.as_completed(futures)):
-                    out[futures[f]] = f.result()
-                    yield "fitting", done + 1, len(jobs)
-            finally:  # stopped between steps: the fits not begun are dropped
-                for f in futures:
-                    f.cancel()
-    else:
-        for done, n in enumerate(jobs):
-            out[n] = job(plans[n], outputs[n])
+    waiting = []  # (plan, its written_samples, its ToFit)
+    for done, n in enumerate(jobs):
+        sampled = written_samples(plans[n], outputs[n])
+        keys = fit_of(native, plans[n], outputs[n], options, sampled)
+        if isinstance(keys, ToFit):
+            waiting.append((n, sampled, keys))
+        else:
+            out[n] = sampled, keys
             yield "fitting", done + 1, len(jobs)
+    curves = [c for _, _, keys in waiting for _, c in keys.curves]
+    pending = native.fit_keys_many(curves)
+    if curves:
+        yield "fitting", 0, len(curves)  # begun; stopped between steps, the fits not begun are left out
+    while not pending.wait(0.1):
+        yield "fitting", pending.done, len(curves)
+    results = iter(pending.result())
+    for n, sampled, keys in waiting:
+        out[n] = sampled, keys.fitted([next(results) for _ in keys.curves])
+    if curves:
+        yield "fitting", len(curves), len(curves)
     return out

@@ -215,7 +215,7 @@ def _fitted_handles(keys, samples, fit):
         x = fit[side + "_x"][i]
         has = at & np.isfinite(x)
         keys["handle_" + side][has] = np.stack([x[has], fit[side][i][has]], axis=1)
-        keys["handle_%s_type" % side][at, 0] = np.where(fit["aligned"][i][at], ALIGNED, FREE)
+        keys[f"handle_{side}_type"][at, 0] = np.where(fit["aligned"][i][at], ALIGNED, FREE)
         if side == "right":
             keys["interpolation"][has, 0] = BEZIER
 
@@ -263,17 +263,16 @@ def hermite_keys(native, samples, values, modes, linear, key_frames, mode, fine,
     return fit, r["max_angle"], float(samples[r["worst"]])
 
 
-def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, step, held=None, fine=None):
-    """The fewest BEZIER keys with which Blender plays `values` (S, channels) at `samples` within
-    `tolerance` (radians) in each run of SAMPLES segments (rotblend.fit_keys; one fit for all channels
-    of a target, so they share their key frames). Key frames are kept as keys, except where the keys
-    are themselves samples of motion: a key at most a step (or a frame) from its neighbours on both
-    sides, as motion capture and earlier bakes have, is fitted within the tolerance like any sample.
-    held (see with_holds): samples that end a fit, CONSTANT up to the jump after them, where the next
-    fit starts. fine: points between the samples, checked like them but never keys. Returns ({"key",
-    "aligned"}: (S,) arrays, "left", "right" (handle values) and "left_x", "right_x" (their frames, each
-    channel's own): (S, channels); the largest angle the fit measured), for rebuilt_keys, one channel's
-    column each."""
+def fit_curves(samples, values, modes, key_frames, mode, tolerance, step, held=None, fine=None):
+    """What to fit for the fewest BEZIER keys with which Blender plays `values` (S, channels) at
+    `samples` within `tolerance` (radians) in each run of SAMPLES segments: (fitted_keys' form with the
+    keys kept, and [(first sample, rotblend.fit_keys' arguments)]; one fit for all channels of a
+    target, so they share their key frames; fitted_keys puts the fits in). Key frames are kept as
+    keys, except where the keys are themselves samples of motion: a key at most a step (or a frame)
+    from its neighbours on both sides, as motion capture and earlier bakes have, is fitted within the
+    tolerance like any sample. held (see with_holds): samples that end a fit, CONSTANT up to the jump
+    after them, where the next fit starts. fine: points between the samples, checked like them but
+    never keys."""
     S, C = values.shape
     fit = _no_keys(S, C)
     modes = np.asarray(modes)
@@ -286,7 +285,7 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
     same = np.all(values[at[inner]] == values[at[inner - 1]], axis=1)
     fit["key"][at[inner]] &= ~((modes[inner - 1] == STEP) & (modes[inner] == STEP) & sampled[inner - 1] &
                                sampled[inner] & same)
-    worst = 0.0
+    curves = []
     k = 0
     modes = modes.tolist()  # stepped through one by one: Python's ints
     while k < len(modes):
@@ -310,11 +309,21 @@ def fitted_keys(native, samples, values, modes, key_frames, mode, tolerance, ste
             if fine is not None:  # the ends of a fit are keys, even where a jump falls between samples
                 checks = fine[p:q + 1].copy()
                 checks[[0, -1]] = False
-            r = native.fit_keys(samples[p:q + 1], values[p:q + 1], mode, fixed[p - a:q - a + 1], tolerance,
-                                checks=checks)
-            _take(fit, p + r["at"], r)
-            worst = max(worst, r["max_angle"])
+            curves.append((p, {"times": samples[p:q + 1], "values": values[p:q + 1], "mode": mode,
+                               "fixed": fixed[p - a:q - a + 1], "tolerance": tolerance, "checks": checks}))
         k = end
+    return fit, curves
+
+
+def fitted_keys(fit, curves, results):
+    """fit_curves' keys with its curves' fits (rotblend.fit_keys' dicts, in their order) put in:
+    ({"key", "aligned"}: (S,) arrays, "left", "right" (handle values) and "left_x", "right_x" (their
+    frames, each channel's own): (S, channels); the largest angle the fits measured), for rebuilt_keys,
+    one channel's column each."""
+    worst = 0.0
+    for (p, _), r in zip(curves, results):
+        _take(fit, p + r["at"], r)
+        worst = max(worst, r["max_angle"])
     return fit, worst
 
 

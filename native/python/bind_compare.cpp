@@ -1,10 +1,10 @@
-// The binding of the comparison of two rotation curves: compare, and compare_many on a thread of its own.
+// The binding of the comparison of two rotation curves: compare, and compare_many in the background.
 #include "arrays.hpp"
+#include "pending.hpp"
 
 #include <exception>
 #include <iterator>
 #include <memory>
-#include <thread>
 #include "rotblend/metrics.hpp"
 
 namespace rotblend::python {
@@ -106,88 +106,25 @@ py::dict compare(const py::handle& frames, const py::handle& blender_quats, cons
     return comparison_dict(rotblend::metrics::compare(c.in), c.in);
 }
 
-// compare_many's comparisons, run on a thread of their own that never takes the GIL (all_cores: each
-// on two cores where long enough; else one core's worth, the caller going on with the others, as a
-// bake writes its keys meanwhile); result() collects them.
-class PendingComparisons {
-public:
-    PendingComparisons(std::vector<CompareCase> cases, bool all_cores)
-        : cases_(std::move(cases)), results_(cases_.size()), worker_([this, all_cores] {
-              try {
-                  for (std::size_t n = 0; n < cases_.size(); ++n)
-                      results_[n] = rotblend::metrics::compare(cases_[n].in, all_cores);
-              } catch (...) {  // checked before the thread started: only running out of memory is left
-                  error_ = std::current_exception();
-              }
-          }) {}
-    PendingComparisons(const PendingComparisons&) = delete;
-    PendingComparisons& operator=(const PendingComparisons&) = delete;
-    ~PendingComparisons() {  // dropped unread (a bake that failed meanwhile): other Python threads run while it ends
-        if (!worker_.joinable()) return;
-        if (PyGILState_Check()) {
-            py::gil_scoped_release unlocked;
-            wait();
-        } else {
-            wait();
-        }
-    }
-
-    py::list result() {
-        {
-            py::gil_scoped_release unlocked;  // other Python threads run while this one waits
-            wait();
-        }
-        if (error_) std::rethrow_exception(error_);
-        if (!collected_) {  // the results' memory moves into the dicts: the first call makes them, any other returns them
-            py::list out;
-            for (std::size_t n = 0; n < cases_.size(); ++n)
-                out.append(comparison_dict(std::move(results_[n]), cases_[n].in));
-            collected_ = std::move(out);
-        }
-        return py::reinterpret_borrow<py::list>(collected_);
-    }
-
-private:
-    void wait() {
-        if (worker_.joinable()) worker_.join();
-    }
-    std::vector<CompareCase> cases_;
-    std::vector<rotblend::metrics::Comparison> results_;
-    py::object collected_;  // result()'s list, once made
-    std::exception_ptr error_;
-    std::thread worker_;  // last: it starts once the members it uses are made
-};
+// compare_many's comparisons, measured in the background while the caller goes on (a bake takes its
+// outputs meanwhile); all_cores: each one's two curves on two cores where long enough.
+using PendingComparisons = Pending<CompareCase, rotblend::metrics::Comparison>;
 
 std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool all_cores) {
-    if (!py::isinstance<py::sequence>(cases) || py::isinstance<py::str>(cases))
-        throw InputError("cases: expected a list of dicts of compare's arguments");
-    std::vector<CompareCase> out;
-    const py::sequence seq = py::reinterpret_borrow<py::sequence>(cases);
-    out.reserve(seq.size());
-    for (std::size_t n = 0; n < seq.size(); ++n) {
-        const std::string where = "cases[" + std::to_string(n) + "]";
-        const py::object item = seq[n];
-        if (!py::isinstance<py::dict>(item)) throw InputError(where + ": expected a dict of compare's arguments");
-        const py::dict d = py::reinterpret_borrow<py::dict>(item);
-        for (const auto& kv : d) {
-            const std::string key = py::str(kv.first);
-            if (std::find_if(std::begin(compare_args), std::end(compare_args), [&](const char* m) { return key == m; }) ==
-                std::end(compare_args))
-                throw InputError(where + ": compare has no argument '" + key + "'");
-        }
-        auto arg = [&](int i) -> py::object {
-            if (d.contains(compare_args[i])) return d[compare_args[i]];
-            if (i < compare_required) throw InputError(std::string("needs '") + compare_args[i] + "'");
-            return py::none();
-        };
+    std::vector<CompareCase> in;
+    const std::vector<py::dict> dicts = case_dicts(cases, "compare", compare_args, compare_required);
+    for (std::size_t n = 0; n < dicts.size(); ++n) {
+        auto arg = [&](int i) { return argument(dicts[n], compare_args[i]); };
         try {
-            out.push_back(compare_case(arg(0), arg(1), arg(2), arg(3), arg(4), arg(5), arg(6), arg(7), arg(8), arg(9)));
-            rotblend::metrics::check(out.back().in);  // every error here, before the thread starts
+            in.push_back(compare_case(arg(0), arg(1), arg(2), arg(3), arg(4), arg(5), arg(6), arg(7), arg(8), arg(9)));
+            rotblend::metrics::check(in.back().in);  // every error here, before the measuring starts
         } catch (const InputError& e) {
-            throw InputError(where + ": " + e.what());
+            throw InputError("cases[" + std::to_string(n) + "]: " + e.what());
         }
     }
-    return std::make_unique<PendingComparisons>(std::move(out), all_cores);
+    return std::make_unique<PendingComparisons>(
+        std::move(in), [all_cores](const CompareCase& c) { return rotblend::metrics::compare(c.in, all_cores); },
+        [](rotblend::metrics::Comparison&& r, const CompareCase& c) -> py::object { return comparison_dict(std::move(r), c.in); });
 }
 
 }  // namespace
@@ -213,19 +150,18 @@ vectors: 0 at the end keys, NaN where a key is not one of the frames); turns_ble
 (K-1,) each segment's turn along the curve in degrees (where every key is one of the frames);
 hold_drift_blender / _rebaked (K-1,) with key_quats: the largest angle from the held key inside each
 segment between two equal keys, NaN elsewhere.)");
-    py::class_<PendingComparisons>(m, "PendingComparisons",
-                                   "compare_many's comparisons, running on a thread of their own.")
-        .def("result", &PendingComparisons::result,
-             "Waits for them (letting other Python threads run) and returns a list of compare's dicts, one per case.");
+    PendingComparisons::bind(m, "PendingComparisons", "compare_many's comparisons, measured in the background.");
     m.def("compare_many", &compare_many, py::arg("cases"), py::arg("all_cores") = false,
-          R"(Many comparisons at once, on a thread of their own: the caller goes on meanwhile.
+          R"(Many comparisons at once, in the background: the core's workers begin at once, the caller goes on meanwhile.
 
 cases: a list of dicts, each of compare's arguments by name (frames, blender_quats, rebaked_quats,
-key_frames required). all_cores: each comparison measures its two curves side by side on two cores
-(for a caller that waits at once); by default one core's worth, leaving the others to the caller.
+key_frames required). The workers (one per core but the caller's) each take the next comparison;
+all_cores: each comparison also measures its two curves side by side on two cores (for a caller
+that waits at once).
 Every case is checked now, as compare checks it (ValueError naming the case and the argument). Its
 arrays are read, not copied (float64, C order), until result() returns: do not change them before.
-Returns a PendingComparisons: its result() is the list of compare's dicts.)");
+Returns a PendingComparisons: wait(seconds) measures on the calling thread too, for up to that long;
+done counts the comparisons made; result() waits for all and is the list of compare's dicts.)");
 }
 
 }  // namespace rotblend::python

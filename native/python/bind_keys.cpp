@@ -1,5 +1,6 @@
 // The binding of the keys a bake writes: fit_keys, hermite_keys, and Blender's F-curve evaluation.
 #include "arrays.hpp"
+#include "pending.hpp"
 
 #include "rotblend/fcurve.hpp"
 #include "rotblend/fit.hpp"
@@ -56,6 +57,43 @@ py::dict fit_keys(const py::handle& times, const py::handle& values, const std::
                                tolerance, smooth, ck.empty() ? nullptr : ck.data());
     }
     return keys_dict(k, C);
+}
+
+// fit_keys_many's curves, each a dict of fit_keys' arguments by name, converted before the fits start.
+constexpr const char* fit_args[] = {"times", "values", "mode", "tolerance", "fixed", "smooth", "checks"};
+
+struct FitCurve {
+    Array times, values;
+    std::vector<unsigned char> fixed, checks;
+    rotblend::fit::Curve curve;
+};
+using PendingFits = Pending<FitCurve, rotblend::fit::Keys>;
+
+std::unique_ptr<PendingFits> fit_keys_many(const py::handle& cases) {
+    const std::vector<py::dict> dicts = case_dicts(cases, "fit_keys", fit_args, 4);
+    std::vector<FitCurve> in(dicts.size());
+    for (std::size_t n = 0; n < in.size(); ++n) {
+        auto arg = [&](const char* name) { return argument(dicts[n], name); };
+        FitCurve& c = in[n];
+        try {
+            const rotblend::tracks::Channels ch = channels_of(py::cast<std::string>(arg("mode")));
+            c.times = as_array(arg("times"), "times", {-1});
+            const py::ssize_t N = c.times.shape(0);
+            c.values = as_array(arg("values"), "values", {N, ch.count()});
+            c.fixed = optional_mask(arg("fixed"), "fixed", N), c.checks = optional_mask(arg("checks"), "checks", N);
+            c.curve = {c.times.data(), c.values.data(), static_cast<std::size_t>(N), ch, c.fixed.empty() ? nullptr : c.fixed.data(),
+                       py::cast<double>(arg("tolerance")), arg("smooth").is_none() || py::cast<bool>(arg("smooth")),
+                       c.checks.empty() ? nullptr : c.checks.data()};
+            rotblend::fit::check(c.curve);  // every error here, before the fits start
+        } catch (const py::cast_error&) {
+            throw InputError("cases[" + std::to_string(n) + "]: mode must be a str, tolerance a number, smooth a bool");
+        } catch (const InputError& e) {
+            throw InputError("cases[" + std::to_string(n) + "]: " + e.what());
+        }
+    }
+    return std::make_unique<PendingFits>(
+        std::move(in), [](const FitCurve& c) { return rotblend::fit::fit(c.curve); },
+        [](rotblend::fit::Keys&& k, const FitCurve& c) -> py::object { return keys_dict(k, c.curve.ch.count()); });
 }
 
 py::dict hermite_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& keys,
@@ -116,6 +154,16 @@ left and the last key's right); aligned (M,) keys whose handles lie on one line 
 write them ALIGNED, the others FREE); max_angle the largest angle (radians) between a sample's
 rotation and Blender's playback of the keys, in Blender's own
 single-precision evaluation of the keys as it stores them.)");
+    PendingFits::bind(m, "PendingFits", "fit_keys_many's fits, made in the background.");
+    m.def("fit_keys_many", &fit_keys_many, py::arg("cases"),
+          R"(fit_keys of many curves at once, in the background: the core's workers begin at once.
+
+cases: a list of dicts, each of fit_keys' arguments by name (times, values, mode, tolerance required;
+fixed, smooth, checks optional). Every case is checked now, as fit_keys checks it (ValueError naming
+the case and the argument). Its arrays are read, not copied (float64, C order), until result()
+returns: do not change them before. Returns a PendingFits: wait(seconds) fits on the calling thread
+too, for up to that long; done counts the curves fitted; result() waits for all and is the list of
+fit_keys' dicts.)");
     m.def("hermite_keys", &hermite_keys, py::arg("times"), py::arg("values"), py::arg("mode"), py::arg("keys"),
           py::arg("corners") = py::none(), py::arg("pieces"), py::arg("tolerance"), py::arg("min_gap") = 0.0,
           R"(The keys with which Blender plays a densely given rotation curve within `tolerance` radians at every point.

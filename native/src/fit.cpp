@@ -195,11 +195,7 @@ void check(const double* t, const double* f, std::size_t N, std::size_t C, doubl
 Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, const unsigned char* fixed,
          double tolerance, bool smooth, const unsigned char* checks) {
     const std::size_t C = static_cast<std::size_t>(ch.count());
-    check(t, f, N, C, tolerance);
-    if (checks && (checks[0] || checks[N - 1]))
-        throw InputError("checks: the first and the last sample must be able to be keys");
-    for (std::size_t i = 0; checks && fixed && i < N; ++i)
-        if (checks[i] && fixed[i]) throw InputError("checks[" + std::to_string(i) + "]: a fixed key cannot be a point only checked");
+    check(Curve{t, f, N, ch, fixed, tolerance, smooth, checks});
     tolerance = std::tan(std::min(tolerance, so3::pi) / 4.0);  // as `apart` measures it
     // the search runs on the samples and, between each two, the point nearest their middle; every
     // segment it takes is then checked at every point
@@ -258,5 +254,15 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
     }
     return k;
 }
+
+void check(const Curve& c) {
+    check(c.times, c.values, c.N, static_cast<std::size_t>(c.ch.count()), c.tolerance);
+    if (c.checks && (c.checks[0] || c.checks[c.N - 1]))
+        throw InputError("checks: the first and the last sample must be able to be keys");
+    for (std::size_t i = 0; c.checks && c.fixed && i < c.N; ++i)
+        if (c.checks[i] && c.fixed[i]) throw InputError("checks[" + std::to_string(i) + "]: a fixed key cannot be a point only checked");
+}
+
+Keys fit(const Curve& c) { return fit(c.times, c.values, c.N, c.ch, c.fixed, c.tolerance, c.smooth, c.checks); }
 
 }  // namespace rotblend::fit

@@ -8,7 +8,9 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -18,7 +20,9 @@ namespace rotblend::detail {
 // Workers, one per core but the caller's, that sleep until a caller shares a job. Whoever comes first
 // takes the next chunk, the caller too: a worker the system has not scheduled yet holds no chunk up,
 // and the caller runs all of them if need be. One job at a time: a caller that finds the workers
-// busy (another thread's job, or a chunk that loops in chunks itself) runs its chunks alone.
+// busy (another thread's job, or a chunk that loops in chunks itself) runs its chunks alone. Beside
+// the shared jobs, tasks posted to run on the next free worker alone (rotblend::BackgroundLoop's), after
+// any chunks there are to take.
 class Workers {
 public:
     static Workers& get() {
@@ -34,8 +38,7 @@ public:
         {
             std::lock_guard<std::mutex> lock(mutex_);
             if (job_ == nullptr) {
-                if (threads_.empty())  // started at the first job that shares, not when the module loads
-                    for (std::size_t t = 1; t < cores_; ++t) threads_.emplace_back([this] { serve(); });
+                start();
                 job_ = &job;
                 ++generation_;
                 shared = true;
@@ -52,7 +55,24 @@ public:
         job_ = nullptr;
     }
 
+    // Queues task() for the next free worker; with one core there is none, and it is dropped (a
+    // BackgroundLoop's caller takes every item then).
+    void post(std::function<void()> task) {
+        if (cores_ == 1) return;
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            start();
+            tasks_.push_back(std::move(task));
+        }
+        wake_.notify_one();
+    }
+
 private:
+    void start() {  // under the mutex: the workers start at the first job or task, not when the module loads
+        if (threads_.empty())
+            for (std::size_t t = 1; t < cores_; ++t) threads_.emplace_back([this] { serve(); });
+    }
+
     struct Job {
         void (*call)(void*, std::size_t);
         void* context;
@@ -71,15 +91,24 @@ private:
         std::unique_lock<std::mutex> lock(mutex_);
         std::uint64_t seen = generation_;
         for (;;) {
-            wake_.wait(lock, [&] { return generation_ != seen; });
-            seen = generation_;
-            Job* job = job_;
-            if (job == nullptr) continue;
-            ++job->helpers;  // the caller does not leave (and free the job) before this worker is out
+            wake_.wait(lock, [&] { return generation_ != seen || !tasks_.empty(); });
+            if (generation_ != seen) {
+                seen = generation_;
+                Job* job = job_;
+                if (job == nullptr) continue;
+                ++job->helpers;  // the caller does not leave (and free the job) before this worker is out
+                lock.unlock();
+                job->take();
+                lock.lock();
+                if (--job->helpers == 0) finished_.notify_all();
+                continue;
+            }
+            std::function<void()> task = std::move(tasks_.front());
+            tasks_.pop_front();
             lock.unlock();
-            job->take();
+            task();  // a BackgroundLoop's: it catches what its items throw
+            task = nullptr;
             lock.lock();
-            if (--job->helpers == 0) finished_.notify_all();
         }
     }
 
@@ -88,6 +117,7 @@ private:
     std::condition_variable wake_, finished_;
     Job* job_ = nullptr;
     std::uint64_t generation_ = 0;
+    std::deque<std::function<void()>> tasks_;
     std::vector<std::thread> threads_;
 };
 

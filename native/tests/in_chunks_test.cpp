@@ -1,14 +1,18 @@
 // detail::in_chunks and its Workers: every item once, whoever runs it; the lowest chunk's exception;
-// callers on several threads at once, and chunks that loop in chunks themselves.
+// callers on several threads at once, and chunks that loop in chunks themselves; BackgroundLoop's
+// items beside them, each run once, by a worker or by its waiting caller.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "in_chunks.hpp"
+#include "rotblend/background_loop.hpp"
 
 namespace {
 
@@ -89,6 +93,90 @@ TEST(InChunks, CallersOnManyThreadsAndNested) {
             }
         });
     for (std::thread& t : threads) t.join();
+}
+
+TEST(BackgroundLoop, WorkersStartAtOnceAndTheCallerJoins) {
+    // every item once; a worker takes items while the caller does not wait (where there is one)
+    const bool workers = rotblend::detail::Workers::get().cores() > 1;
+    constexpr std::size_t n = 100;
+    std::vector<std::atomic<int>> runs(n);
+    std::atomic<bool> off_caller{false};
+    const std::thread::id caller = std::this_thread::get_id();
+    rotblend::BackgroundLoop loop(n, [&](std::size_t i) {
+        ++runs[i];
+        if (std::this_thread::get_id() != caller) off_caller = true;
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+    });
+    for (int ms = 0; workers && ms < 30000 && loop.done() == 0; ++ms) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_EQ(loop.done() > 0, workers);
+    loop.wait();
+    EXPECT_EQ(loop.done(), n);
+    EXPECT_TRUE(loop.wait(0.0));  // again: all have run
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(runs[i].load(), 1) << "item " << i;
+    EXPECT_EQ(off_caller.load(), workers);
+}
+
+TEST(BackgroundLoop, WaitForSecondsReturnsBeforeTheEnd) {
+    constexpr std::size_t n = 400;
+    rotblend::BackgroundLoop loop(n, [](std::size_t) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); });
+    EXPECT_FALSE(loop.wait(0.01));  // 800 ms of items, at most a core's few ms past the 10
+    const std::size_t some = loop.done();
+    EXPECT_LT(some, n);
+    EXPECT_TRUE(loop.wait(60.0));
+    EXPECT_EQ(loop.done(), n);
+}
+
+TEST(BackgroundLoop, LowestItemsExceptionOnceAfterAllRan) {
+    std::atomic<std::size_t> ran{0};
+    rotblend::BackgroundLoop loop(64, [&](std::size_t i) {
+        ++ran;
+        if (i % 10 == 7) throw std::runtime_error("item " + std::to_string(i));
+    });
+    try {
+        loop.wait();
+        FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_EQ(std::string(e.what()), "item 7");
+    }
+    EXPECT_EQ(ran.load(), 64u);
+    EXPECT_TRUE(loop.wait(0.0));
+}
+
+TEST(BackgroundLoop, StoppedOrDroppedItLeavesTheRestOut) {
+    std::atomic<std::size_t> ran{0};
+    {
+        rotblend::BackgroundLoop loop(100000, [&](std::size_t) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            ++ran;
+        });
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }  // dropped unread: the items running end, no other begins
+    const std::size_t after = ran.load();
+    EXPECT_LT(after, 100000u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(ran.load(), after);
+
+    rotblend::BackgroundLoop stopped(100000, [&](std::size_t) { std::this_thread::sleep_for(std::chrono::milliseconds(1)); });
+    stopped.stop();
+    EXPECT_FALSE(stopped.wait(0.0));
+    EXPECT_LT(stopped.done(), 100000u);
+}
+
+TEST(BackgroundLoop, ManyLoopsBesideSharedJobs) {
+    // loops of their own and in_chunks jobs (inside their items and the caller's) at once: every item
+    // of every loop and of every job once
+    constexpr int loops = 8;
+    constexpr std::size_t items = 30;
+    std::vector<std::atomic<int>> runs(loops * items);
+    std::vector<std::unique_ptr<rotblend::BackgroundLoop>> pending;
+    for (int l = 0; l < loops; ++l)
+        pending.push_back(std::make_unique<rotblend::BackgroundLoop>(items, [&, l](std::size_t i) {
+            ++runs[l * items + i];
+            EXPECT_EQ(visits(2000, 10), std::vector<int>(2000, 1));
+        }));
+    for (int call = 0; call < 20; ++call) ASSERT_EQ(visits(5000, 100), std::vector<int>(5000, 1));
+    for (auto& p : pending) p->wait();
+    for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(runs[i].load(), 1) << "item " << i;
 }
 
 }  // namespace

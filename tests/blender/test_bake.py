@@ -339,7 +339,7 @@ def test_add_keys_makes_the_keys_keyframe_points_add_makes(n):
 
 def test_a_bake_stopped_while_it_fits_changes_nothing(native):
     # what Esc does to a bake run from the panel (operators.py): its steps closed in the middle of the
-    # fitting, with fits running on other threads; every action as it was, no copy, nothing assigned
+    # fitting, with fits running on the core's workers; every action as it was, no copy, nothing assigned
     scenes.hand_keyed_scene(objects=5)
     before = {a.name: scenes.snapshot(a) for a in bpy.data.actions}
     played = {o.name: o.animation_data.action for o in bpy.data.objects if o.animation_data}

@@ -30,8 +30,10 @@ def random_curve(rng, action, extrapolation):
     fc.keyframe_points.foreach_set("interpolation", rng.choice([0, 1, 2, 2, 2], n).astype(np.int32))
     for kp in fc.keyframe_points:
         kp.handle_left_type = kp.handle_right_type = "FREE"
-    fc.keyframe_points.foreach_set("handle_left", (co + np.stack([-rng.exponential(4, n), rng.normal(0, 5, n)], 1)).ravel())
-    fc.keyframe_points.foreach_set("handle_right", (co + np.stack([rng.exponential(4, n), rng.normal(0, 5, n)], 1)).ravel())
+    left = co + np.stack([-rng.exponential(4, n), rng.normal(0, 5, n)], 1)
+    right = co + np.stack([rng.exponential(4, n), rng.normal(0, 5, n)], 1)
+    fc.keyframe_points.foreach_set("handle_left", left.ravel())
+    fc.keyframe_points.foreach_set("handle_right", right.ravel())
     fc.extrapolation = extrapolation
     fc.update()
     return fc
@@ -82,8 +84,8 @@ def test_bezier_model_refuses_what_it_does_not_model(native):
 def test_read_evaluates_modelled_curves_natively_and_others_in_blender(native):
     """read.values_at: F-curves of CONSTANT, LINEAR and BEZIER keys are read in bulk and played by the
     native model (handles crossing their keys too); one with an easing key, one with a modifier, one
-    with cyclic extrapolation by fcurve.evaluate. Every channel must be Blender's own value, bit for bit, at frames between keys,
-    beyond them and at sub-frames."""
+    with cyclic extrapolation by fcurve.evaluate. Every channel must be Blender's own value, bit for bit,
+    at frames between keys, beyond them and at sub-frames."""
     from rotblend_addon.blender import read
     rng = np.random.default_rng(5)
     ob = bpy.data.objects.new("reader", None)
@@ -232,8 +234,8 @@ def test_the_benchmarks_hand_keyed_scene_bakes_to_two_and_a_half_times_its_key_f
 
 
 def test_fits_made_on_all_cores_at_once_are_each_targets_own(native):
-    # the fits of a bake's targets run on several threads at once (fit.samples_and_fits): each target
-    # gets, bit for bit, the keys of a bake of it alone, whose one fit runs on the caller's thread
+    # the fits of a bake's targets run on all cores at once (rotblend.fit_keys_many): each target
+    # gets, bit for bit, the keys of a bake of it alone
     bpy.ops.wm.read_homefile(use_empty=True)
     obs = scenes.hand_keyed_scene()
     originals = {o.name: o.animation_data.action for o in obs}

@@ -81,8 +81,9 @@ def test_compare_many_gives_each_case_compares_result():
                       rebaked_quats=cases[0]["rebaked_quats"], key_frames=cases[0]["key_frames"],
                       raw_eulers=np.zeros((300, 3))))
     pending = rotblend.compare_many(cases)
+    assert len(pending) == len(cases) and 0 <= pending.done <= len(cases)
     got = pending.result()
-    assert len(got) == len(cases)
+    assert len(got) == len(cases) and pending.done == len(cases) and pending.wait(0.0)
     for case, r in zip(cases, got):
         assert _same(r, rotblend.compare(**case))
     assert pending.result() is got  # collected again: the same list (the series moved into it once)

@@ -12,7 +12,10 @@ from scipy.spatial.transform import Rotation
 def bezier_at(p0, p1, p2, p3, x):
     """A cubic Bezier segment (points (x, y)) at frames x, in double precision: bisection on x(t)."""
     lo, hi = np.zeros_like(x), np.ones_like(x)
-    cubic = lambda a, b, c, d, t: (1 - t) ** 3 * a + 3 * (1 - t) ** 2 * t * b + 3 * (1 - t) * t * t * c + t ** 3 * d
+
+    def cubic(a, b, c, d, t):
+        return (1 - t) ** 3 * a + 3 * (1 - t) ** 2 * t * b + 3 * (1 - t) * t * t * c + t ** 3 * d
+
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         left = cubic(p0[0], p1[0], p2[0], p3[0], mid) < x
@@ -27,14 +30,16 @@ def played(times, fit, values, c):
         a, b = at[m], at[m + 1]
         inside = (times >= times[a]) & (times <= times[b])
         out[inside] = bezier_at((times[a], values[a, c]), (fit["right_x"][m, c], fit["right"][m, c]),
-                                (fit["left_x"][m + 1, c], fit["left"][m + 1, c]), (times[b], values[b, c]), times[inside])
+                                (fit["left_x"][m + 1, c], fit["left"][m + 1, c]), (times[b], values[b, c]),
+                                times[inside])
     return out
 
 
 def curve(n=241, noise=0.0, seed=0):
     t = np.arange(float(n))
     rng = np.random.default_rng(seed)
-    rv = np.stack([np.sin(t / 17) * 1.2, np.cos(t / 23) * 0.8, np.sin(t / 9 + 1) * 0.5], 1) + rng.normal(0, noise, (n, 3))
+    rv = np.stack([np.sin(t / 17) * 1.2, np.cos(t / 23) * 0.8, np.sin(t / 9 + 1) * 0.5], 1)
+    rv += rng.normal(0, noise, (n, 3))
     return t, Rotation.from_rotvec(rv)
 
 
@@ -160,7 +165,8 @@ def test_evaluate_fcurve_against_a_double_precision_bezier():
         frames = rng.uniform(x[0], x[-1], 200)
         ours = rotblend.evaluate_fcurve(co, hl, hr, np.full(5, 2), frames)
         seg = np.clip(np.searchsorted(x, frames) - 1, 0, 3)
-        theirs = np.array([bezier_at(co[s], hr[s], hl[s + 1], co[s + 1], np.array([f]))[0] for s, f in zip(seg, frames)])
+        theirs = np.array([bezier_at(co[s], hr[s], hl[s + 1], co[s + 1], np.array([f]))[0]
+                           for s, f in zip(seg, frames)])
         np.testing.assert_allclose(ours, theirs, atol=2e-4 * (1 + np.abs(theirs).max()))  # single precision
 
 
@@ -172,3 +178,69 @@ def test_evaluate_fcurve_constant_linear_and_ends():
     np.testing.assert_allclose(out, [1.0, 1.0, 1.0, 1.0, -1.0, -1.0], atol=1e-6)
     out = rotblend.evaluate_fcurve(co, hl, hr, [1, 1, 1], [-5.0, 25.0], "LINEAR")
     np.testing.assert_allclose(out, [0.0, -3.0], atol=1e-6)
+
+
+def _fit_cases():
+    cases = []
+    for seed, n, mode in ((1, 241, "QUATERNION"), (2, 30, "XYZ"), (3, 600, "QUATERNION"), (4, 2, "XYZ")):
+        t, r = curve(n, noise=0.002, seed=seed)
+        values = quats(r) if mode == "QUATERNION" else np.unwrap(r.as_euler("xyz"), axis=0)
+        fixed = np.zeros(n, bool)
+        fixed[n // 2] = True
+        cases.append(dict(times=t, values=values, mode=mode, tolerance=math.radians(0.05), fixed=fixed))
+    cases[0]["smooth"] = False
+    checks = np.zeros(241, bool)
+    checks[1::2] = True  # every other sample only checked
+    cases[0].update(fixed=None, checks=checks)
+    return cases
+
+
+def test_fit_keys_many_gives_each_case_fit_keys_result():
+    cases = _fit_cases()
+    pending = rotblend.fit_keys_many(cases)
+    assert len(pending) == len(cases) and 0 <= pending.done <= len(cases)
+    got = pending.result()
+    assert pending.done == len(cases) and pending.wait(0.0) and pending.result() is got
+    for case, r in zip(cases, got):  # bit for bit, whichever thread fitted it
+        alone = rotblend.fit_keys(**case)
+        assert r.keys() == alone.keys()
+        assert all(np.array_equal(r[k], alone[k], equal_nan=True) for k in r)
+    assert rotblend.fit_keys_many([]).result() == []
+
+
+def test_fit_keys_many_waits_for_seconds_and_may_be_dropped_unread():
+    t, r = curve(3000, noise=0.01)
+    case = dict(times=t, values=quats(r), mode="QUATERNION", tolerance=math.radians(0.01))
+    pending = rotblend.fit_keys_many([case] * 6)
+    steps = 0
+    while not pending.wait(0.01):  # the progress between: done never falls, and ends at all
+        done = pending.done
+        assert 0 <= done < 6
+        steps += 1
+    assert steps > 0 and pending.done == 6  # each fit takes far longer than 10 ms
+    assert len(pending.result()) == 6
+    dropped = rotblend.fit_keys_many([case] * 6)  # still fitting when dropped: the fits begun end, no more
+    del dropped
+
+
+def test_fit_keys_many_checks_every_case_at_once():
+    good = _fit_cases()[1]
+    t = good["times"]
+    with pytest.raises(ValueError, match=r"cases\[1\]: tolerance"):
+        rotblend.fit_keys_many([good, dict(good, tolerance=0.0)])
+    with pytest.raises(ValueError, match=r"cases\[0\]: times\[2\]"):
+        rotblend.fit_keys_many([dict(good, times=np.r_[t[:2], t[1:-1]])])
+    with pytest.raises(ValueError, match=r"cases\[0\]: values: expected shape"):
+        rotblend.fit_keys_many([dict(good, mode="QUATERNION")])
+    with pytest.raises(ValueError, match=r"cases\[0\]: checks: the first and the last"):
+        rotblend.fit_keys_many([dict(good, fixed=None, checks=np.ones(len(t), bool))])
+    with pytest.raises(ValueError, match=r"cases\[0\]: needs 'tolerance'"):
+        rotblend.fit_keys_many([{k: v for k, v in good.items() if k != "tolerance"}])
+    with pytest.raises(ValueError, match=r"cases\[0\]: fit_keys has no argument 'tol'"):
+        rotblend.fit_keys_many([dict(good, tol=0.1)])
+    with pytest.raises(ValueError, match=r"cases\[0\]: mode must be a str"):
+        rotblend.fit_keys_many([dict(good, mode=3)])
+    with pytest.raises(ValueError, match=r"cases\[1\]: expected a dict"):
+        rotblend.fit_keys_many([good, t])
+    with pytest.raises(ValueError, match=r"cases: expected a list"):
+        rotblend.fit_keys_many(good)

@@ -42,4 +42,18 @@ struct Keys {
 Keys fit(const double* times, const double* values, std::size_t N, const tracks::Channels& ch,
          const unsigned char* fixed, double tolerance, bool smooth = true, const unsigned char* checks = nullptr);
 
+// fit's arguments, for a curve checked before it is fitted (as fit_keys_many checks them all first).
+struct Curve {
+    const double* times;
+    const double* values;
+    std::size_t N;
+    tracks::Channels ch;
+    const unsigned char* fixed = nullptr;
+    double tolerance = 0.0;
+    bool smooth = true;
+    const unsigned char* checks = nullptr;
+};
+void check(const Curve& curve);  // every InputError fit would throw
+Keys fit(const Curve& curve);
+
 }  // namespace rotblend::fit

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from ._core import *
+from ._core import *  # noqa: F403
 
 __version__: str
 
