@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the Debian packages rotblend builds, tests and runs with, where any is missing.
-# Quiet and quick when all are there. Uses sudo where not root.
+# Installs the Debian packages rotblend builds, tests and runs with, where any is missing, and the
+# lint's pinned tools (scripts/lint-tools.sh; ROTBLEND_LINT=0 leaves them out). Quiet and quick when
+# all are there. Uses sudo where not root.
 set -euo pipefail
 
 packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-venv python3-numpy python3-scipy
@@ -17,7 +18,10 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+lint() {  # the lint's pinned tools (scripts/lint-tools.sh), unless ROTBLEND_LINT=0
+  [ "${ROTBLEND_LINT:-1}" = 0 ] || "$(dirname "$0")/lint-tools.sh"
+}
+[ ${#missing[@]} -eq 0 ] && { lint; exit 0; }
 
 if ! command -v apt-get >/dev/null; then
   echo "rotblend: missing ${missing[*]}, and this is no Debian/Ubuntu system (no apt-get): install them by hand" >&2
@@ -28,3 +32,4 @@ sudo=""
 echo "rotblend: installing ${missing[*]}" >&2
 $sudo apt-get update -qq
 DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+lint

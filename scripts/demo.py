@@ -51,7 +51,7 @@ def build_rig():
         b = arm.edit_bones.new(name)
         b.head, b.tail = (1.5 * n, 0, 0), (1.5 * n, 0, 1.2)
     bpy.ops.object.mode_set(mode="OBJECT")
-    for name, (mode, frames, quats, interp) in BONES.items():
+    for name, (mode, frames, quats, _) in BONES.items():
         pb = rig.pose.bones[name]
         pb.rotation_mode = mode
         prev = None

@@ -150,7 +150,7 @@ ready_root() {
   make_root "$1" || return 1
   copy_tree "$1"
   say "$1: installing what the project needs (scripts/bootstrap.sh; minutes the first time)"
-  enter "$1" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/bootstrap.sh'
+  enter "$1" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 ROTBLEND_LINT=0 scripts/bootstrap.sh'
 }
 
 # The cmake folder of a pybind11 from PyPI, in a venv at $1 made once: the release's modules read
@@ -232,7 +232,8 @@ run_suite() {
     release_in_root=""
     [ -n "${release:-}" ] && release_in_root=$(copy_release "$suite")
     say "$suite: the test suite inside the root"
-    enter "$suite" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 scripts/test.sh' || status=$?
+    # ROTBLEND_LINT=0: the lint reads the sources, the same in every root; the host's run has it
+    enter "$suite" bash -c 'cd /root/rotblend && ROTBLEND_SANITIZE=0 ROTBLEND_LINT=0 scripts/test.sh' || status=$?
   fi
   results+=("$suite: $([ $status -eq 0 ] && echo passed || echo "FAILED (exit $status)") in $((SECONDS - t0)) s")
   return $status

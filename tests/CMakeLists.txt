@@ -2,6 +2,24 @@
 add_test(NAME lint.pyflakes COMMAND ${Python3_EXECUTABLE} -m pyflakes addon tests scripts native/bench native/python
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(lint.pyflakes PROPERTIES LABELS lint)
+# ruff by pyproject.toml's rules, and every C++ source as clang-format formats it by .clang-format,
+# with the versions scripts/lint-tools.sh pins (scripts/bootstrap.sh installs them).
+set(ROTBLEND_LINT_DIR "$ENV{ROTBLEND_LINT_DIR}" CACHE PATH "The venv of the lint's pinned tools (scripts/lint-tools.sh)")
+if(NOT ROTBLEND_LINT_DIR)
+  set(ROTBLEND_LINT_DIR /var/cache/rotblend-lint)
+endif()
+if(EXISTS ${ROTBLEND_LINT_DIR}/bin/ruff AND EXISTS ${ROTBLEND_LINT_DIR}/bin/clang-format)
+  add_test(NAME lint.ruff COMMAND ${ROTBLEND_LINT_DIR}/bin/ruff check --no-cache --quiet addon tests scripts native/bench
+           native/python WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  file(GLOB_RECURSE ROTBLEND_CXX_SOURCES CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}
+       ${PROJECT_SOURCE_DIR}/native/*.cpp ${PROJECT_SOURCE_DIR}/native/*.hpp)
+  add_test(NAME lint.clang_format COMMAND ${ROTBLEND_LINT_DIR}/bin/clang-format --dry-run -Werror ${ROTBLEND_CXX_SOURCES}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(lint.ruff lint.clang_format PROPERTIES LABELS lint)
+else()
+  message(STATUS "rotblend: no ruff and clang-format in ${ROTBLEND_LINT_DIR} (scripts/lint-tools.sh installs them): "
+          "the tests lint.ruff and lint.clang_format are left out")
+endif()
 
 # The Python module's tests (pytest, with scipy and numpy as oracles), one ctest test per file.
 file(GLOB ROTBLEND_PY_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)

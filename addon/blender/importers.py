@@ -39,7 +39,7 @@ def _output_held():
 
 def _last_words(text):
     """The line of an importer's error that says what went wrong: the exception, not the traceback."""
-    lines = [l.strip() for l in text.splitlines() if l.strip() and not l.strip().startswith(("Location:", "File \""))]
+    lines = [s.strip() for s in text.splitlines() if s.strip() and not s.strip().startswith(("Location:", "File \""))]
     return (lines[-1] if lines else "no message").removeprefix("Error: ").removeprefix("Python: ")
 
 
@@ -107,7 +107,8 @@ def open_input(path, rotate_mode=None):
             error = _last_words(str(e))
         said = held()
     if error is not None:
-        raise ImportFailed(f"{path}: cannot be read: {who} says: {_last_words(said) if 'gave up' in error and said.strip() else error}")
+        says = _last_words(said) if "gave up" in error and said.strip() else error
+        raise ImportFailed(f"{path}: cannot be read: {who} says: {says}")
     return said
 
 

@@ -149,8 +149,8 @@ def writers(plans, groups):
     first owner of each group of owners of an action; the others share what it writes. Nothing is
     changed here."""
     writes = [False] * len(plans)
-    for _, owners, groups in groups:
-        for members in groups:
+    for _, owners, members_of in groups:
+        for members in members_of:
             for n in owners[members[0]]:
                 writes[n] = True
     return writes
@@ -159,21 +159,23 @@ def writers(plans, groups):
 
 def output_actions(plans, groups, in_place, report):
     """Per plan, the action it is written into (writers says which plan writes it; the others share the
-    result), from owner_groups' `groups`. Each group of owners of one action gets a copy: `<action>.rotblend`, or where they differ (other rotation modes,
-    other rest values) `<action>.rotblend.<owner>`. The original keeps a fake user. In place, the
+    result), from owner_groups' `groups`. Each group of owners of one action gets a copy:
+    `<action>.rotblend`, or where they differ (other rotation modes, other rest values)
+    `<action>.rotblend.<owner>`. The original keeps a fake user. In place, the
     action itself (in_place_refusals has left one group to each). Lists the copies in
     report['actions']['copies']."""
     into = [None] * len(plans)
     copies = report["actions"].setdefault("copies", [])
-    for action, owners, groups in groups:
-        for members in groups:
+    for action, owners, members_of in groups:
+        for members in members_of:
             replaced = {plans[n].replaces.name_full: plans[n].replaces for owner in members for n in owners[owner]
                         if plans[n].replaces is not None}
             if in_place and not replaced:
                 out = action
             else:
                 out = action.copy()
-                out.name = earlier.base_name(action) + earlier.SUFFIX + (f".{members[0]}" if len(groups) > 1 else "")
+                owner = f".{members[0]}" if len(members_of) > 1 else ""
+                out.name = earlier.base_name(action) + earlier.SUFFIX + owner
                 earlier.mark(out, action)
                 action.use_fake_user = True
                 copies.append({"action": out.name, "original": action.name, "owners": members})

@@ -56,4 +56,5 @@ def _classes():
 
 
 CLASSES = _classes()
-VIEW3D_PT_rotblend, GRAPH_PT_rotblend = (c for c in CLASSES if c.__name__ in ("VIEW3D_PT_rotblend", "GRAPH_PT_rotblend"))
+VIEW3D_PT_rotblend, GRAPH_PT_rotblend = (c for c in CLASSES
+                                         if c.__name__ in ("VIEW3D_PT_rotblend", "GRAPH_PT_rotblend"))

@@ -114,9 +114,9 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     origin = frames[span[0]] if options.frame_start is None else options.frame_start
     count = frames_mod.sample_count(origin, frames[0], frames[-1], options.step)
     if budget is not None and count > budget:
-        raise OverBudget(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every {options.step:g}) "
-                      f"would pass the budget of {options.max_samples:,} for the bake; use a larger step, fewer "
-                      "targets or a larger max_samples")
+        raise OverBudget(f"{target.name}: {count:,} samples (frames {frames[0]:g}-{frames[-1]:g} every "
+                         f"{options.step:g}) would pass the budget of {options.max_samples:,} for the bake; use a "
+                         "larger step, fewer targets or a larger max_samples")
     samples = segments.with_keys(frames_mod.grid(origin, frames[0], frames[-1], options.step), frames)
     if options.bake_modifiers and inside.all() and any(read.baked_modifiers(fc) for fc in curves):
         # what the modifiers play between the keys is read at every sample, and each sample is a key;
@@ -192,9 +192,9 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     fine = None
     if len(probes):  # Blender's playback there read once: the path's reading has done its work (kinds, turns)
         if budget is not None and len(samples) + len(probes) > budget:
-            raise OverBudget(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, where the "
-                          f"played curve is checked, would pass the budget of {options.max_samples:,} for the bake; "
-                          "use a larger step, fewer targets or a larger max_samples")
+            raise OverBudget(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, "
+                          f"where the played curve is checked, would pass the budget of {options.max_samples:,} for "
+                          "the bake; use a larger step, fewer targets or a larger max_samples")
         points = frames_mod.union(samples, probes)
         fine = ~frames_mod.member(points, samples)
         probe_values = channel_values.at(probes)
@@ -354,7 +354,8 @@ def prepare_steps(native, targets, options, report):
                        "are left out: all_actions (--all-actions) or --action NAME bakes them" if strips else ""))
     report["actions"]["baked"] = sorted({p.action.name for p in plans})
     replaced = {p.replaces.name for p in plans if p.replaces is not None}
-    report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": "no rotation keys of the chosen targets"}
+    why = "no rotation keys of the chosen targets"
+    report["actions"]["left_out"] += [{"action": a.name, "owner": owner, "why": why}
                                       for owner, acts in actions.items() for a, _ in acts
                                       if a.name not in report["actions"]["baked"] and a.name not in replaced]
     return plans
@@ -375,8 +376,8 @@ def earlier_bake(target, action, options, edits):
         return source, action
     if options.in_place:
         return action, None
-    raise Refusal(f"{target.name}: action '{action.name}' is rotblend's bake of '{source.name}', edited since: its keys "
-                  f"are yours now; bake it in place to smooth them, or play '{source.name}' to bake that afresh")
+    raise Refusal(f"{target.name}: action '{action.name}' is rotblend's bake of '{source.name}', edited since: its "
+                  f"keys are yours now; bake it in place to smooth them, or play '{source.name}' to bake that afresh")
 
 
 

@@ -29,7 +29,8 @@ def fill(settings, report):
         row.max_deviation, row.frame = c["max_deviation_deg"], c["frame_of_max_deviation"]
         row.corner_blender = c["max_corner_changed_blender"] or 0.0
         row.corner_rebaked = c["max_corner_changed_rebaked"] or 0.0
-        row.acceleration_blender, row.acceleration_rebaked = c["max_acceleration_blender"], c["max_acceleration_rebaked"]
+        row.acceleration_blender = c["max_acceleration_blender"]
+        row.acceleration_rebaked = c["max_acceleration_rebaked"]
         row.rougher = len(c["rougher_corners_at"]) + len(c["rougher_acceleration_at"])
         row.long_way, row.steps = c["long_way_segments"], c["steps_kept"]
         row.unchanged = c["max_deviation_deg"] < 1e-6

@@ -1,6 +1,5 @@
 """What gets baked: objects (their own rotation) and pose bones."""
 from dataclasses import dataclass
-from typing import Optional
 
 import bpy
 
@@ -18,7 +17,7 @@ GHOST = "rotblend_ghost"
 @dataclass
 class Target:
     owner: bpy.types.Object
-    bone: Optional[bpy.types.PoseBone] = None
+    bone: bpy.types.PoseBone | None = None
 
     @property
     def name(self):

@@ -2,7 +2,6 @@
 the panel and the reports."""
 import math
 from dataclasses import asdict, dataclass
-from typing import Optional, Tuple
 
 METHODS = {
     "geodesic": "Along great arcs on the rotation sphere (slerp family): even speed, shortest paths",
@@ -80,14 +79,14 @@ class BakeOptions:
     quaternion_turns: str = "short"
     order: str = "XYZ"  # for method euler, on targets not in an Euler mode (or all, see target_order)
     target_order: bool = True  # Euler-mode targets blend in their own order
-    frame_start: Optional[float] = None  # None: each target's first key
-    frame_end: Optional[float] = None  # None: each target's last key
+    frame_start: float | None = None  # None: each target's first key
+    frame_end: float | None = None  # None: each target's last key
     step: float = 1.0
     in_place: bool = False
     output_mode: str = "KEEP"
     bake_modifiers: bool = False  # evaluate through F-curve modifiers (then drop them from the output)
     ghost: bool = False  # add a copy of each rig playing the original action, beside the baked one
-    actions: Tuple[str, ...] = ()  # bake these actions of the targets (active or in NLA strips); () the active one
+    actions: tuple[str, ...] = ()  # bake these actions of the targets (active or in NLA strips); () the active one
     all_actions: bool = False  # bake every action of the targets: the active one and their NLA strips'
     max_samples: int = MAX_SAMPLES  # refuse a bake of more samples than this, all targets together
     strict: bool = False  # refuse the whole bake where one target must be refused (else: bake the rest, and say so)

@@ -37,11 +37,13 @@ void BM_resample(benchmark::State& state, rotblend::Method m, rotblend::Scheme s
 using rotblend::Method;
 using rotblend::Scheme;
 BENCHMARK_CAPTURE(BM_resample, geodesic_linear, Method::geodesic, Scheme::linear)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_resample, geodesic_catmull_rom, Method::geodesic, Scheme::catmull_rom)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_resample, geodesic_catmull_rom, Method::geodesic, Scheme::catmull_rom)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, geodesic_bspline, Method::geodesic, Scheme::bspline)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, geodesic_squad, Method::geodesic, Scheme::squad)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, geodesic_c2, Method::geodesic, Scheme::c2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_resample, quaternion_catmull_rom, Method::quaternion, Scheme::catmull_rom)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_resample, quaternion_catmull_rom, Method::quaternion, Scheme::catmull_rom)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, expmap_catmull_rom, Method::expmap, Scheme::catmull_rom)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, euler_catmull_rom, Method::euler, Scheme::catmull_rom)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_resample, matrix_catmull_rom, Method::matrix, Scheme::catmull_rom)->Unit(benchmark::kMillisecond);

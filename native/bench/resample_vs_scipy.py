@@ -15,7 +15,8 @@ import time
 import numpy as np
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
-sys.path.insert(0, os.environ.get("ROTBLEND_PYTHON_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "build", "python")))
+BUILT = os.path.join(os.path.dirname(__file__), "..", "..", "build", "python")
+sys.path.insert(0, os.environ.get("ROTBLEND_PYTHON_DIR", BUILT))
 import rotblend  # noqa: E402
 
 
@@ -45,7 +46,8 @@ def main():
     key_quats = rots.as_quat()[:, [3, 0, 1, 2]]
     samples = np.linspace(0, a.keys - 1, a.samples)
     rows = [
-        ("geodesic/linear", "scipy Slerp", lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "linear"),
+        ("geodesic/linear", "scipy Slerp",
+         lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "linear"),
          lambda: Slerp(key_times, rots)(samples)),
         ("geodesic/catmull_rom", "scipy RotationSpline",
          lambda: rotblend.resample(key_times, key_quats, samples, "geodesic", "catmull_rom"),

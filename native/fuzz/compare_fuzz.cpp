@@ -13,7 +13,8 @@ namespace {
 void expect_speed(const metrics::Speed& sp) {
     fuzz::expect_finite(sp.per_interval.data(), sp.per_interval.size(), "a speed is not finite");
     fuzz::expect_finite(sp.segment_ratio.data(), sp.segment_ratio.size(), "a segment's speed ratio is not finite");
-    if (!std::isfinite(sp.max_acceleration)) fuzz::fail("the largest acceleration is not finite", 0, sp.max_acceleration);
+    if (!std::isfinite(sp.max_acceleration))
+        fuzz::fail("the largest acceleration is not finite", 0, sp.max_acceleration);
 }
 }  // namespace
 
@@ -27,7 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::sort(key_frames.begin(), key_frames.end());  // most often increasing: the keys of a track
     const std::vector<double> blender = in.numbers(4 * S), rebaked = in.numbers(4 * S), key_quats = in.numbers(4 * K),
                               blender_at_keys = in.numbers(4 * K), rebaked_at_keys = in.numbers(4 * K),
-                              raw_quats = in.numbers(4 * S), raw_key_quats = in.numbers(4 * K), raw_eulers = in.numbers(3 * S);
+                              raw_quats = in.numbers(4 * S), raw_key_quats = in.numbers(4 * K),
+                              raw_eulers = in.numbers(3 * S);
     fuzz::show("frames", frames), fuzz::show("key_frames", key_frames), fuzz::show("blender", blender);
     fuzz::show("rebaked", rebaked), fuzz::show("key_quats", key_quats);
     metrics::CompareInput ci;
@@ -56,13 +58,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!checked) fuzz::fail("check refuses what compare measures", 0, 0.0);
     const metrics::Deviation& d = c.deviation;
     for (std::size_t s = 0; s < d.degrees.size(); ++s)
-        if (!(d.degrees[s] >= 0.0 && d.degrees[s] <= 180.0 + 1e-9)) fuzz::fail("a deviation is not an angle", s, d.degrees[s]);
-    if (!std::isfinite(d.max) || !std::isfinite(d.mean)) fuzz::fail("the deviation's max or mean is not finite", 0, d.max);
+        if (!(d.degrees[s] >= 0.0 && d.degrees[s] <= 180.0 + 1e-9))
+            fuzz::fail("a deviation is not an angle", s, d.degrees[s]);
+    if (!std::isfinite(d.max) || !std::isfinite(d.mean))
+        fuzz::fail("the deviation's max or mean is not finite", 0, d.max);
     expect_speed(c.speed_blender), expect_speed(c.speed_rebaked);
     for (const std::vector<double>* v : {&c.corners_blender, &c.corners_rebaked})
         for (std::size_t k = 0; k < v->size(); ++k)
             if (std::isinf((*v)[k]) || (std::isnan((*v)[k]) && c.keys_on_frames)) fuzz::fail("a corner", k, (*v)[k]);
-    for (const std::vector<double>* v : {&c.turns_blender, &c.turns_rebaked, &c.key_fidelity_blender, &c.key_fidelity_rebaked})
+    for (const std::vector<double>* v :
+         {&c.turns_blender, &c.turns_rebaked, &c.key_fidelity_blender, &c.key_fidelity_rebaked})
         fuzz::expect_finite(v->data(), v->size(), "a turn or key fidelity is not finite");
     for (const std::vector<double>* v : {&c.hold_drift_blender, &c.hold_drift_rebaked})
         for (std::size_t k = 0; k < v->size(); ++k)

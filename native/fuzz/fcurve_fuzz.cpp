@@ -32,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::show("interpolation", std::vector<double>(interpolation.begin(), interpolation.end()));
     fuzz::show("frames", frames), fuzz::show("linear extrapolation", {double(linear)});
     try {
-        const std::vector<fcurve::Key> keys = fcurve::stored_keys(co.data(), left.data(), right.data(), interpolation.data(), K);
+        const std::vector<fcurve::Key> keys =
+            fcurve::stored_keys(co.data(), left.data(), right.data(), interpolation.data(), K);
         const std::vector<double> y = fcurve::evaluate(keys, frames.data(), F, linear);
         fuzz::expect_finite(y.data(), F, "a value is not finite");
         for (std::size_t f = 0; f < F; ++f)

@@ -21,8 +21,22 @@ public:
     std::size_t count(std::size_t max) { return byte() % (max + 1); }
     // raw bytes a quarter of the time; else small values, values from a list of edges, or wider ones
     double number() {
-        static const double edges[] = {0.0, -0.0, 1.0, -1.0, 0.5, 1e-12, 1e-300, 5e-324, 1e308, -1e308,
-                                       INFINITY, -INFINITY, NAN, 3.141592653589793, 6.283185307179586, 1e15};
+        static const double edges[] = {0.0,
+                                       -0.0,
+                                       1.0,
+                                       -1.0,
+                                       0.5,
+                                       1e-12,
+                                       1e-300,
+                                       5e-324,
+                                       1e308,
+                                       -1e308,
+                                       INFINITY,
+                                       -INFINITY,
+                                       NAN,
+                                       3.141592653589793,
+                                       6.283185307179586,
+                                       1e15};
         switch (byte() % 4) {
             case 0: {
                 double x = 0.0;

@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<double> pt = in.times(P), kt;
     for (std::size_t k = 0; k < K; ++k) kt.push_back(P && in.byte() % 6 ? pt[in.byte() % P] : in.number());
     const std::vector<double> pq = in.numbers(4 * P), pc = in.numbers(C * P);
-    fuzz::show("key_times", kt), fuzz::show("path_times", pt), fuzz::show("path_quats", pq), fuzz::show("path_channels", pc);
+    fuzz::show("key_times", kt), fuzz::show("path_times", pt), fuzz::show("path_quats", pq),
+        fuzz::show("path_channels", pc);
     playback::Reading r;
     try {
         r = playback::read(kt.data(), K, pt.data(), pq.data(), pc.data(), C, P, short_turns);

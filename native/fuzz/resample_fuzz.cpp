@@ -28,8 +28,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     if (parts & 4) progress = in.numbers(S), intent.progress = progress.data();
     if (parts & 8) intent.cyclic = &cyclic;
-    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt}, {"key_quats", &kq},
-                                   {"sample_times", &st}, {"turns", &turns}, {"progress", &progress}})
+    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt},
+                                  {"key_quats", &kq},
+                                  {"sample_times", &st},
+                                  {"turns", &turns},
+                                  {"progress", &progress}})
         fuzz::show(name, *v);
     fuzz::show("method scheme knots order simd tangents cyclic",
                {double(o.method), double(o.scheme), double(o.knots), double(o.order), double(o.simd),
@@ -58,7 +61,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     std::vector<double> speeds(2 * K);
     try {
-        scheme_speeds(kt.data(), kq.data(), K, o, Intent{intent.turns, intent.kinds, nullptr, intent.cyclic}, speeds.data());
+        scheme_speeds(kt.data(), kq.data(), K, o, Intent{intent.turns, intent.kinds, nullptr, intent.cyclic},
+                      speeds.data());
     } catch (const InputError&) {
         return 0;
     }

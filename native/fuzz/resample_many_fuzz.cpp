@@ -35,8 +35,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (parts & 2) intent.kinds = kinds.data();
     if (parts & 4) intent.progress = progress.data();
     if (parts & 8) intent.cyclic = cyclic.data();
-    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt}, {"key_quats", &kq},
-                                   {"sample_times", &st}, {"turns", &turns}, {"progress", &progress}})
+    for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"key_times", &kt},
+                                  {"key_quats", &kq},
+                                  {"sample_times", &st},
+                                  {"turns", &turns},
+                                  {"progress", &progress}})
         fuzz::show(name, *v);
     fuzz::show("key_offsets", std::vector<double>(ko.begin(), ko.end()));
     fuzz::show("sample_offsets", std::vector<double>(so.begin(), so.end()));

@@ -69,7 +69,8 @@ inline Array as_array(const py::handle& obj, const char* name, std::vector<py::s
 inline void check_finite(const Array& a, const char* name) {
     const double* p = a.data();
     for (py::ssize_t n = 0; n < a.size(); ++n)
-        if (!std::isfinite(p[n])) throw InputError(std::string(name) + " has a non-finite value at flat index " + std::to_string(n));
+        if (!std::isfinite(p[n]))
+            throw InputError(std::string(name) + " has a non-finite value at flat index " + std::to_string(n));
 }
 
 template <int N>
@@ -93,8 +94,8 @@ inline Mat3 rotation_or_matrix(const py::handle& obj, const char* name) {
 
 inline Eigen::MatrixXd square(const py::handle& obj, const char* name) {
     const Array a = as_array(obj, name, {-1, -1});
-    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a.data(), a.shape(0),
-                                                                                                   a.shape(1));
+    return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        a.data(), a.shape(0), a.shape(1));
 }
 
 template <int N>
@@ -106,7 +107,8 @@ py::array_t<double> out_vec(const Eigen::Matrix<double, N, 1>& v) {
 
 inline py::array_t<double> out_mat(const Eigen::MatrixXd& m) {
     py::array_t<double> a({m.rows(), m.cols()});
-    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a.mutable_data(), m.rows(), m.cols()) = m;
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(a.mutable_data(), m.rows(),
+                                                                                       m.cols()) = m;
     return a;
 }
 
@@ -175,9 +177,12 @@ py::array_t<T> to_numpy(std::vector<T>&& v) {
 // A rotation mode's name ('QUATERNION', 'AXIS_ANGLE' or an Euler order) as its channels.
 inline rotblend::tracks::Channels channels_of(const std::string& mode) {
     rotblend::tracks::Channels ch;
-    if (mode == "QUATERNION") ch.kind = rotblend::tracks::Channels::quaternion;
-    else if (mode == "AXIS_ANGLE") ch.kind = rotblend::tracks::Channels::axis_angle;
-    else ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::parse_order(mode, "mode");
+    if (mode == "QUATERNION")
+        ch.kind = rotblend::tracks::Channels::quaternion;
+    else if (mode == "AXIS_ANGLE")
+        ch.kind = rotblend::tracks::Channels::axis_angle;
+    else
+        ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::parse_order(mode, "mode");
     return ch;
 }
 

@@ -26,9 +26,9 @@ py::dict speed_dict(rotblend::metrics::Speed&& sp, const double* key_frames) {
 
 // compare's arguments in order, the first four required: its binding and compare_many's cases take
 // their names from this one list.
-constexpr const char* compare_args[] = {"frames",          "blender_quats",   "rebaked_quats", "key_frames",
-                                        "key_quats",       "blender_at_keys", "rebaked_at_keys", "raw_quats",
-                                        "raw_key_quats",   "raw_eulers"};
+constexpr const char* compare_args[] = {"frames",        "blender_quats",   "rebaked_quats",   "key_frames",
+                                        "key_quats",     "blender_at_keys", "rebaked_at_keys", "raw_quats",
+                                        "raw_key_quats", "raw_eulers"};
 constexpr int compare_required = 4;
 
 // One comparison's arguments, shape-checked (their values are checked by the core), and the arrays
@@ -40,8 +40,8 @@ struct CompareCase {
 
 CompareCase compare_case(const py::handle& frames, const py::handle& blender_quats, const py::handle& rebaked_quats,
                          const py::handle& key_frames, const py::object& key_quats, const py::object& blender_at_keys,
-                         const py::object& rebaked_at_keys, const py::object& raw_quats, const py::object& raw_key_quats,
-                         const py::object& raw_eulers) {
+                         const py::object& rebaked_at_keys, const py::object& raw_quats,
+                         const py::object& raw_key_quats, const py::object& raw_eulers) {
     CompareCase c;
     c.held.reserve(10);  // the input points into these: no reallocation
     auto held = [&](Array a) { return c.held.emplace_back(std::move(a)).data(); };
@@ -124,7 +124,9 @@ std::unique_ptr<PendingComparisons> compare_many(const py::handle& cases, bool a
     }
     return std::make_unique<PendingComparisons>(
         std::move(in), [all_cores](const CompareCase& c) { return rotblend::metrics::compare(c.in, all_cores); },
-        [](rotblend::metrics::Comparison&& r, const CompareCase& c) -> py::object { return comparison_dict(std::move(r), c.in); });
+        [](rotblend::metrics::Comparison&& r, const CompareCase& c) -> py::object {
+            return comparison_dict(std::move(r), c.in);
+        });
 }
 
 }  // namespace
@@ -151,8 +153,9 @@ vectors: 0 at the end keys, NaN where a key is not one of the frames); turns_ble
 hold_drift_blender / _rebaked (K-1,) with key_quats: the largest angle from the held key inside each
 segment between two equal keys, NaN elsewhere.)");
     PendingComparisons::bind(m, "PendingComparisons", "compare_many's comparisons, measured in the background.");
-    m.def("compare_many", &compare_many, py::arg("cases"), py::arg("all_cores") = false,
-          R"(Many comparisons at once, in the background: the core's workers begin at once, the caller goes on meanwhile.
+    m.def(
+        "compare_many", &compare_many, py::arg("cases"), py::arg("all_cores") = false,
+        R"(Many comparisons at once, in the background: the core's workers begin at once, the caller goes on meanwhile.
 
 cases: a list of dicts, each of compare's arguments by name (frames, blender_quats, rebaked_quats,
 key_frames required). The workers (one per core but the caller's) each take the next comparison;

@@ -26,7 +26,8 @@ py::dict keys_dict(const Keys& k, py::ssize_t C) {
     const auto M = static_cast<py::ssize_t>(k.at.size());
     py::array_t<long long> at(M);
     py::array_t<bool> aligned(M);
-    for (py::ssize_t m = 0; m < M; ++m) at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
+    for (py::ssize_t m = 0; m < M; ++m)
+        at.mutable_data()[m] = static_cast<long long>(k.at[m]), aligned.mutable_data()[m] = k.aligned[m];
     py::array_t<double> left({M, C}), right({M, C}), left_x({M, C}), right_x({M, C});
     std::copy(k.left.begin(), k.left.end(), left.mutable_data());
     std::copy(k.right.begin(), k.right.end(), right.mutable_data());
@@ -81,8 +82,13 @@ std::unique_ptr<PendingFits> fit_keys_many(const py::handle& cases) {
             const py::ssize_t N = c.times.shape(0);
             c.values = as_array(arg("values"), "values", {N, ch.count()});
             c.fixed = optional_mask(arg("fixed"), "fixed", N), c.checks = optional_mask(arg("checks"), "checks", N);
-            c.curve = {c.times.data(), c.values.data(), static_cast<std::size_t>(N), ch, c.fixed.empty() ? nullptr : c.fixed.data(),
-                       py::cast<double>(arg("tolerance")), arg("smooth").is_none() || py::cast<bool>(arg("smooth")),
+            c.curve = {c.times.data(),
+                       c.values.data(),
+                       static_cast<std::size_t>(N),
+                       ch,
+                       c.fixed.empty() ? nullptr : c.fixed.data(),
+                       py::cast<double>(arg("tolerance")),
+                       arg("smooth").is_none() || py::cast<bool>(arg("smooth")),
                        c.checks.empty() ? nullptr : c.checks.data()};
             rotblend::fit::check(c.curve);  // every error here, before the fits start
         } catch (const py::cast_error&) {
@@ -96,8 +102,9 @@ std::unique_ptr<PendingFits> fit_keys_many(const py::handle& cases) {
         [](rotblend::fit::Keys&& k, const FitCurve& c) -> py::object { return keys_dict(k, c.curve.ch.count()); });
 }
 
-py::dict hermite_keys(const py::handle& times, const py::handle& values, const std::string& mode, const py::object& keys,
-                      const py::object& corners, const py::handle& pieces, double tolerance, double min_gap) {
+py::dict hermite_keys(const py::handle& times, const py::handle& values, const std::string& mode,
+                      const py::object& keys, const py::object& corners, const py::handle& pieces, double tolerance,
+                      double min_gap) {
     const rotblend::tracks::Channels ch = channels_of(mode);
     const Array t = as_array(times, "times", {-1});
     const py::ssize_t P = t.shape(0), C = ch.count();
@@ -126,13 +133,15 @@ py::array_t<double> evaluate_fcurve(const py::handle& co, const py::handle& hand
     const py::ssize_t K = c.shape(0);
     const Array hl = as_array(handle_left, "handle_left", {K, 2}), hr = as_array(handle_right, "handle_right", {K, 2});
     const auto ip = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(interpolation);
-    if (!ip || ip.ndim() != 1 || ip.shape(0) != K) throw InputError("interpolation: expected (" + std::to_string(K) + ",) codes");
+    if (!ip || ip.ndim() != 1 || ip.shape(0) != K)
+        throw InputError("interpolation: expected (" + std::to_string(K) + ",) codes");
     const Array f = as_array(frames, "frames", {-1});
     if (extrapolation != "CONSTANT" && extrapolation != "LINEAR")
         throw InputError("extrapolation: expected 'CONSTANT' or 'LINEAR' (got '" + extrapolation + "')");
     const std::vector<rotblend::fcurve::Key> keys =
         rotblend::fcurve::stored_keys(c.data(), hl.data(), hr.data(), ip.data(), static_cast<std::size_t>(K));
-    return to_numpy(rotblend::fcurve::evaluate(keys, f.data(), static_cast<std::size_t>(f.shape(0)), extrapolation == "LINEAR"));
+    return to_numpy(
+        rotblend::fcurve::evaluate(keys, f.data(), static_cast<std::size_t>(f.shape(0)), extrapolation == "LINEAR"));
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ PathArrays path_arrays(const py::handle& key_times, const py::handle& path_times
     return {kt, pt, pq, K, P};
 }
 
-py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle& path_times, const py::handle& path_quats) {
+py::array_t<bool> coarse_segments(const py::handle& key_times, const py::handle& path_times,
+                                  const py::handle& path_quats) {
     const PathArrays a = path_arrays(key_times, path_times, path_quats);
     std::vector<char> c;
     {
@@ -50,7 +51,8 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
     std::copy(r.turns.begin(), r.turns.end(), turns.mutable_data());
     py::array_t<bool> on_arc(segs), coarse(segs), tracked(segs);
     for (py::ssize_t k = 0; k < segs; ++k)
-        on_arc.mutable_data()[k] = r.on_arc[k], coarse.mutable_data()[k] = r.coarse[k], tracked.mutable_data()[k] = r.tracked[k];
+        on_arc.mutable_data()[k] = r.on_arc[k], coarse.mutable_data()[k] = r.coarse[k],
+        tracked.mutable_data()[k] = r.tracked[k];
     py::dict d;
     d["turns"] = turns;
     d["on_arc"] = on_arc;
@@ -72,9 +74,10 @@ py::dict read_playback(const py::handle& key_times, const py::handle& path_times
 }  // namespace
 
 void bind_playback(py::module_& m) {
-    m.def("coarse_segments", &coarse_segments, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
-          "read_playback's coarse alone, for the same inputs: (K-1,) the path moves more than 45 degrees between two of "
-          "its frames in the segment (read it more finely before reading it).");
+    m.def(
+        "coarse_segments", &coarse_segments, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
+        "read_playback's coarse alone, for the same inputs: (K-1,) the path moves more than 45 degrees between two of "
+        "its frames in the segment (read it more finely before reading it).");
     m.def("read_playback", &read_playback, py::arg("key_times"), py::arg("path_times"), py::arg("path_quats"),
           py::arg("path_channels"), py::arg("short_turns") = false,
           R"(Blender's own playback of a rotation track, read along a path of frames.

@@ -55,7 +55,8 @@ void read_intent(IntentArrays& ia, const py::object& turns, const py::object& ki
                 throw InputError("cyclic: expected True, False or one of them per track");
             }
             if (static_cast<py::ssize_t>(ia.cyclic.size()) != tracks)
-                throw InputError("cyclic: " + std::to_string(ia.cyclic.size()) + " flags for " + std::to_string(tracks) + " tracks");
+                throw InputError("cyclic: " + std::to_string(ia.cyclic.size()) + " flags for " +
+                                 std::to_string(tracks) + " tracks");
         }
         ia.intent.cyclic = ia.cyclic.data();
     }
@@ -74,7 +75,8 @@ void read_intent(IntentArrays& ia, const py::object& turns, const py::object& ki
                     throw InputError("kinds: unknown kind '" + n + "' (expected one of curve, linear, constant)");
                 codes.push_back(static_cast<int>(it - rotblend::kind_names.begin()));
             }
-            ia.kinds = py::array_t<int, py::array::c_style | py::array::forcecast>(static_cast<py::ssize_t>(codes.size()), codes.data());
+            ia.kinds = py::array_t<int, py::array::c_style | py::array::forcecast>(
+                static_cast<py::ssize_t>(codes.size()), codes.data());
         } else {
             if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
                 throw InputError("kinds: expected segment kinds, as names or integer codes");
@@ -115,7 +117,8 @@ std::vector<std::size_t> offsets(const py::handle& obj, const char* name, py::ss
     const py::array a = to_numpy_array(obj);
     if (!a || (a.dtype().kind() != 'i' && a.dtype().kind() != 'u'))
         throw InputError(std::string(name) + ": expected an array of integers");
-    if (a.ndim() != 1 || a.shape(0) < 1) throw InputError(std::string(name) + ": expected shape (T + 1,), got " + shape_of(a));
+    if (a.ndim() != 1 || a.shape(0) < 1)
+        throw InputError(std::string(name) + ": expected shape (T + 1,), got " + shape_of(a));
     const auto i = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
     std::vector<std::size_t> r(static_cast<std::size_t>(i.shape(0)));
     for (py::ssize_t n = 0; n < i.shape(0); ++n) {
@@ -136,8 +139,7 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
                                   const py::handle& sample_times, const std::string& method, const std::string& scheme,
                                   const std::string& knots, const py::object& order, unsigned threads,
                                   const py::object& turns, const py::object& kinds, const py::object& progress,
-                                  const py::object& cyclic, const py::object& velocities,
-                                  const std::string& tangents) {
+                                  const py::object& cyclic, const py::object& velocities, const std::string& tangents) {
     const auto [kt, kq] = key_arrays(key_times, key_quats);
     const Array st = as_array(sample_times, "sample_times", {-1});
     const std::vector<std::size_t> ko = offsets(key_offsets, "key_offsets", kt.shape(0));
@@ -159,7 +161,8 @@ py::array_t<double> resample_many(const py::handle& key_offsets, const py::handl
             throw InputError("order: expected an Euler order or a list of one per track");
         }
         if (names.size() != tracks)
-            throw InputError("order: " + std::to_string(names.size()) + " orders for " + std::to_string(tracks) + " tracks");
+            throw InputError("order: " + std::to_string(names.size()) + " orders for " + std::to_string(tracks) +
+                             " tracks");
         for (std::size_t n = 0; n < tracks; ++n)
             orders.push_back(rotblend::euler::parse_order(names[n], "order[" + std::to_string(n) + "]"));
     }
@@ -223,17 +226,17 @@ segments starts or ends with at a key where it meets another kind (C1 with a seg
 plays it), NaN rows where free (catmull_rom, squad and c2 take it; bspline does not).
 The cubic schemes run over curve segments only, split into runs at the others.
 Returns (S, 4) unit quaternions, each sample's sign agreeing with the previous one's.)");
-    m.def("scheme_speeds", &key_speeds<rotblend::scheme_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
-          py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
-          py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
-          py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
+    m.def("scheme_speeds", &key_speeds<rotblend::scheme_speeds>, py::arg("key_times"), py::arg("key_quats"),
+          py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
+          py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
+          py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
           R"(The angular speed of the scheme's curve through these keys (as resample, timed by the scheme), on
 each side of each key: (K, 2) radians per frame into and out of key k, NaN where there is no curve
 segment on that side.)");
-    m.def("way_speeds", &key_speeds<rotblend::way_speeds>, py::arg("key_times"), py::arg("key_quats"), py::arg("method") = "geodesic",
-          py::arg("scheme") = "catmull_rom", py::arg("knots") = "time", py::arg("order") = "XYZ",
-          py::arg("turns") = py::none(), py::arg("kinds") = py::none(), py::arg("cyclic") = py::none(),
-          py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
+    m.def("way_speeds", &key_speeds<rotblend::way_speeds>, py::arg("key_times"), py::arg("key_quats"),
+          py::arg("method") = "geodesic", py::arg("scheme") = "catmull_rom", py::arg("knots") = "time",
+          py::arg("order") = "XYZ", py::arg("turns") = py::none(), py::arg("kinds") = py::none(),
+          py::arg("cyclic") = py::none(), py::arg("velocities") = py::none(), py::arg("tangents") = "scheme",
           R"(The mean angular speed of the scheme's curve along each curve segment (the angle its way turns
 through over the segment's time), on each side of each key as scheme_speeds: (K, 2) radians per frame,
 NaN where there is no curve segment on that side. resample travels a curve segment timed by progress by

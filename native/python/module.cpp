@@ -34,8 +34,9 @@ void refuse_a_numpy_it_cannot_read() {
 
 PYBIND11_MODULE(_core, m) {
     refuse_a_numpy_it_cannot_read();
-    m.doc() = "Rotation blending for animation: quaternions, SO(3) exp/log, Euler angles, and resampling of key "
-              "rotations by quaternion, expmap, euler, matrix or geodesic blends.";
+    m.doc() =
+        "Rotation blending for animation: quaternions, SO(3) exp/log, Euler angles, and resampling of key "
+        "rotations by quaternion, expmap, euler, matrix or geodesic blends.";
     py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
     m.attr("__version__") = ROTBLEND_VERSION;
     m.attr("METHODS") = names_tuple(rotblend::method_names);

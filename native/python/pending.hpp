@@ -30,7 +30,8 @@ std::vector<py::dict> case_dicts(const py::handle& cases, const char* call, cons
         const py::dict d = py::reinterpret_borrow<py::dict>(item);
         for (const auto& kv : d) {
             const std::string key = py::str(kv.first);
-            if (std::find_if(std::begin(names), std::end(names), [&](const char* m) { return key == m; }) == std::end(names))
+            if (std::find_if(std::begin(names), std::end(names), [&](const char* m) { return key == m; }) ==
+                std::end(names))
                 throw InputError(where + ": " + call + " has no argument '" + key + "'");
         }
         for (std::size_t i = 0; i < required; ++i)
@@ -53,8 +54,12 @@ public:
     using Run = std::function<Result(const Case&)>;
     using ToPython = std::function<py::object(Result&&, const Case&)>;
     Pending(std::vector<Case> cases, Run run, ToPython to_python)
-        : cases_(std::move(cases)), results_(cases_.size()), run_(std::move(run)), to_python_(std::move(to_python)),
-          loop_(std::make_unique<rotblend::BackgroundLoop>(cases_.size(), [this](std::size_t n) { results_[n] = run_(cases_[n]); })) {}
+        : cases_(std::move(cases)),
+          results_(cases_.size()),
+          run_(std::move(run)),
+          to_python_(std::move(to_python)),
+          loop_(std::make_unique<rotblend::BackgroundLoop>(cases_.size(),
+                                                           [this](std::size_t n) { results_[n] = run_(cases_[n]); })) {}
     ~Pending() {  // dropped unread (a bake that failed meanwhile): other Python threads run while it stops
         if (PyGILState_Check()) {
             py::gil_scoped_release unlocked;
@@ -97,7 +102,8 @@ public:
                  "Takes cases on this thread too until all have run (True) or `seconds` have passed (False).")
             .def_property_readonly("done", &Pending::done, "How many cases have run.")
             .def("__len__", [](const Pending& p) { return p.cases_.size(); })
-            .def("result", &Pending::result, "Waits for all (letting other Python threads run); the list of results, one per case.");
+            .def("result", &Pending::result,
+                 "Waits for all (letting other Python threads run); the list of results, one per case.");
     }
 
 private:

@@ -29,7 +29,8 @@ public:
     // curve(U) -> Quat for U in [0, 1]
     template <class Curve>
     ArcLength(Curve&& curve, std::size_t intervals) : q_(intervals + 1), s_(intervals + 1, 0.0) {
-        for (std::size_t m = 0; m <= intervals; ++m) q_[m] = curve(static_cast<double>(m) / static_cast<double>(intervals));
+        for (std::size_t m = 0; m <= intervals; ++m)
+            q_[m] = curve(static_cast<double>(m) / static_cast<double>(intervals));
         for (std::size_t m = 1; m <= intervals; ++m) s_[m] = s_[m - 1] + quat::rotation_angle(q_[m - 1], q_[m]);
         for (std::size_t m = 1; m < intervals && !back_; ++m)  // two steps more than 90 degrees apart
             back_ = step(m - 1).dot(step(m)) < 0.0;
@@ -48,8 +49,9 @@ public:
         const double h = 1.0 / static_cast<double>(N);
         if (!(length() > 1e-12)) return fraction;
         const double s = std::clamp(fraction, 0.0, 1.0) * length();
-        const std::size_t m = std::min<std::size_t>(
-            static_cast<std::size_t>(std::upper_bound(s_.begin(), s_.end(), s) - s_.begin()), N) - 1;
+        const std::size_t m =
+            std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(s_.begin(), s_.end(), s) - s_.begin()), N) -
+            1;
         const double want = s - s_[m], step = s_[m + 1] - s_[m];
         const double lo = static_cast<double>(m) * h, hi = lo + h;
         if (!(step > 1e-15)) return lo;  // it stands still here

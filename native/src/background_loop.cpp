@@ -52,7 +52,8 @@ struct BackgroundLoop::State {
     }
 };
 
-BackgroundLoop::BackgroundLoop(std::size_t n, std::function<void(std::size_t)> item) : state_(std::make_shared<State>()) {
+BackgroundLoop::BackgroundLoop(std::size_t n, std::function<void(std::size_t)> item)
+    : state_(std::make_shared<State>()) {
     state_->n = n;
     state_->item = std::move(item);
     state_->errors.resize(n);
@@ -66,7 +67,9 @@ BackgroundLoop::~BackgroundLoop() { stop(); }
 bool BackgroundLoop::wait(double seconds) {
     using clock = std::chrono::steady_clock;
     const clock::time_point until =
-        seconds >= 1e9 ? clock::time_point::max() : clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(seconds));
+        seconds >= 1e9
+            ? clock::time_point::max()
+            : clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(seconds));
     State& s = *state_;
     s.take(until);
     std::unique_lock<std::mutex> lock(s.mutex);

@@ -36,7 +36,8 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
     rate_.front() = rate_first, rate_.back() = rate_last;
     const std::size_t n = K - 2;  // the interior keys' rates are the unknowns
     std::vector<Mat3> J(K - 1), Jinv(K - 1);
-    for (std::size_t i = 0; i + 1 < K; ++i) J[i] = so3::right_jacobian(turns[i]), Jinv[i] = so3::right_jacobian_inverse(turns[i]);
+    for (std::size_t i = 0; i + 1 < K; ++i)
+        J[i] = so3::right_jacobian(turns[i]), Jinv[i] = so3::right_jacobian_inverse(turns[i]);
     for (std::size_t j = 1; j + 1 < K; ++j) rate_[j] = turns[j - 1] / h[j - 1];  // a first guess
     // Row j (key j, 1 <= j <= K-2), the accelerations of segments j-1 (its end) and j (its start) equal:
     // 2 J_{j-1}/h_{j-1} w_{j-1} + 4 (1/h_{j-1} + 1/h_j) w_j + 2 Jinv_j/h_j w_{j+1}
@@ -77,7 +78,8 @@ Spline::Spline(const Quat* keys, const Vec3* turns, const double* h, std::size_t
         Vec3 next = Vec3::Zero();
         for (std::size_t r = n; r-- > 0;) {
             const Vec3 w = inv_diag[r] * (rhs[r] - (r + 1 < n ? Vec3(upper[r] * next) : Vec3::Zero()));
-            change = std::max(change, ((w - rate_[r + 1]).cwiseAbs().array() / (1.0 + w.cwiseAbs().array())).maxCoeff());
+            change =
+                std::max(change, ((w - rate_[r + 1]).cwiseAbs().array() / (1.0 + w.cwiseAbs().array())).maxCoeff());
             rate_[r + 1] = next = w;
         }
         bool away = false;

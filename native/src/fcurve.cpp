@@ -166,9 +166,12 @@ std::vector<Key> stored_keys(const double* co, const double* left, const double*
     for (std::size_t k = 0; k < n; ++k) {
         Key& key = keys[k];
         key.x = stored(co[2 * k], "co", k, 0), key.y = stored(co[2 * k + 1], "co", k, 1);
-        key.left_x = stored(left[2 * k], "handle_left", k, 0), key.left_y = stored(left[2 * k + 1], "handle_left", k, 1);
-        key.right_x = stored(right[2 * k], "handle_right", k, 0), key.right_y = stored(right[2 * k + 1], "handle_right", k, 1);
-        if (k && !(key.x >= keys[k - 1].x)) throw InputError("co[" + std::to_string(k) + "]: keys must be sorted by frame");
+        key.left_x = stored(left[2 * k], "handle_left", k, 0),
+        key.left_y = stored(left[2 * k + 1], "handle_left", k, 1);
+        key.right_x = stored(right[2 * k], "handle_right", k, 0),
+        key.right_y = stored(right[2 * k + 1], "handle_right", k, 1);
+        if (k && !(key.x >= keys[k - 1].x))
+            throw InputError("co[" + std::to_string(k) + "]: keys must be sorted by frame");
         const int code = interpolation[k];
         if (code < 0 || code > 2)
             throw InputError("interpolation[" + std::to_string(k) + "] = " + std::to_string(code) +
@@ -186,7 +189,8 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
     detail::in_chunks(n, 1024, [&](std::size_t begin, std::size_t end) {
         KeyCursor last_key({k}, K);  // sorted frames step on from the key of the frame before
         for (std::size_t f = begin; f < end; ++f) {
-            if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored) throw InputError(at(f) + " is not finite and within 1e30");
+            if (!std::isfinite(frames[f]) || std::abs(frames[f]) > largest_stored)
+                throw InputError(at(f) + " is not finite and within 1e30");
             const float x = static_cast<float>(frames[f]);
             if (x <= k[0].x || k[K - 1].x <= x) {
                 out[f] = evaluate(k, K, x, linear);
@@ -194,7 +198,8 @@ std::vector<double> evaluate(const std::vector<Key>& keys, const double* frames,
                 out[f] = evaluate_inside(k, x, last_key(x));
             }
             if (!std::isfinite(out[f]))
-                throw InputError(at(f) + ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
+                throw InputError(at(f) +
+                                 ": Blender's evaluation of these keys is not finite there (a handle's slope or a "
                                  "segment's cubic overflows single precision)");
         }
     });

@@ -59,7 +59,9 @@ std::vector<Segment> greedy(const Fitter& fitter, const Checker& checker, const 
         // starting where the last one passed (it is the costly part: it runs only near the reach); the
         // one chosen is then checked by Blender's evaluation, and shortened where single precision tips
         // it over
-        auto reaches = [&](std::size_t bp) { return fitter.free_segment(a, cand[bp], tolerance, false).error <= tolerance; };
+        auto reaches = [&](std::size_t bp) {
+            return fitter.free_segment(a, cand[bp], tolerance, false).error <= tolerance;
+        };
         std::size_t good = ap + 1, bad = 0;
         for (std::size_t span = 1; good < limit;) {
             span *= 2;
@@ -179,11 +181,13 @@ void check(const double* t, const double* f, std::size_t N, std::size_t C, doubl
     for (std::size_t i = 0; i < N; ++i) {
         if (!std::isfinite(t[i]) || std::abs(t[i]) > fcurve::largest_stored ||
             (i && !(static_cast<float>(t[i]) > static_cast<float>(t[i - 1]))))
-            throw InputError("times[" + std::to_string(i) + "] is not finite, within 1e30 and greater than the one "
+            throw InputError("times[" + std::to_string(i) +
+                             "] is not finite, within 1e30 and greater than the one "
                              "before in single precision (as Blender stores frames)");
         for (std::size_t c = 0; c < C; ++c)
             if (!std::isfinite(f[C * i + c]) || std::abs(f[C * i + c]) > fcurve::largest_stored)
-                throw InputError("values[" + std::to_string(i) + ", " + std::to_string(c) + "] is not finite and "
+                throw InputError("values[" + std::to_string(i) + ", " + std::to_string(c) +
+                                 "] is not finite and "
                                  "within 1e30 (as Blender stores values in single precision)");
     }
     if (!(tolerance > 0.0) || !std::isfinite(tolerance))
@@ -228,7 +232,8 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
     std::vector<Segment> segs = greedy(fitter, checker, t, f, ch, cand, is_fixed, tolerance, at);
     std::vector<char> aligned(at.size(), 0);
     if (smooth)
-        for (std::size_t j = 1; j + 1 < at.size(); ++j) aligned[j] = !is_fixed(at[j]) && align(fitter, at, j, aligned[j - 1], segs, tolerance);
+        for (std::size_t j = 1; j + 1 < at.size(); ++j)
+            aligned[j] = !is_fixed(at[j]) && align(fitter, at, j, aligned[j - 1], segs, tolerance);
 
     Keys k;
     const std::size_t M = at.size();
@@ -242,7 +247,8 @@ Keys fit(const double* t, const double* f, std::size_t N, const Channels& ch, co
         if (m > 0) {
             const double h = t[i] - t[at[m - 1]];
             for (std::size_t c = 0; c < C; ++c)
-                k.left_x[C * m + c] = t[i] - segs[m - 1].bx[c] * h, k.left[C * m + c] = f[C * i + c] - segs[m - 1].v[c] / 3.0;
+                k.left_x[C * m + c] = t[i] - segs[m - 1].bx[c] * h,
+                                 k.left[C * m + c] = f[C * i + c] - segs[m - 1].v[c] / 3.0;
         }
         if (m + 1 < M) {
             const double h = t[at[m + 1]] - t[i];
@@ -260,7 +266,8 @@ void check(const Curve& c) {
     if (c.checks && (c.checks[0] || c.checks[c.N - 1]))
         throw InputError("checks: the first and the last sample must be able to be keys");
     for (std::size_t i = 0; c.checks && c.fixed && i < c.N; ++i)
-        if (c.checks[i] && c.fixed[i]) throw InputError("checks[" + std::to_string(i) + "]: a fixed key cannot be a point only checked");
+        if (c.checks[i] && c.fixed[i])
+            throw InputError("checks[" + std::to_string(i) + "]: a fixed key cannot be a point only checked");
 }
 
 Keys fit(const Curve& c) { return fit(c.times, c.values, c.N, c.ch, c.fixed, c.tolerance, c.smooth, c.checks); }

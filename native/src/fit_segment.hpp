@@ -107,22 +107,26 @@ public:
         const double h = t_[b] - t_[a];
         std::vector<fcurve::Key> keys(2 * C_);
         for (std::size_t c = 0; c < C_; ++c)
-            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]), keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
+            keys[2 * c] = key(a, c, 0.0, 0.0, s.ax[c] * h, s.u[c]),
+                     keys[2 * c + 1] = key(b, c, s.bx[c] * h, s.v[c], 0.0, 0.0);
         std::vector<double> played(C_);
         s.error = 0.0;
         if (ch_.kind == Channels::quaternion) {  // keys of one hemisphere (sign-continuous): their handles in it
             double ua = 0.0, vb = 0.0, ab = 0.0, aa = 0.0, bb = 0.0;
             for (std::size_t c = 0; c < C_; ++c)
-                ua += (f_[C_ * a + c] + s.u[c] / 3.0) * f_[C_ * a + c], vb += (f_[C_ * b + c] - s.v[c] / 3.0) * f_[C_ * b + c],
-                    ab += f_[C_ * a + c] * f_[C_ * b + c], aa += f_[C_ * a + c] * f_[C_ * a + c], bb += f_[C_ * b + c] * f_[C_ * b + c];
-            const bool one = aa > 1e-24 && bb > 1e-24 && ab > 1e-9 * std::sqrt(aa) * std::sqrt(bb);  // keys of no length have none
+                ua += (f_[C_ * a + c] + s.u[c] / 3.0) * f_[C_ * a + c],
+                    vb += (f_[C_ * b + c] - s.v[c] / 3.0) * f_[C_ * b + c], ab += f_[C_ * a + c] * f_[C_ * b + c],
+                    aa += f_[C_ * a + c] * f_[C_ * a + c], bb += f_[C_ * b + c] * f_[C_ * b + c];
+            const bool one =
+                aa > 1e-24 && bb > 1e-24 && ab > 1e-9 * std::sqrt(aa) * std::sqrt(bb);  // keys of no length have none
             if (one && !(ua > 0.0 && vb > 0.0)) {
                 s.error = std::numeric_limits<double>::infinity();
                 return;
             }
         }
         for (std::size_t i = a + 1; i < b; ++i) {
-            for (std::size_t c = 0; c < C_; ++c) played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
+            for (std::size_t c = 0; c < C_; ++c)
+                played[c] = fcurve::evaluate(&keys[2 * c], 2, static_cast<float>(t_[i]));
             const double e = apart(played.data(), played_rotation(played.data(), ch_), f_ + C_ * i, ref_[i], ch_);
             s.error = std::max(s.error, e);
             if (e > stop) break;
@@ -153,8 +157,16 @@ public:
     // The points t, f are the checker's at `at` (its indexes, one per point here)
     Fitter(const double* t, const double* f, std::size_t N, const Channels& ch, const Checker& checker,
            std::vector<std::size_t> at)
-        : t_(t), f_(f), C_(static_cast<std::size_t>(ch.count())), ch_(ch), checker_(checker), at_(std::move(at)),
-          ref_(N), slope_(N * C_), metric_(N * C_ * C_), jac_(N * 3 * C_) {
+        : t_(t),
+          f_(f),
+          C_(static_cast<std::size_t>(ch.count())),
+          ch_(ch),
+          checker_(checker),
+          at_(std::move(at)),
+          ref_(N),
+          slope_(N * C_),
+          metric_(N * C_ * C_),
+          jac_(N * 3 * C_) {
         for (std::size_t i = 0; i < N; ++i) ref_[i] = played_rotation(f + C_ * i, ch);
         // per sample, G = J^T J for J the channels' effect on the rotation (its rotation vector per unit
         // of each channel, by central differences): |J d| is the angle a small change d of the values
@@ -170,7 +182,8 @@ public:
                 lo[c] -= h, hi[c] += h;
                 const Quat a = played_rotation(lo, ch), b = quat::aligned(played_rotation(hi, ch), a);
                 const Quat d = quat::mul(quat::conjugate(a), b);
-                J.col(static_cast<Eigen::Index>(c)) = Vec3(d[1], d[2], d[3]) / h;  // 2 Im(a* b) / (2 h), d = (w, x, y, z)
+                J.col(static_cast<Eigen::Index>(c)) =
+                    Vec3(d[1], d[2], d[3]) / h;  // 2 Im(a* b) / (2 h), d = (w, x, y, z)
             }
             Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>>(&metric_[C_ * C_ * i], C_, C_) =
                 J.transpose() * J;
@@ -180,7 +193,8 @@ public:
         // towards where the samples inside its segment are too few to decide it
         for (std::size_t i = 0; i < N; ++i) {
             const std::size_t lo = i ? i - 1 : i, hi = i + 1 < N ? i + 1 : i;
-            for (std::size_t c = 0; c < C_; ++c) slope_[C_ * i + c] = (f[C_ * hi + c] - f[C_ * lo + c]) / (t[hi] - t[lo]);
+            for (std::size_t c = 0; c < C_; ++c)
+                slope_[C_ * i + c] = (f[C_ * hi + c] - f[C_ * lo + c]) / (t[hi] - t[lo]);
         }
     }
     std::size_t channels() const { return C_; }
@@ -206,7 +220,7 @@ public:
             }
             const bool line = ax == third && bx == third;
             double last_x = 0.0, last_p = 0.0, slope = 3.0 * ax;  // x(u) is monotone: the last sample's
-                                                                   // solution and slope start the next
+            // solution and slope start the next
             for (std::size_t j = 0; j < n; ++j) {
                 const double x = (t_[a + 1 + j] - t_[a]) / h;
                 double p = x, lo = last_p, hi = 1.0;
@@ -233,7 +247,8 @@ public:
     };
     Basis basis(std::size_t a, std::size_t b, double p, std::size_t c) const {
         const double p2 = p * p, p3 = p2 * p;
-        return {p3 - 2.0 * p2 + p, p3 - p2, (2.0 * p3 - 3.0 * p2 + 1.0) * f_[C_ * a + c] + (3.0 * p2 - 2.0 * p3) * f_[C_ * b + c]};
+        return {p3 - 2.0 * p2 + p, p3 - p2,
+                (2.0 * p3 - 3.0 * p2 + 1.0) * f_[C_ * a + c] + (3.0 * p2 - 2.0 * p3) * f_[C_ * b + c]};
     }
     double value(std::size_t i, std::size_t c) const { return f_[C_ * i + c]; }
 
@@ -251,7 +266,8 @@ public:
             solve(a, b, p, w, s);
             double sum = 0.0;
             s.error = 0.0;
-            for (std::size_t j = 0; j < n; ++j) s.error = std::max(s.error, e[j] = curve_error(a, b, a + 1 + j, &p[C_ * j], s));
+            for (std::size_t j = 0; j < n; ++j)
+                s.error = std::max(s.error, e[j] = curve_error(a, b, a + 1 + j, &p[C_ * j], s));
             // reweighting gains a fraction of the error, not a multiple: far off, it is no use
             if (s.error <= tolerance || round == rounds || s.error > 2.0 * tolerance) return s;
             for (std::size_t j = 0; j < n; ++j) sum += w[j] *= e[j];
@@ -271,9 +287,11 @@ public:
     // that strays past the tolerance but not far, where `search_frames` takes them. With `exact`, once
     // within the tolerance, its error is Blender's own evaluation of the keys it will store. An error
     // above the tolerance rejects the segment.
-    Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true, const Segment* from = nullptr) const {
+    Segment free_segment(std::size_t a, std::size_t b, double tolerance, bool exact = true,
+                         const Segment* from = nullptr) const {
         Segment s = handles(a, b, from ? *from : Segment(), tolerance);
-        if (from && s.error > tolerance && s.error <= search_within * tolerance && b > a + 2) search_frames(a, b, s, tolerance);
+        if (from && s.error > tolerance && s.error <= search_within * tolerance && b > a + 2)
+            search_frames(a, b, s, tolerance);
         if (exact && s.error <= tolerance) measure(a, b, s, tolerance);
         return s;
     }
@@ -313,7 +331,9 @@ public:
                 bool moved = false, stalled = false;
                 for (int tries = 0; tries < 6 && !moved; ++tries) {
                     Eigen::MatrixXd D = A;
-                    D.diagonal() += lambda * A.diagonal() + Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m), 1e-12 * (1.0 + A.diagonal().maxCoeff()));
+                    D.diagonal() +=
+                        lambda * A.diagonal() + Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m),
+                                                                          1e-12 * (1.0 + A.diagonal().maxCoeff()));
                     const Eigen::VectorXd delta = D.ldlt().solve(-g);
                     Segment y = x;
                     for (std::size_t k = 0; k < m; ++k) frame(y, k) += delta[static_cast<Eigen::Index>(k)];
@@ -333,7 +353,8 @@ public:
             // Lawson's step: each weight times its sample's error (its residual's length over sqrt(w)),
             // kept above a millionth of the mean so that no sample drops out for good
             double total = 0.0;
-            for (std::size_t j = 0; j < n; ++j) total += w[j] *= r.segment<3>(static_cast<Eigen::Index>(3 * j)).norm() / std::sqrt(w[j]);
+            for (std::size_t j = 0; j < n; ++j)
+                total += w[j] *= r.segment<3>(static_cast<Eigen::Index>(3 * j)).norm() / std::sqrt(w[j]);
             if (!(total > 0.0)) break;
             for (double& v : w) v = std::max(v * static_cast<double>(n) / total, 1e-6);
         }
@@ -341,7 +362,9 @@ public:
 
     // Whether handle frames are allowed: each at least the shortest handle, the two of a channel not
     // overlapping (beyond 1, Blender shortens them).
-    static bool allowed(double ax, double bx) { return ax >= shortest_handle && bx >= shortest_handle && ax + bx <= 1.0; }
+    static bool allowed(double ax, double bx) {
+        return ax >= shortest_handle && bx >= shortest_handle && ax + bx <= 1.0;
+    }
     bool allowed_step(const Segment& f, std::size_t k, double d) const {
         const std::size_t c = k / 2;
         return k % 2 ? allowed(f.ax[c], f.bx[c] + d) : allowed(f.ax[c] + d, f.bx[c]);
@@ -383,7 +406,9 @@ public:
                 for (std::size_t c = 0; c < C_; ++c) x += J[3 * c + k] * (v[c] - value(i, c));
                 r[static_cast<Eigen::Index>(3 * j + k)] = sw * x;
             }
-            if (errors) f.error = std::max(f.error, apart(v, played_rotation(v, ch_), f_ + C_ * i, ref_[i], ch_));  // as curve_error
+            if (errors)
+                f.error =
+                    std::max(f.error, apart(v, played_rotation(v, ch_), f_ + C_ * i, ref_[i], ch_));  // as curve_error
         }
         return r.squaredNorm();
     }
@@ -392,7 +417,8 @@ public:
     // together, each sample's residual measured by its metric G (the angle it turns the rotation by):
     // with each channel's own basis (its own handle frames), H_u = diag(hu_c), the normal equations are
     // [H_u G H_u, H_u G H_v; H_v G H_u, H_v G H_v] (u, v) = (H_u G r, H_v G r).
-    void solve(std::size_t a, std::size_t b, const std::vector<double>& p, const std::vector<double>& w, Segment& s) const {
+    void solve(std::size_t a, std::size_t b, const std::vector<double>& p, const std::vector<double>& w,
+               Segment& s) const {
         using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
         using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1>;
         const double h = t_[b] - t_[a];
@@ -436,7 +462,8 @@ public:
         }
         const Vector z = A.ldlt().solve(g);
         s.u.resize(C_), s.v.resize(C_);
-        for (std::size_t c = 0; c < C_; ++c) s.u[c] = z[static_cast<Eigen::Index>(c)], s.v[c] = z[C + static_cast<Eigen::Index>(c)];
+        for (std::size_t c = 0; c < C_; ++c)
+            s.u[c] = z[static_cast<Eigen::Index>(c)], s.v[c] = z[C + static_cast<Eigen::Index>(c)];
     }
 
     // The angle off sample i (its channels at parameters p) of the segment's curve in double precision:
@@ -452,7 +479,9 @@ public:
 
     // The largest angle off every point of the checker's inside a..b, as Blender plays the keys it
     // will store (or the first one above `stop`).
-    void measure(std::size_t a, std::size_t b, Segment& s, double stop) const { checker_.measure(at_[a], at_[b], s, stop); }
+    void measure(std::size_t a, std::size_t b, Segment& s, double stop) const {
+        checker_.measure(at_[a], at_[b], s, stop);
+    }
     std::size_t point(std::size_t i) const { return at_[i]; }
     double time(std::size_t i) const { return t_[i]; }
 
@@ -466,7 +495,7 @@ private:
     std::vector<Quat> ref_;
     std::vector<double> slope_;
     std::vector<double> metric_;  // N x C x C: each sample's G (column-major)
-    std::vector<double> jac_;     // N x 3 x C: each sample's J (column-major)
+    std::vector<double> jac_;  // N x 3 x C: each sample's J (column-major)
 };
 
 }  // namespace rotblend::fit::detail

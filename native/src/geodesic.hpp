@@ -69,8 +69,8 @@ public:
         for (long i = 0; i + 1 < K; ++i) {
             const double* kn = &keys.knot(i);
             const double t0 = kn[-1], t1 = kn[0], t2 = kn[1], t3 = kn[2];
-            const double beyond = std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle,
-                                           (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
+            const double beyond =
+                std::max(((t2 - t0) / (t1 - t0) - 1.0) * arc[i].angle, (t2 - t1) / (t3 - t2) * arc[i + 2].angle);
             use_bezier_[i] = beyond + arc[i + 1].angle > wrap_limit;
             any = any || use_bezier_[i];
         }
@@ -119,9 +119,9 @@ public:
                 const double h = 1.0 / (t2 - t1);
                 seg[i] = levels(keys_, i, bezier_[i], {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
             } else {
-                seg[i] = levels(keys_, i, {arc_[i], arc_[i + 1], arc_[i + 2]}, {t0, t1, t2, t0, t1, t1},
-                                {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1),
-                                 1 / (t2 - t1)});
+                seg[i] =
+                    levels(keys_, i, {arc_[i], arc_[i + 1], arc_[i + 2]}, {t0, t1, t2, t0, t1, t1},
+                           {1 / (t1 - t0), 1 / (t2 - t1), 1 / (t3 - t2), 1 / (t2 - t0), 1 / (t3 - t1), 1 / (t2 - t1)});
             }
         }
         return seg;
@@ -162,8 +162,7 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
     for (long j = -1; j < K; ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
 
     switch (o.scheme) {
-        case Scheme::linear:
-            return f([&](long i, double u, double) { return arc[i + 1](u); });
+        case Scheme::linear: return f([&](long i, double u, double) { return arc[i + 1](u); });
 
         case Scheme::catmull_rom: {
             const Pyramid pyramid(keys, arc, o.tangents);
@@ -198,16 +197,16 @@ void with_geodesic(const Keys& keys, const Options& o, F&& f) {
                 }
                 return mean(inside);
             };
-            const c2::Spline spline(q.data(), turn.data(), h.data(), keys.K, rate(keys.start_end, 0, -1, keys.rate_start),
+            const c2::Spline spline(q.data(), turn.data(), h.data(), keys.K,
+                                    rate(keys.start_end, 0, -1, keys.rate_start),
                                     rate(keys.end_end, K - 2, K - 1, keys.rate_end));
             return f([&](long i, double u, double) { return spline(static_cast<std::size_t>(i), u); });
         }
 
         case Scheme::squad: {
             const std::vector<Arc> inner = squad_inner_arcs(keys, o.tangents);
-            return f([&](long i, double u, double) {
-                return Arc(arc[i + 1](u), inner[i](u), false)(2.0 * u * (1.0 - u));
-            });
+            return f(
+                [&](long i, double u, double) { return Arc(arc[i + 1](u), inner[i](u), false)(2.0 * u * (1.0 - u)); });
         }
     }
 }

@@ -99,8 +99,16 @@ class Curve {
 public:
     Curve(const double* t, const double* f, std::size_t P, const Channels& ch, const unsigned char* corners,
           const unsigned char* pieces)
-        : t_(t), f_(f), P_(P), C_(static_cast<std::size_t>(ch.count())), ch_(ch), corners_(corners), pieces_(pieces),
-          left_(P * C_, nan), right_(P * C_, nan), rotations_(P) {
+        : t_(t),
+          f_(f),
+          P_(P),
+          C_(static_cast<std::size_t>(ch.count())),
+          ch_(ch),
+          corners_(corners),
+          pieces_(pieces),
+          left_(P * C_, nan),
+          right_(P * C_, nan),
+          rotations_(P) {
         for (std::size_t i = 0; i < P; ++i) {
             rotations_[i] = tracks::played_rotation(f + C_ * i, ch);
             if (i + 1 < P && cubic(i)) slopes(i), slopes(i + 1);  // where a cubic piece needs them
@@ -109,9 +117,7 @@ public:
 
     bool cubic(std::size_t piece) const { return pieces_[piece] == static_cast<unsigned char>(Piece::cubic); }
     // Where a smooth stretch of the curve ends: a corner, or where the piece on either side is not cubic.
-    bool is_break(std::size_t i) const {
-        return corners_[i] || i == 0 || i + 1 == P_ || !cubic(i - 1) || !cubic(i);
-    }
+    bool is_break(std::size_t i) const { return corners_[i] || i == 0 || i + 1 == P_ || !cubic(i - 1) || !cubic(i); }
     double slope_left(std::size_t i, std::size_t c) const { return left_[C_ * i + c]; }
     double slope_right(std::size_t i, std::size_t c) const { return right_[C_ * i + c]; }
 
@@ -217,7 +223,8 @@ Keys place(const double* t, const double* f, std::size_t P, const tracks::Channe
     for (std::size_t i = 0; i < P; ++i)
         if (is_key[i]) out.at.push_back(i);
     const std::size_t M = out.at.size();
-    out.left.assign(M * C, nan), out.right.assign(M * C, nan), out.left_x.assign(M * C, nan), out.right_x.assign(M * C, nan);
+    out.left.assign(M * C, nan), out.right.assign(M * C, nan), out.left_x.assign(M * C, nan),
+        out.right_x.assign(M * C, nan);
     out.aligned.assign(M, 0);
     for (std::size_t m = 0; m < M; ++m) {
         const std::size_t i = out.at[m];
@@ -225,11 +232,13 @@ Keys place(const double* t, const double* f, std::size_t P, const tracks::Channe
         for (std::size_t c = 0; c < C; ++c) {
             if (in) {
                 const double h = t[i] - t[out.at[m - 1]];
-                out.left_x[C * m + c] = t[i] - h / 3.0, out.left[C * m + c] = f[C * i + c] - curve.slope_left(i, c) * h / 3.0;
+                out.left_x[C * m + c] = t[i] - h / 3.0,
+                                   out.left[C * m + c] = f[C * i + c] - curve.slope_left(i, c) * h / 3.0;
             }
             if (on) {
                 const double h = t[out.at[m + 1]] - t[i];
-                out.right_x[C * m + c] = t[i] + h / 3.0, out.right[C * m + c] = f[C * i + c] + curve.slope_right(i, c) * h / 3.0;
+                out.right_x[C * m + c] = t[i] + h / 3.0,
+                                    out.right[C * m + c] = f[C * i + c] + curve.slope_right(i, c) * h / 3.0;
             }
         }
         out.aligned[m] = in && on && !curve.is_break(i);

@@ -138,14 +138,17 @@ void in_chunks(std::size_t n, std::size_t min_chunk, Work&& work) {
         std::size_t n, chunks;
         std::vector<std::exception_ptr> errors;
     } context{work, n, chunks, std::vector<std::exception_ptr>(chunks)};
-    workers.run(chunks, [](void* p, std::size_t c) {
-        Context& x = *static_cast<Context*>(p);
-        try {
-            x.work(c * x.n / x.chunks, (c + 1) * x.n / x.chunks);
-        } catch (...) {
-            x.errors[c] = std::current_exception();
-        }
-    }, &context);
+    workers.run(
+        chunks,
+        [](void* p, std::size_t c) {
+            Context& x = *static_cast<Context*>(p);
+            try {
+                x.work(c * x.n / x.chunks, (c + 1) * x.n / x.chunks);
+            } catch (...) {
+                x.errors[c] = std::current_exception();
+            }
+        },
+        &context);
     for (const std::exception_ptr& e : context.errors)
         if (e) std::rethrow_exception(e);
 }

@@ -20,11 +20,11 @@ inline V set1(double x) {
     for (int n = 0; n < G; ++n) r.g[n] = _mm256_set1_pd(x);
     return r;
 }
-#define ROTBLEND_LANEWISE(name, expr)                     \
-    inline V name(const V& a, const V& b) {               \
-        V r;                                              \
+#define ROTBLEND_LANEWISE(name, expr)                              \
+    inline V name(const V& a, const V& b) {                        \
+        V r;                                                       \
         for (int n = 0; n < G; ++n) r.g[n] = expr(a.g[n], b.g[n]); \
-        return r;                                         \
+        return r;                                                  \
     }
 ROTBLEND_LANEWISE(add, _mm256_add_pd)
 ROTBLEND_LANEWISE(sub, _mm256_sub_pd)
@@ -85,8 +85,8 @@ __attribute__((always_inline)) inline V polynomial(const V& z, const double (&c)
 // from scripts/kernel_polynomials.py (relative errors below 2.1e-17 and 6e-19: within an ulp, from 6
 // and 7 terms where the Taylor series needs 7 and 8). The angles here stay far below 1e5.
 __attribute__((always_inline)) inline void sincos(const V& x, V& s, V& c) {
-    static constexpr double sin_coef[] = {-0.16666666666666666,    0.008333333333330948,    -0.00019841269836758574,
-                                          2.755731610255244e-06,   -2.5051131845003624e-08, 1.5918129294866608e-10};
+    static constexpr double sin_coef[] = {-0.16666666666666666,  0.008333333333330948,    -0.00019841269836758574,
+                                          2.755731610255244e-06, -2.5051131845003624e-08, 1.5918129294866608e-10};
     static constexpr double cos_coef[] = {-0.5,
                                           0.04166666666666664,
                                           -0.0013888888888880775,
@@ -169,7 +169,8 @@ namespace {
 inline void load_rows(const double* in, int n, Q& c) {
     const __m256d r0 = _mm256_loadu_pd(in), r1 = _mm256_loadu_pd(in + 4), r2 = _mm256_loadu_pd(in + 8),
                   r3 = _mm256_loadu_pd(in + 12);
-    const __m256d wx02 = _mm256_permute2f128_pd(r0, r2, 0x20), yz02 = _mm256_permute2f128_pd(r0, r2, 0x31);  // w0 x0 w2 x2, y0 z0 y2 z2
+    const __m256d wx02 = _mm256_permute2f128_pd(r0, r2, 0x20),
+                  yz02 = _mm256_permute2f128_pd(r0, r2, 0x31);  // w0 x0 w2 x2, y0 z0 y2 z2
     const __m256d wx13 = _mm256_permute2f128_pd(r1, r3, 0x20), yz13 = _mm256_permute2f128_pd(r1, r3, 0x31);
     c.c[0].g[n] = _mm256_unpacklo_pd(wx02, wx13);  // w0 w1 w2 w3
     c.c[1].g[n] = _mm256_unpackhi_pd(wx02, wx13);
@@ -215,7 +216,8 @@ template <class Segment>
 inline V knot_time(const Gather<Segment>& gather, const double x_in[kernel_lanes]) {
     V x;
     for (int n = 0; n < G; ++n) x.g[n] = _mm256_loadu_pd(x_in + 4 * n);
-    return fma(sub(x, gather([](const Segment* s) { return s->t0; })), gather([](const Segment* s) { return s->knot_rate; }),
+    return fma(sub(x, gather([](const Segment* s) { return s->t0; })),
+               gather([](const Segment* s) { return s->knot_rate; }),
                gather([](const Segment* s) { return s->knot0; }));
 }
 
@@ -246,13 +248,15 @@ inline void finish(Q& c, int lanes, double prev[4], double* out) {
     }
     unsigned flips = 0;
     for (int n = 0; n < G; ++n)
-        flips |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(d.g[n], _mm256_setzero_pd(), _CMP_LT_OQ))) << (4 * n);
+        flips |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(d.g[n], _mm256_setzero_pd(), _CMP_LT_OQ)))
+                 << (4 * n);
     for (int shift = 1; shift < kernel_lanes; shift *= 2) flips ^= flips << shift;
     if (flips) {
         const __m256i bit = _mm256_set_epi64x(8, 4, 2, 1);
         for (int n = 0; n < G; ++n) {
             const __m256i lane_bits = _mm256_and_si256(_mm256_set1_epi64x((flips >> (4 * n)) & 15), bit);
-            const __m256d sign = _mm256_and_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(lane_bits, bit)), _mm256_set1_pd(-0.0));
+            const __m256d sign =
+                _mm256_and_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(lane_bits, bit)), _mm256_set1_pd(-0.0));
             for (int k = 0; k < 4; ++k) c.c[k].g[n] = _mm256_xor_pd(c.c[k].g[n], sign);
         }
     }
@@ -352,8 +356,10 @@ void evaluate_chebyshev8(const ChebyshevSegment& seg, const double x_in[kernel_l
         for (int k = 0; k < 4; ++k) a[k] = b[k] = _mm256_setzero_pd();
         int t = seg.terms - 1;
         for (; t >= 2; t -= 2) {
-            for (int k = 0; k < 4; ++k) b[k] = _mm256_fmadd_pd(y2, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t][k]), b[k]));
-            for (int k = 0; k < 4; ++k) a[k] = _mm256_fmadd_pd(y2, b[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t - 1][k]), a[k]));
+            for (int k = 0; k < 4; ++k)
+                b[k] = _mm256_fmadd_pd(y2, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t][k]), b[k]));
+            for (int k = 0; k < 4; ++k)
+                a[k] = _mm256_fmadd_pd(y2, b[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t - 1][k]), a[k]));
         }
         if (t == 1) {  // one term left: b_1 comes into b, so b_1 and b_2 are b and a
             for (int k = 0; k < 4; ++k) {
@@ -361,7 +367,8 @@ void evaluate_chebyshev8(const ChebyshevSegment& seg, const double x_in[kernel_l
                 r.c[k].g[n] = _mm256_fmadd_pd(y, b[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[0][k]), a[k]));
             }
         } else {
-            for (int k = 0; k < 4; ++k) r.c[k].g[n] = _mm256_fmadd_pd(y, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[0][k]), b[k]));
+            for (int k = 0; k < 4; ++k)
+                r.c[k].g[n] = _mm256_fmadd_pd(y, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[0][k]), b[k]));
         }
     }
     finish(r, lanes, prev, out);
@@ -400,7 +407,8 @@ void transform4_avx2(const double* matrix, int n, const double* in, double* out)
     }
     for (; r < m; ++r) {
         __m256d s = _mm256_setzero_pd();
-        for (int j = 0; j < m; ++j) s = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), _mm256_loadu_pd(in + 4 * j), s);
+        for (int j = 0; j < m; ++j)
+            s = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), _mm256_loadu_pd(in + 4 * j), s);
         _mm256_storeu_pd(out + 4 * r, s);
     }
 }
@@ -420,17 +428,18 @@ void pyramid8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x
     evaluate8<Levels::pyramid>(seg, x, lanes, prev, out);
 }
 
-void arc8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes,
-               double prev[4], double* out) {
+void arc8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes, double prev[4],
+               double* out) {
     evaluate8<Levels::arc>(seg, x, lanes, prev, out);
 }
 
-void squad8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes,
-                 double prev[4], double* out) {
+void squad8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes, double prev[4],
+                 double* out) {
     evaluate8<Levels::squad>(seg, x, lanes, prev, out);
 }
 
-void chebyshev8_avx2(const ChebyshevSegment& seg, const double x[kernel_lanes], int lanes, double prev[4], double* out) {
+void chebyshev8_avx2(const ChebyshevSegment& seg, const double x[kernel_lanes], int lanes, double prev[4],
+                     double* out) {
     evaluate_chebyshev8(seg, x, lanes, prev, out);
 }
 

@@ -35,8 +35,8 @@ void pyramid8_avx2(const PyramidSegment* const segs[kernel_lanes], const double 
                    double prev[4], double* out);
 
 // The same for point A0 alone: a slerp along the segment's first fixed arc (geodesic linear).
-void arc8_avx2(const PyramidSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes,
-               double prev[4], double* out);
+void arc8_avx2(const PyramidSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes, double prev[4],
+               double* out);
 
 // Shoemake's squad: A0 (the keys' arc) and A1 (the inner arc) at the segment's u, then the blend of
 // the two at 2 u (1 - u).

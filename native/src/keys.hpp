@@ -212,5 +212,4 @@ void sample_all(const Keys& keys, const double* st, std::size_t S, double* out, 
     }
 }
 
-
 }  // namespace rotblend::detail

@@ -15,8 +15,8 @@ constexpr double eps = std::numeric_limits<double>::epsilon();
 
 void check_square_finite(const Eigen::MatrixXd& a, const char* what) {
     if (a.rows() != a.cols() || a.rows() == 0)
-        throw InputError(std::string(what) + ": expected a non-empty square matrix, got " +
-                         std::to_string(a.rows()) + "x" + std::to_string(a.cols()));
+        throw InputError(std::string(what) + ": expected a non-empty square matrix, got " + std::to_string(a.rows()) +
+                         "x" + std::to_string(a.cols()));
     if (!a.allFinite()) throw InputError(std::string(what) + ": the matrix has a non-finite entry");
 }
 
@@ -71,7 +71,10 @@ Eigen::MatrixXd logm(const Eigen::MatrixXd& a) {
     for (int n = 2; n < 200; ++n) {  // |e| <= 1/4: terms fall by 4x each
         power = power * e;
         const Eigen::MatrixXd term = power / static_cast<double>(n);
-        if (n % 2 == 0) sum -= term; else sum += term;
+        if (n % 2 == 0)
+            sum -= term;
+        else
+            sum += term;
         if (norm1(term) <= eps * norm1(sum)) break;
     }
     return std::ldexp(1.0, k) * sum;

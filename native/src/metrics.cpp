@@ -56,8 +56,9 @@ Speed speed(const double* frames, const double* quats, std::size_t S, const doub
             lo = std::min(lo, out.per_interval[n]);
             hi = std::max(hi, out.per_interval[n]);
             if (count)  // the pair of intervals n - 1, n: both inside the segment
-                out.segment_acceleration[k] = std::max(out.segment_acceleration[k],
-                    std::abs(out.per_interval[n] - out.per_interval[n - 1]) / (0.5 * (frames[n + 1] - frames[n - 1])));
+                out.segment_acceleration[k] =
+                    std::max(out.segment_acceleration[k], std::abs(out.per_interval[n] - out.per_interval[n - 1]) /
+                                                              (0.5 * (frames[n + 1] - frames[n - 1])));
         }
         if (count == 0) continue;
         const double ratio = hi < Speed::still ? 1.0 : hi / std::max(lo, Speed::still);
@@ -165,9 +166,11 @@ void check_frames(const double* f, std::size_t n, const char* name) {
     for (std::size_t i = 0; i < n; ++i) {
         if (!std::isfinite(f[i])) throw InputError(at(name, i) + " is not finite");
         if (i && !(f[i] > f[i - 1])) throw InputError(at(name, i) + " is not greater than " + at(name, i - 1));
-        if (i && !(f[i] - f[i - 1] >= 1e-9)) throw InputError(at(name, i) + " is closer than 1e-9 to " + at(name, i - 1));
+        if (i && !(f[i] - f[i - 1] >= 1e-9))
+            throw InputError(at(name, i) + " is closer than 1e-9 to " + at(name, i - 1));
     }
-    if (n && !std::isfinite(f[n - 1] - f[0])) throw InputError(std::string(name) + ": the frames span more than a double holds");
+    if (n && !std::isfinite(f[n - 1] - f[0]))
+        throw InputError(std::string(name) + ": the frames span more than a double holds");
 }
 
 }  // namespace
@@ -177,7 +180,9 @@ void check(const CompareInput& in) {
     check_frames(in.frames, in.S, "frames");
     check_frames(in.key_frames, in.K, "key_frames");
     const std::pair<const double*, const char*> quats[] = {
-        {in.blender, "blender_quats"}, {in.rebaked, "rebaked_quats"}, {in.key_quats, "key_quats"},
+        {in.blender, "blender_quats"},
+        {in.rebaked, "rebaked_quats"},
+        {in.key_quats, "key_quats"},
         {in.key_quats ? in.blender_at_keys : nullptr, "blender_at_keys"},
         {in.key_quats ? in.rebaked_at_keys : nullptr, "rebaked_at_keys"}};
     for (std::size_t n = 0; n < 5; ++n)
@@ -190,7 +195,8 @@ void check(const CompareInput& in) {
 Comparison compare(const CompareInput& in, bool all_cores) {
     check(in);
     const std::size_t S = in.S, K = in.K;
-    const std::vector<double> b = tracks::unit_quats(in.blender, S, "blender_quats"), r = tracks::unit_quats(in.rebaked, S, "rebaked_quats");
+    const std::vector<double> b = tracks::unit_quats(in.blender, S, "blender_quats"),
+                              r = tracks::unit_quats(in.rebaked, S, "rebaked_quats");
     std::vector<double> kq, bk, rk;
     if (in.key_quats) kq = tracks::unit_quats(in.key_quats, K, "key_quats");
     if (in.key_quats && in.blender_at_keys) bk = tracks::unit_quats(in.blender_at_keys, K, "blender_at_keys");
@@ -214,25 +220,30 @@ Comparison compare(const CompareInput& in, bool all_cores) {
         std::vector<double>& key_fidelity;
         std::vector<double>& hold_drift;
     };
-    const Side sides[2] = {
-        {b, bk, out.speed_blender, out.corners_blender, out.turns_blender, out.key_fidelity_blender, out.hold_drift_blender},
-        {r, rk, out.speed_rebaked, out.corners_rebaked, out.turns_rebaked, out.key_fidelity_rebaked, out.hold_drift_rebaked}};
-    detail::in_chunks(2, S >= 512 && all_cores ? 1 : 2, [&](std::size_t first, std::size_t last) {  // 1 or 2 sides a chunk
-        for (std::size_t n = first; n < last; ++n) {
-            const Side& side = sides[n];
-            side.speed = speed(in.frames, side.q.data(), S, in.key_frames, K);
-            side.corners = corners(in.frames, side.q.data(), S, in.key_frames, K);
-            if (out.keys_on_frames) {
-                const std::vector<double> path = playback::path_turns(in.key_frames, K, in.frames, side.q.data(), S);
-                for (std::size_t k = 0; k + 1 < K; ++k)
-                    side.turns.push_back(degrees_per_radian * Eigen::Map<const so3::Vec3>(path.data() + 3 * k).norm());
+    const Side sides[2] = {{b, bk, out.speed_blender, out.corners_blender, out.turns_blender, out.key_fidelity_blender,
+                            out.hold_drift_blender},
+                           {r, rk, out.speed_rebaked, out.corners_rebaked, out.turns_rebaked, out.key_fidelity_rebaked,
+                            out.hold_drift_rebaked}};
+    detail::in_chunks(
+        2, S >= 512 && all_cores ? 1 : 2, [&](std::size_t first, std::size_t last) {  // 1 or 2 sides a chunk
+            for (std::size_t n = first; n < last; ++n) {
+                const Side& side = sides[n];
+                side.speed = speed(in.frames, side.q.data(), S, in.key_frames, K);
+                side.corners = corners(in.frames, side.q.data(), S, in.key_frames, K);
+                if (out.keys_on_frames) {
+                    const std::vector<double> path =
+                        playback::path_turns(in.key_frames, K, in.frames, side.q.data(), S);
+                    for (std::size_t k = 0; k + 1 < K; ++k)
+                        side.turns.push_back(degrees_per_radian *
+                                             Eigen::Map<const so3::Vec3>(path.data() + 3 * k).norm());
+                }
+                side.key_fidelity.assign(side.at_keys.empty() ? 0 : K, 0.0);
+                rotation_angles(side.at_keys.data(), kq.data(), side.key_fidelity.size(), side.key_fidelity.data());
+                for (double& d : side.key_fidelity) d *= degrees_per_radian;
+                if (in.key_quats)
+                    side.hold_drift = hold_drift(in.frames, side.q.data(), S, in.key_frames, kq.data(), K);
             }
-            side.key_fidelity.assign(side.at_keys.empty() ? 0 : K, 0.0);
-            rotation_angles(side.at_keys.data(), kq.data(), side.key_fidelity.size(), side.key_fidelity.data());
-            for (double& d : side.key_fidelity) d *= degrees_per_radian;
-            if (in.key_quats) side.hold_drift = hold_drift(in.frames, side.q.data(), S, in.key_frames, kq.data(), K);
-        }
-    });
+        });
     if (in.raw_quats) out.min_norm = min_norm(in.raw_quats, S);
     if (in.raw_key_quats) out.long_way_segments = long_way_segments(in.raw_key_quats, K);
     if (in.raw_eulers) out.euler_jumps = euler_jumps(in.raw_eulers, S);

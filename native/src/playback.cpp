@@ -54,7 +54,8 @@ void check_path(const double* pt, const double* pq, std::size_t P) {
     for (std::size_t p = 0; p < P; ++p) {
         // frames closer than 1e-9 give no speed that holds: a finite angle over such a gap overflows
         if (!std::isfinite(pt[p]) || (p && !(pt[p] - pt[p - 1] >= 1e-9)))
-            throw InputError("path_times[" + std::to_string(p) + "] is not finite and at least 1e-9 after the one before");
+            throw InputError("path_times[" + std::to_string(p) +
+                             "] is not finite and at least 1e-9 after the one before");
         const Eigen::Map<const Quat> q(pq + 4 * p);
         if (!q.allFinite() || !(q.squaredNorm() > 0.0))
             throw InputError("path_quats[" + std::to_string(p) + "] is not a finite, non-zero quaternion");
@@ -159,61 +160,63 @@ Reading read(const double* kt, std::size_t K, const double* pt, const double* pq
         if (k + 1 < K && s < at[k + 1]) velocity(s + 1, s + 2, s + 2 <= at[k + 1], &r.velocity_out[3 * k]);
         double sum = 0.0;
         int sides = 0;
-        if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1]))
-            sum += step[at[k]] / (pt[at[k]] - pt[at[k] - 1]), ++sides;
+        if (at[k] > 0 && (k == 0 || at[k] - 1 >= at[k - 1])) sum += step[at[k]] / (pt[at[k]] - pt[at[k] - 1]), ++sides;
         if (at[k] + 1 < P) sum += step[at[k] + 1] / (pt[at[k] + 1] - pt[at[k]]), ++sides;
         r.key_speed[k] = sides ? sum / sides : 0.0;
     }
     // segments are independent, each writing its own path frames: long paths split over the cores
-    detail::in_chunks(segs, std::max<std::size_t>(1, segs * 1024 / std::max<std::size_t>(P, 1)),
-                      [&](std::size_t first, std::size_t last) {
-        std::vector<Vec3> rv;  // per segment, reused
-        std::vector<double> travelled, arc;
-        for (std::size_t k = first; k < last; ++k) {
-            const std::size_t a = at[k], b = at[k + 1];
-            follow(units, a, b, rv, r.tracked[k]);
-            const Vec3 path_turn = rv.back();
-            const Vec3 turn = short_turns ? quat::to_rotvec(quat::mul(quat::conjugate(units[a]), units[b])) : path_turn;
-            Eigen::Map<Vec3>(r.turns.data() + 3 * k) = turn;
-            const double angle = turn.norm();
-            if (angle <= 1e-12) {  // a hold: on the arc only where the path stands still
-                for (const Vec3& v : rv) r.on_arc[k] = r.on_arc[k] && v.norm() <= off_arc;
-            } else {
-                const Vec3 axis = turn / angle;
-                r.on_arc[k] = (path_turn - turn).norm() <= off_arc;
-                for (std::size_t p = a; p < b; ++p) {
-                    const Vec3& v = rv[p - a];
-                    if ((v - v.dot(axis) * axis).norm() > off_arc) r.on_arc[k] = 0;
-                    r.arc_progress[p] = v.dot(axis) / angle;
+    detail::in_chunks(
+        segs, std::max<std::size_t>(1, segs * 1024 / std::max<std::size_t>(P, 1)),
+        [&](std::size_t first, std::size_t last) {
+            std::vector<Vec3> rv;  // per segment, reused
+            std::vector<double> travelled, arc;
+            for (std::size_t k = first; k < last; ++k) {
+                const std::size_t a = at[k], b = at[k + 1];
+                follow(units, a, b, rv, r.tracked[k]);
+                const Vec3 path_turn = rv.back();
+                const Vec3 turn =
+                    short_turns ? quat::to_rotvec(quat::mul(quat::conjugate(units[a]), units[b])) : path_turn;
+                Eigen::Map<Vec3>(r.turns.data() + 3 * k) = turn;
+                const double angle = turn.norm();
+                if (angle <= 1e-12) {  // a hold: on the arc only where the path stands still
+                    for (const Vec3& v : rv) r.on_arc[k] = r.on_arc[k] && v.norm() <= off_arc;
+                } else {
+                    const Vec3 axis = turn / angle;
+                    r.on_arc[k] = (path_turn - turn).norm() <= off_arc;
+                    for (std::size_t p = a; p < b; ++p) {
+                        const Vec3& v = rv[p - a];
+                        if ((v - v.dot(axis) * axis).norm() > off_arc) r.on_arc[k] = 0;
+                        r.arc_progress[p] = v.dot(axis) / angle;
+                    }
                 }
-            }
             // the channels' own progress: their motion projected on the chord from key k to key k+1
-            double chord2 = 0.0;
-            for (std::size_t c = 0; c < C; ++c) chord2 += std::pow(pc[C * b + c] - pc[C * a + c], 2);
-            if (chord2 > 1e-24)  // a chord shorter than 1e-12 is none: the channels hold
-                for (std::size_t p = a; p < b; ++p) {
-                    double dot = 0.0;
-                    for (std::size_t c = 0; c < C; ++c) dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);
-                    r.chord_progress[p] = dot / chord2;
+                double chord2 = 0.0;
+                for (std::size_t c = 0; c < C; ++c) chord2 += std::pow(pc[C * b + c] - pc[C * a + c], 2);
+                if (chord2 > 1e-24)  // a chord shorter than 1e-12 is none: the channels hold
+                    for (std::size_t p = a; p < b; ++p) {
+                        double dot = 0.0;
+                        for (std::size_t c = 0; c < C; ++c)
+                            dot += (pc[C * p + c] - pc[C * a + c]) * (pc[C * b + c] - pc[C * a + c]);
+                        r.chord_progress[p] = dot / chord2;
+                    }
+                // the angle travelled, counted back where the channels go back along their chord beyond a key
+                // (an overshoot returning, an anticipation): between the keys a path that turns aside while
+                // some channels already settle still moves on. Each step is the arc, not its chord: the chord
+                // of a path that curves falls short of it by kappa^2 s^3 / 24 (kappa its curvature on the
+                // sphere), and the chord over two steps says how much (arc_length), so that a path read a
+                // frame apart gives the timing one read finely gives
+                arc_length(step, skip, a, b, arc);
+                travelled.assign(b - a + 1, 0.0);
+                for (std::size_t p = a + 1; p <= b; ++p) {
+                    const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
+                    const double now = p == b ? 1.0 : r.chord_progress[p];
+                    const bool back = now < before && (before > 1.0 || now < 0.0);
+                    travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * arc[p - a];
                 }
-            // the angle travelled, counted back where the channels go back along their chord beyond a key
-            // (an overshoot returning, an anticipation): between the keys a path that turns aside while
-            // some channels already settle still moves on. Each step is the arc, not its chord: the chord
-            // of a path that curves falls short of it by kappa^2 s^3 / 24 (kappa its curvature on the
-            // sphere), and the chord over two steps says how much (arc_length), so that a path read a
-            // frame apart gives the timing one read finely gives
-            arc_length(step, skip, a, b, arc);
-            travelled.assign(b - a + 1, 0.0);
-            for (std::size_t p = a + 1; p <= b; ++p) {
-                const double before = std::isnan(r.chord_progress[p - 1]) ? 0.0 : r.chord_progress[p - 1];
-                const double now = p == b ? 1.0 : r.chord_progress[p];
-                const bool back = now < before && (before > 1.0 || now < 0.0);
-                travelled[p - a] = travelled[p - a - 1] + (back ? -1.0 : 1.0) * arc[p - a];
+                if (travelled.back() > 0.0)
+                    for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();
             }
-            if (travelled.back() > 0.0)
-                for (std::size_t p = a; p < b; ++p) r.path_progress[p] = travelled[p - a] / travelled.back();
-        }
-    });
+        });
     return r;
 }
 

@@ -31,7 +31,6 @@ using quat::Quat;
 using so3::Mat3;
 using so3::Vec3;
 
-
 weights::W4 scheme_weights(Scheme scheme, const double* kn, double tau) {
     switch (scheme) {
         case Scheme::linear: return weights::linear(kn, tau);
@@ -59,7 +58,8 @@ void with_vector(const Keys& keys, const Options& o, ToPoint&& to_point, FromPoi
         const auto rate = [&](long k, const Vec3& v, const Point& near_point) {
             const double e = 1e-5;
             return Point((to_point(quat::mul(keys.q(k), quat::exp(e * v)), &near_point) -
-                          to_point(quat::mul(keys.q(k), quat::exp(-e * v)), &near_point)) / (2.0 * e));
+                          to_point(quat::mul(keys.q(k), quat::exp(-e * v)), &near_point)) /
+                         (2.0 * e));
         };
         if (keys.start_end == End::velocity)
             p[0] = p[2] - 2.0 * (keys.knot(1) - keys.knot(0)) * rate(0, keys.rate_start, p[1]);
@@ -73,13 +73,11 @@ void with_vector(const Keys& keys, const Options& o, ToPoint&& to_point, FromPoi
     });
 }
 
-
 // Calls f(eval) with the evaluator of o.method and o.scheme over these keys (at least two).
 template <class F>
 void with_evaluator(const Keys& keys, const Options& o, F&& f) {
     switch (o.method) {
-        case Method::geodesic:
-            return with_geodesic(keys, o, f);
+        case Method::geodesic: return with_geodesic(keys, o, f);
 
         case Method::quaternion:
             return with_vector<4>(
@@ -192,7 +190,7 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
     }
     struct Job {
         std::size_t sample;
-        long i;    // its sub-segment, from the run's start
+        long i;  // its sub-segment, from the run's start
         double u;  // the fraction of it; where `first` >= 0, the fraction of the key segment's way done
         long first = -1, n = 0;  // timed by progress: the key segment's first sub-segment and their count
     };
@@ -249,7 +247,8 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
         // on both sides), where it is not a step, a hold or a cycle's seam
         auto velocity_at = [&](std::size_t sub, End e, Vec3& v) {
             if (!velocities || e == End::still || e == End::wrap) return e;
-            const std::size_t k = static_cast<std::size_t>(std::lower_bound(tr.first.begin(), tr.first.end(), sub) - tr.first.begin());
+            const std::size_t k =
+                static_cast<std::size_t>(std::lower_bound(tr.first.begin(), tr.first.end(), sub) - tr.first.begin());
             if (k >= K || tr.first[k] != sub || !std::isfinite(velocities[3 * k])) return e;
             v = Eigen::Map<const Vec3>(velocities + 3 * k);
             return End::velocity;
@@ -276,7 +275,8 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
                     return Quat(at(job.first + j, scaled - static_cast<double>(j)));
                 };
                 auto& way = ways[static_cast<std::size_t>(job.first)];
-                if (!way) way = std::make_unique<detail::ArcLength>(along, way_intervals * static_cast<std::size_t>(job.n));
+                if (!way)
+                    way = std::make_unique<detail::ArcLength>(along, way_intervals * static_cast<std::size_t>(job.n));
                 Eigen::Map<Quat> r(out + 4 * job.sample);
                 if (job.u > 1.0 || job.u < 0.0) {
                     // a timing that overshoots its segment (BACK, ELASTIC, long handles): on along the
@@ -286,8 +286,9 @@ void resample_segments(const Track& tr, const double* kt, std::size_t K, const d
                     const std::size_t e0 = run_a[n] + static_cast<std::size_t>(job.first);
                     Vec3 turn = tr.w[e0] * static_cast<double>(job.n);  // a quaternion log: half its angle
                     if (!way->turns_back() && turn.norm() > 1e-12) turn *= 0.5 * way->length() / turn.norm();
-                    r = job.u < 0.0 ? quat::mul(tr.q[e0], quat::exp(job.u * turn))
-                                    : quat::mul(tr.q[e0 + static_cast<std::size_t>(job.n)], quat::exp((job.u - 1.0) * turn));
+                    r = job.u < 0.0
+                            ? quat::mul(tr.q[e0], quat::exp(job.u * turn))
+                            : quat::mul(tr.q[e0 + static_cast<std::size_t>(job.n)], quat::exp((job.u - 1.0) * turn));
                     continue;
                 }
                 r = along(way->turns_back() ? job.u : way->parameter(along, job.u));
@@ -328,8 +329,8 @@ bool simd_available() {
 #endif
 }
 
-void resample(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S,
-              const Options& o, double* out, const Intent& intent) {
+void resample(const double* kt, const double* kq, std::size_t K, const double* st, std::size_t S, const Options& o,
+              double* out, const Intent& intent) {
     check_options(o);
     validate_track(kt, kq, K, st, S);
     validate_intent(intent, kq, K, S);
@@ -409,17 +410,21 @@ Intent intent_of(const Intent& in, std::size_t n, const std::size_t* ko, const s
 }
 }  // namespace
 
-void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, const double* kq,
-                   const std::size_t* so, const double* st, const Options& o, const euler::Order* orders,
-                   double* out, unsigned threads, const Intent& intent) {
+void resample_many(std::size_t tracks, const std::size_t* ko, const double* kt, const double* kq, const std::size_t* so,
+                   const double* st, const Options& o, const euler::Order* orders, double* out, unsigned threads,
+                   const Intent& intent) {
     check_options(o);
     for (std::size_t n = 0; n < tracks; ++n) {
-        if (ko[n + 1] < ko[n]) throw InputError("key_offsets[" + std::to_string(n + 1) + "] is less than key_offsets[" + std::to_string(n) + "]");
-        if (so[n + 1] < so[n]) throw InputError("sample_offsets[" + std::to_string(n + 1) + "] is less than sample_offsets[" + std::to_string(n) + "]");
+        if (ko[n + 1] < ko[n])
+            throw InputError("key_offsets[" + std::to_string(n + 1) + "] is less than key_offsets[" +
+                             std::to_string(n) + "]");
+        if (so[n + 1] < so[n])
+            throw InputError("sample_offsets[" + std::to_string(n + 1) + "] is less than sample_offsets[" +
+                             std::to_string(n) + "]");
         validate_track(kt + ko[n], kq + 4 * ko[n], ko[n + 1] - ko[n], st + so[n], so[n + 1] - so[n], ko[n], so[n],
                        "track " + std::to_string(n) + ": ");
-        validate_intent(intent_of(intent, n, ko, so), kq + 4 * ko[n], ko[n + 1] - ko[n], so[n + 1] - so[n],
-                        ko[n] - n, so[n], "track " + std::to_string(n) + ": ");
+        validate_intent(intent_of(intent, n, ko, so), kq + 4 * ko[n], ko[n + 1] - ko[n], so[n + 1] - so[n], ko[n] - n,
+                        so[n], "track " + std::to_string(n) + ": ");
     }
     const auto track = [&](std::size_t n) {
         Options options = o;

@@ -46,8 +46,8 @@ std::vector<std::size_t> check_to_channels(std::size_t n, const Channels& ch, co
     for (std::size_t j = 0; j < J; ++j) {
         const long long v = key_at[j];
         if (v < 0 || v >= static_cast<long long>(n) || (j && v <= key_at[j - 1]))
-            throw InputError(at("key_at", j) + " = " + std::to_string(v) + ": sample indices must increase and lie in [0, " +
-                             std::to_string(n) + ")");
+            throw InputError(at("key_at", j) + " = " + std::to_string(v) +
+                             ": sample indices must increase and lie in [0, " + std::to_string(n) + ")");
         keys[j] = static_cast<std::size_t>(v);
     }
     if (J) check_channel_values(key_values, J, C, "key_values");

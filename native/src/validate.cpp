@@ -118,7 +118,8 @@ void validate_intent(const Intent& in, const double* kq, std::size_t K, std::siz
             throw InputError(at + "turns[" + idx() + "] turns " + number(turn.norm() / (2.0 * so3::pi)) +
                              " times round; at most 1000 turns per segment");
         // the turn must take key k to key k+1 (as rotations, whatever the number of turns)
-        const Quat a = Eigen::Map<const Quat>(kq + 4 * k).stableNormalized(), b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).stableNormalized();
+        const Quat a = Eigen::Map<const Quat>(kq + 4 * k).stableNormalized(),
+                   b = Eigen::Map<const Quat>(kq + 4 * (k + 1)).stableNormalized();
         const double off = 2.0 * std::acos(std::min(1.0, std::abs(quat::mul(a, quat::from_rotvec(turn)).dot(b))));
         if (off > 1e-6)
             throw InputError(at + "turns[" + idx() + "] does not take key_quats[" + idx() + "] to the next key (" +
@@ -133,7 +134,8 @@ void validate_intent(const Intent& in, const double* kq, std::size_t K, std::siz
     }
     for (std::size_t s = 0; in.progress && s < S; ++s) {
         if (std::isinf(in.progress[s]))
-            throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] is infinite (NaN: the time fraction)");
+            throw InputError(at + "progress[" + std::to_string(sample_base + s) +
+                             "] is infinite (NaN: the time fraction)");
         if (std::abs(in.progress[s]) > max_progress)
             throw InputError(at + "progress[" + std::to_string(sample_base + s) + "] = " + number(in.progress[s]) +
                              " is beyond a million segments past its keys");

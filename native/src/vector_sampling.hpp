@@ -20,8 +20,8 @@ using so3::Vec3;
 
 #ifdef ROTBLEND_AVX2
 template <class Segment>
-using Kernel8 = void (*)(const Segment* const[detail::kernel_lanes], const double[detail::kernel_lanes], int,
-                         double[4], double*);
+using Kernel8 = void (*)(const Segment* const[detail::kernel_lanes], const double[detail::kernel_lanes], int, double[4],
+                         double*);
 
 // A segment that holds many samples (a plot, an export at a high rate): its curve is analytic there,
 // so a Chebyshev series through the kernel's own values at 33 points follows it to rounding, and a
@@ -55,7 +55,8 @@ bool fit_dense(const Segment& seg, double lo, double hi, Kernel8<Segment> kernel
     for (int j = 0; j <= n; ++j) t[j] = time_of(chebyshev::point(j, n)), y[j] = y_of(t[j]);
     evaluate(t, n + 1, f);
     // the values belong to the rounded times y_j: moved to the points themselves along the series' slope
-    const double *to_coefficients = chebyshev::transform_matrix(n, false), *to_values = chebyshev::transform_matrix(n, true);
+    const double *to_coefficients = chebyshev::transform_matrix(n, false),
+                 *to_values = chebyshev::transform_matrix(n, true);
     detail::transform4_avx2(to_coefficients, n, f, c);
     chebyshev::derivative_coefficients<4>(c, n, dc);
     detail::transform4_avx2(to_values, n, dc, slope);
@@ -81,7 +82,8 @@ bool fit_dense(const Segment& seg, double lo, double hi, Kernel8<Segment> kernel
     for (int m = 0; m < L; ++m) {
         double minus = 0, plus = 0;
         for (int k = 0; k < 4; ++k)
-            minus = std::max(minus, std::abs(qs[4 * m + k] - qc[4 * m + k])), plus = std::max(plus, std::abs(qs[4 * m + k] + qc[4 * m + k]));
+            minus = std::max(minus, std::abs(qs[4 * m + k] - qc[4 * m + k])),
+            plus = std::max(plus, std::abs(qs[4 * m + k] + qc[4 * m + k]));
         worst = std::max(worst, std::min(minus, plus));
     }
     return worst <= dense_tolerance;
@@ -170,7 +172,7 @@ void place(Segment& g, const Keys& keys, long i) {
 }
 
 inline detail::PyramidSegment levels(const Keys& keys, long i, const std::array<Arc, 3>& arcs,
-                              const std::array<double, 6>& off, const std::array<double, 6>& inv) {
+                                     const std::array<double, 6>& off, const std::array<double, 6>& inv) {
     detail::PyramidSegment g;
     place(g, keys, i);
     for (int j = 0; j < 3; ++j) {

@@ -35,7 +35,8 @@ std::vector<Quat> sampled(const std::vector<double>& t, const std::vector<double
     resample(t.data(), q.data(), t.size(), st.data(), st.size(), Options{Method::geodesic, scheme, Knots::time, {}},
              out.data());
     std::vector<Quat> r;
-    for (std::size_t s = 0; s < st.size(); ++s) r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
+    for (std::size_t s = 0; s < st.size(); ++s)
+        r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
     return r;
 }
 
@@ -50,7 +51,8 @@ double acceleration_jump(const std::vector<double>& t, const std::vector<double>
     double worst = 0.0;
     for (std::size_t k = 0; 5 * k < r.size(); ++k) {
         Vec3 w[4];
-        for (int j = 0; j < 4; ++j) w[j] = quat::to_rotvec(quat::mul(quat::conjugate(r[5 * k + j]), r[5 * k + j + 1])) / d;
+        for (int j = 0; j < 4; ++j)
+            w[j] = quat::to_rotvec(quat::mul(quat::conjugate(r[5 * k + j]), r[5 * k + j + 1])) / d;
         worst = std::max(worst, ((w[3] - w[2]) / d - (w[1] - w[0]) / d).norm() * deg);
     }
     return worst;

@@ -67,8 +67,9 @@ TEST(FCurve, ManyFramesAtOnceAreEachOneFramesValue) {
     std::vector<Key> keys;
     float x = 0.0f;
     for (int k = 0; k < 300; ++k, x += gap(rng)) {
-        const Interpolation i = k % 7 == 3 ? Interpolation::constant : k % 5 == 1 ? Interpolation::linear
-                                                                                     : Interpolation::bezier;
+        const Interpolation i = k % 7 == 3   ? Interpolation::constant
+                                : k % 5 == 1 ? Interpolation::linear
+                                             : Interpolation::bezier;
         const float y = value(rng), l = reach(rng), r = reach(rng);
         keys.push_back(key(x, y, x - l, y + value(rng) * l, x + r, y + value(rng) * r, i));
     }
@@ -79,7 +80,8 @@ TEST(FCurve, ManyFramesAtOnceAreEachOneFramesValue) {
     for (bool linear : {false, true}) {
         const std::vector<double> all = rotblend::fcurve::evaluate(keys, frames.data(), frames.size(), linear);
         for (std::size_t f = 0; f < frames.size(); ++f)
-            ASSERT_EQ(all[f], rotblend::fcurve::evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear))
+            ASSERT_EQ(all[f],
+                      rotblend::fcurve::evaluate(keys.data(), keys.size(), static_cast<float>(frames[f]), linear))
                 << frames[f];
     }
     // a bad frame is named, and of two the first, wherever they fall
@@ -91,7 +93,8 @@ TEST(FCurve, ManyFramesAtOnceAreEachOneFramesValue) {
             rotblend::fcurve::evaluate(keys, bad.data(), bad.size(), false);
             ADD_FAILURE() << "no error";
         } catch (const rotblend::InputError& e) {
-            EXPECT_EQ(std::string(e.what()).rfind("frames[" + std::to_string(late) + "] is not finite", 0), 0u) << e.what();
+            EXPECT_EQ(std::string(e.what()).rfind("frames[" + std::to_string(late) + "] is not finite", 0), 0u)
+                << e.what();
         }
     }
 }
@@ -119,7 +122,8 @@ TEST(Fit, EulerKeysPlayWithinTheTolerance) {
     std::vector<double> t(N), v(N * C);
     for (std::size_t i = 0; i < N; ++i) {
         t[i] = 0.5 * static_cast<double>(i);
-        v[C * i] = std::sin(t[i] / 9), v[C * i + 1] = 0.7 * std::cos(t[i] / 13), v[C * i + 2] = 2.0 * std::sin(t[i] / 31);
+        v[C * i] = std::sin(t[i] / 9), v[C * i + 1] = 0.7 * std::cos(t[i] / 13),
+              v[C * i + 2] = 2.0 * std::sin(t[i] / 31);
     }
     rotblend::tracks::Channels ch;
     ch.kind = rotblend::tracks::Channels::euler, ch.order = rotblend::euler::Order::ZXY;
@@ -143,10 +147,12 @@ TEST(Fit, EulerKeysPlayWithinTheTolerance) {
 // at thirds could not (their x(u) is a line, so y is one cubic in the frame).
 TEST(Fit, HandleFramesOffTheThirdsNeedNoKeyBetween) {
     const std::size_t N = 41, C = 4;
-    const float ys[4][4] = {{1.0f, 0.9f, 0.3f, 0.2f}, {0.0f, 0.1f, 0.6f, 0.7f}, {0.0f, 0.05f, 0.2f, 0.3f}, {0.0f, -0.1f, -0.4f, -0.5f}};
+    const float ys[4][4] = {
+        {1.0f, 0.9f, 0.3f, 0.2f}, {0.0f, 0.1f, 0.6f, 0.7f}, {0.0f, 0.05f, 0.2f, 0.3f}, {0.0f, -0.1f, -0.4f, -0.5f}};
     std::vector<double> t(N), v(N * C);
     for (std::size_t c = 0; c < C; ++c) {
-        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], 20, ys[c][1]), key(40, ys[c][3], 30, ys[c][2], 50, ys[c][3])};
+        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], 20, ys[c][1]),
+                             key(40, ys[c][3], 30, ys[c][2], 50, ys[c][3])};
         for (std::size_t i = 0; i < N; ++i)
             t[i] = static_cast<double>(i), v[C * i + c] = rotblend::fcurve::evaluate(keys, 2, static_cast<float>(i));
     }
@@ -168,7 +174,8 @@ TEST(Fit, EachChannelKeepsItsOwnTiming) {
     const float rx[C] = {20.0f, 2.0f, 13.3333f}, lx[C] = {38.0f, 21.0f, 26.6667f};
     std::vector<double> t(N), v(N * C);
     for (std::size_t c = 0; c < C; ++c) {
-        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], rx[c], ys[c][1]), key(40, ys[c][3], lx[c], ys[c][2], 50, ys[c][3])};
+        const Key keys[2] = {key(0, ys[c][0], -10, ys[c][0], rx[c], ys[c][1]),
+                             key(40, ys[c][3], lx[c], ys[c][2], 50, ys[c][3])};
         for (std::size_t i = 0; i < N; ++i)
             t[i] = static_cast<double>(i), v[C * i + c] = rotblend::fcurve::evaluate(keys, 2, static_cast<float>(i));
     }
@@ -193,7 +200,8 @@ TEST(Fit, AQuaternionArcIsFittedByTheRotationItPlays) {
         std::vector<double> t(N), v(N * C);
         for (std::size_t i = 0; i < N; ++i) {
             const double s = static_cast<double>(i) / (N - 1), p = eased ? s * s * (3.0 - 2.0 * s) : s;
-            const Eigen::Vector4d q = rotblend::quat::from_axis_angle(Eigen::Vector3d(1, 2, 2) / 3.0, degrees * M_PI / 180.0 * p);
+            const Eigen::Vector4d q =
+                rotblend::quat::from_axis_angle(Eigen::Vector3d(1, 2, 2) / 3.0, degrees * M_PI / 180.0 * p);
             t[i] = static_cast<double>(i);
             for (std::size_t c = 0; c < C; ++c) v[C * i + c] = q[static_cast<Eigen::Index>(c)];
         }
@@ -218,40 +226,128 @@ TEST(Fit, RefusesBadInput) {
 // check. Every sample must play a finite value.
 TEST(Fit, NoSegmentWhosePlaybackOverflows) {
     const std::vector<double> t = {
-        1718.6875, 1725.625, 1726.4375, 1739.625, 66529484.375001594, 66529487.312501594, 66529498.312501594,
-        66529504.937501594, 66529511.562501594, 66529518.187501594, 66529524.812501594, 66529531.437501594,
-        66529538.062501594, 66529544.687501594, 66529551.312501594, 66529557.937501594, 66529564.562501594,
-        66529570.000001594, 66529576.625001594, 66529582.062501594, 66529587.500001594, 66529592.937501594,
-        66529598.375001594, 66529603.812501594, 66529609.187501594, 66529614.562501594, 66529619.937501594,
-        66529625.312501594, 66529630.687501594};
-    const std::vector<double> v = {
-        0, 0.8414709848078965, 0.90929742682568171, 6.906785600218142e-304, 3.0420931659278144e-310, 0, 0,
-        1.5845632502852924e+29, 3.4970490669510467e-310, 257, 2.5865632706146919e-231, -0.058374143427580086,
-        -5.2490219361087515e-77, 0.96355818541719296, 0.74570521217672026, -0.15774569414324821, -21.25,
-        0.98544972998846014, -0.0, -0.25554110202683122, 4.25, 0.99749498660405445, 0.59847214410395655,
-        -0.35078322768961984, 0.56464247339503548, 0.99957360304150511, 0.51550137182146416,
-        -0.44252044329485246, 0.64421768723769113, 0.99166481045246857, 0.42737988023382978,
-        -0.5298361409084934, 0.71735609089952279, 0.97384763087819515, 0.33498815015590511,
-        -0.61185789094271892, 0.78332690962748341, 0.94630008768741447, 0.23924932921398243,
-        -0.68776615918397377, 0.8414709848078965, 0.90929742682568171, 0.14112000805986721, -0.7568024953079282,
-        0.89120736006143542, 0.86320936664887371, 0.041580662433290491, -0.81827711106441026,
-        0.9320390859672264, 0.80849640381959009, -0.058374143427580086, -0.87157577241358819,
-        0.96355818541719296, 0.74570521217672026, -0.15774569414324821, -0.9161659367494549,
-        0.98544972998846025, 0.67546318055115062, -0.25554110202683167, -0.95160207388951601,
-        0.99749498660405445, 0.59847214410395655, -0.35078322768961984, -0.97753011766509701,
-        0.99957360304150511, 0.51550137182146416, -0.44252044329485246, -0.99369100363346441,
-        0.99166481045246857, 0.42737988023382978, -0.5298361409084934, -0.99992325756410083,
-        0.97384763087819515, 0.33498815015590511, -0.61185789094271892, -0.99616460883584068,
-        0.94630008768741447, 0.23924932921398198, -0.6877661591839741, -0.98245261262433248,
-        0.90929742682568171, 0.14112000805986721, -0.7568024953079282, -0.95892427466313845,
-        0.86320936664887371, 0.041580662433290491, -0.81827711106441026, -0.92581468232773245,
-        0.80849640381959009, -0.058374143427580086, -0.87157577241358819, -0.88345465572015314,
-        0.74570521217672003, -0.15774569414324865, -0.91616593674945523, -0.83226744222390081,
-        0.67546318055115062, -0.25554110202683167, -0.95160207388951601, -0.77276448755598715,
-        0.59847214410395655, -0.35078322768961984, -0.97753011766509701, -0.70554032557039192,
-        0.51550137182146416, -0.44252044329485246, -0.99369100363346441, -0.63126663787232162,
-        0.42737988023382978, -0.5298361409084934, -0.99992325756410083, -0.55068554259763758,
-        0.33498815015590466, -0.61185789094271925, -0.99616460883584057, -0.46460217941375659};
+        1718.6875,          1725.625,           1726.4375,          1739.625,           66529484.375001594,
+        66529487.312501594, 66529498.312501594, 66529504.937501594, 66529511.562501594, 66529518.187501594,
+        66529524.812501594, 66529531.437501594, 66529538.062501594, 66529544.687501594, 66529551.312501594,
+        66529557.937501594, 66529564.562501594, 66529570.000001594, 66529576.625001594, 66529582.062501594,
+        66529587.500001594, 66529592.937501594, 66529598.375001594, 66529603.812501594, 66529609.187501594,
+        66529614.562501594, 66529619.937501594, 66529625.312501594, 66529630.687501594};
+    const std::vector<double> v = {0,
+                                   0.8414709848078965,
+                                   0.90929742682568171,
+                                   6.906785600218142e-304,
+                                   3.0420931659278144e-310,
+                                   0,
+                                   0,
+                                   1.5845632502852924e+29,
+                                   3.4970490669510467e-310,
+                                   257,
+                                   2.5865632706146919e-231,
+                                   -0.058374143427580086,
+                                   -5.2490219361087515e-77,
+                                   0.96355818541719296,
+                                   0.74570521217672026,
+                                   -0.15774569414324821,
+                                   -21.25,
+                                   0.98544972998846014,
+                                   -0.0,
+                                   -0.25554110202683122,
+                                   4.25,
+                                   0.99749498660405445,
+                                   0.59847214410395655,
+                                   -0.35078322768961984,
+                                   0.56464247339503548,
+                                   0.99957360304150511,
+                                   0.51550137182146416,
+                                   -0.44252044329485246,
+                                   0.64421768723769113,
+                                   0.99166481045246857,
+                                   0.42737988023382978,
+                                   -0.5298361409084934,
+                                   0.71735609089952279,
+                                   0.97384763087819515,
+                                   0.33498815015590511,
+                                   -0.61185789094271892,
+                                   0.78332690962748341,
+                                   0.94630008768741447,
+                                   0.23924932921398243,
+                                   -0.68776615918397377,
+                                   0.8414709848078965,
+                                   0.90929742682568171,
+                                   0.14112000805986721,
+                                   -0.7568024953079282,
+                                   0.89120736006143542,
+                                   0.86320936664887371,
+                                   0.041580662433290491,
+                                   -0.81827711106441026,
+                                   0.9320390859672264,
+                                   0.80849640381959009,
+                                   -0.058374143427580086,
+                                   -0.87157577241358819,
+                                   0.96355818541719296,
+                                   0.74570521217672026,
+                                   -0.15774569414324821,
+                                   -0.9161659367494549,
+                                   0.98544972998846025,
+                                   0.67546318055115062,
+                                   -0.25554110202683167,
+                                   -0.95160207388951601,
+                                   0.99749498660405445,
+                                   0.59847214410395655,
+                                   -0.35078322768961984,
+                                   -0.97753011766509701,
+                                   0.99957360304150511,
+                                   0.51550137182146416,
+                                   -0.44252044329485246,
+                                   -0.99369100363346441,
+                                   0.99166481045246857,
+                                   0.42737988023382978,
+                                   -0.5298361409084934,
+                                   -0.99992325756410083,
+                                   0.97384763087819515,
+                                   0.33498815015590511,
+                                   -0.61185789094271892,
+                                   -0.99616460883584068,
+                                   0.94630008768741447,
+                                   0.23924932921398198,
+                                   -0.6877661591839741,
+                                   -0.98245261262433248,
+                                   0.90929742682568171,
+                                   0.14112000805986721,
+                                   -0.7568024953079282,
+                                   -0.95892427466313845,
+                                   0.86320936664887371,
+                                   0.041580662433290491,
+                                   -0.81827711106441026,
+                                   -0.92581468232773245,
+                                   0.80849640381959009,
+                                   -0.058374143427580086,
+                                   -0.87157577241358819,
+                                   -0.88345465572015314,
+                                   0.74570521217672003,
+                                   -0.15774569414324865,
+                                   -0.91616593674945523,
+                                   -0.83226744222390081,
+                                   0.67546318055115062,
+                                   -0.25554110202683167,
+                                   -0.95160207388951601,
+                                   -0.77276448755598715,
+                                   0.59847214410395655,
+                                   -0.35078322768961984,
+                                   -0.97753011766509701,
+                                   -0.70554032557039192,
+                                   0.51550137182146416,
+                                   -0.44252044329485246,
+                                   -0.99369100363346441,
+                                   -0.63126663787232162,
+                                   0.42737988023382978,
+                                   -0.5298361409084934,
+                                   -0.99992325756410083,
+                                   -0.55068554259763758,
+                                   0.33498815015590466,
+                                   -0.61185789094271925,
+                                   -0.99616460883584057,
+                                   -0.46460217941375659};
     const std::size_t N = t.size(), C = 4;
     rotblend::tracks::Channels ch;
     ch.kind = rotblend::tracks::Channels::axis_angle;
@@ -263,9 +359,12 @@ TEST(Fit, NoSegmentWhosePlaybackOverflows) {
             const std::size_t i = k.at[m];
             keys[m].x = keys[m].left_x = keys[m].right_x = static_cast<float>(t[i]);
             keys[m].y = keys[m].left_y = keys[m].right_y = static_cast<float>(v[C * i + c]);
-            if (m) keys[m].left_x = static_cast<float>(k.left_x[C * m + c]), keys[m].left_y = static_cast<float>(k.left[C * m + c]);
+            if (m)
+                keys[m].left_x = static_cast<float>(k.left_x[C * m + c]),
+                keys[m].left_y = static_cast<float>(k.left[C * m + c]);
             if (m + 1 < M)
-                keys[m].right_x = static_cast<float>(k.right_x[C * m + c]), keys[m].right_y = static_cast<float>(k.right[C * m + c]);
+                keys[m].right_x = static_cast<float>(k.right_x[C * m + c]),
+                keys[m].right_y = static_cast<float>(k.right[C * m + c]);
         }
         for (std::size_t i = 0; i < N; ++i)
             EXPECT_TRUE(std::isfinite(rotblend::fcurve::evaluate(keys.data(), M, static_cast<float>(t[i]))))
@@ -282,7 +381,8 @@ TEST(Fit, QuaternionKeysOfNoLengthOrOppositeSignsStillFit) {
     std::vector<double> t(N), v(N * C);
     for (std::size_t i = 0; i < N; ++i) {
         t[i] = 10.0 * static_cast<double>(i) + (i % 3);
-        const Eigen::Vector4d q = rotblend::quat::from_axis_angle(Eigen::Vector3d(0, 0.6, 0.8), 0.3 * static_cast<double>(i));
+        const Eigen::Vector4d q =
+            rotblend::quat::from_axis_angle(Eigen::Vector3d(0, 0.6, 0.8), 0.3 * static_cast<double>(i));
         const double sign = i % 5 == 3 ? -1.0 : 1.0, scale = i == 6 || i == 7 ? 0.0 : 1.0 + 400.0 * (i % 4 == 1);
         for (std::size_t c = 0; c < C; ++c) v[C * i + c] = sign * scale * q[static_cast<Eigen::Index>(c)];
     }
@@ -293,7 +393,8 @@ TEST(Fit, QuaternionKeysOfNoLengthOrOppositeSignsStillFit) {
         for (const bool smooth : {false, true}) {
             const std::vector<unsigned char> fixed(N, every);
             const double tolerance = 0.0078;
-            const rotblend::fit::Keys k = rotblend::fit::fit(t.data(), v.data(), N, ch, fixed.data(), tolerance, smooth);
+            const rotblend::fit::Keys k =
+                rotblend::fit::fit(t.data(), v.data(), N, ch, fixed.data(), tolerance, smooth);
             EXPECT_TRUE(std::isfinite(k.max_angle)) << every << smooth;
             EXPECT_LE(k.max_angle, tolerance) << every << smooth;
             if (every) {

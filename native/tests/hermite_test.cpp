@@ -45,7 +45,8 @@ Dense dense(double step, Piece kind, double turns = 1.0) {
     for (int i = 0; i <= 160; ++i) {
         const double t = i / 16.0;
         Quat q = curve(t, turns);
-        if (!d.f.empty() && q.dot(Quat(d.f[d.f.size() - 4], d.f[d.f.size() - 3], d.f[d.f.size() - 2], d.f.back())) < 0) q = -q;
+        if (!d.f.empty() && q.dot(Quat(d.f[d.f.size() - 4], d.f[d.f.size() - 3], d.f[d.f.size() - 2], d.f.back())) < 0)
+            q = -q;
         d.t.push_back(t);
         for (int c = 0; c < 4; ++c) d.f.push_back(q[c]);
         d.keys.push_back(std::fmod(t + 1e-9, step) < 1e-6 || i == 160);
@@ -110,7 +111,8 @@ TEST(Hermite, SlopeWeightsAreExactOnPolynomialsOfTheirDegree) {
                 for (std::size_t e = n; e-- > 0;) p = p * x[j] + coef[e];
                 got += w[j] * p;
             }
-            for (std::size_t e = 1; e < n; ++e) want += static_cast<double>(e) * coef[e] * std::pow(z, static_cast<double>(e - 1));
+            for (std::size_t e = 1; e < n; ++e)
+                want += static_cast<double>(e) * coef[e] * std::pow(z, static_cast<double>(e - 1));
             EXPECT_NEAR(got, want, 1e-8 * (1.0 + std::abs(want))) << n << " " << trial;
         }
 }
@@ -176,8 +178,8 @@ TEST(Hermite, ACornerKeyTakesEachSidesOwnSlope) {
     }
     d.pieces.assign(160, static_cast<unsigned char>(Piece::cubic));
     const double tol = 1e-6;
-    const rotblend::hermite::Keys k = rotblend::hermite::place(d.t.data(), d.f.data(), d.t.size(), euler_xyz(), d.keys.data(),
-                                                               d.corners.data(), d.pieces.data(), tol, 0.0);
+    const rotblend::hermite::Keys k = rotblend::hermite::place(
+        d.t.data(), d.f.data(), d.t.size(), euler_xyz(), d.keys.data(), d.corners.data(), d.pieces.data(), tol, 0.0);
     EXPECT_LE(k.max_angle, tol);
     const std::size_t m = static_cast<std::size_t>(std::find(k.at.begin(), k.at.end(), 80u) - k.at.begin());
     ASSERT_LT(m, k.at.size());
@@ -187,8 +189,8 @@ TEST(Hermite, ACornerKeyTakesEachSidesOwnSlope) {
     EXPECT_NEAR((k.right[3 * m] - d.f[3 * 80]) * 3.0 / h_out, 0.4, 1e-9);
     // without the corner, one slope across it: it strays
     d.corners[80] = 0;
-    const rotblend::hermite::Keys smooth = rotblend::hermite::place(d.t.data(), d.f.data(), d.t.size(), euler_xyz(),
-                                                                    d.keys.data(), d.corners.data(), d.pieces.data(), 1.0, 0.0);
+    const rotblend::hermite::Keys smooth = rotblend::hermite::place(
+        d.t.data(), d.f.data(), d.t.size(), euler_xyz(), d.keys.data(), d.corners.data(), d.pieces.data(), 1.0, 0.0);
     EXPECT_GT(smooth.max_angle, 1e-3);
 }
 

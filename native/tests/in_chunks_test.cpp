@@ -107,7 +107,8 @@ TEST(BackgroundLoop, WorkersStartAtOnceAndTheCallerJoins) {
         if (std::this_thread::get_id() != caller) off_caller = true;
         std::this_thread::sleep_for(std::chrono::microseconds(200));
     });
-    for (int ms = 0; workers && ms < 30000 && loop.done() == 0; ++ms) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    for (int ms = 0; workers && ms < 30000 && loop.done() == 0; ++ms)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
     EXPECT_EQ(loop.done() > 0, workers);
     loop.wait();
     EXPECT_EQ(loop.done(), n);
@@ -156,7 +157,8 @@ TEST(BackgroundLoop, StoppedOrDroppedItLeavesTheRestOut) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     EXPECT_EQ(ran.load(), after);
 
-    rotblend::BackgroundLoop stopped(100000, [&](std::size_t) { std::this_thread::sleep_for(std::chrono::milliseconds(1)); });
+    rotblend::BackgroundLoop stopped(100000,
+                                     [&](std::size_t) { std::this_thread::sleep_for(std::chrono::milliseconds(1)); });
     stopped.stop();
     EXPECT_FALSE(stopped.wait(0.0));
     EXPECT_LT(stopped.done(), 100000u);

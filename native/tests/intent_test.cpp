@@ -54,7 +54,8 @@ std::vector<Quat> run(const Case& c, const std::vector<double>& st, Options o) {
     std::vector<double> out(4 * st.size());
     resample(c.times.data(), c.quats.data(), c.times.size(), st.data(), st.size(), o, out.data(), c.intent());
     std::vector<Quat> r;
-    for (std::size_t s = 0; s < st.size(); ++s) r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
+    for (std::size_t s = 0; s < st.size(); ++s)
+        r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
     return r;
 }
 
@@ -64,10 +65,15 @@ std::vector<double> grid(double a, double b, double step) {
     return t;
 }
 
-const Options every[] = {
-    {Method::geodesic, Scheme::catmull_rom}, {Method::geodesic, Scheme::linear}, {Method::geodesic, Scheme::bspline},
-    {Method::geodesic, Scheme::squad},       {Method::quaternion, Scheme::catmull_rom}, {Method::expmap, Scheme::bspline},
-    {Method::euler, Scheme::catmull_rom},    {Method::matrix, Scheme::catmull_rom}, {Method::geodesic, Scheme::c2}};
+const Options every[] = {{Method::geodesic, Scheme::catmull_rom},
+                         {Method::geodesic, Scheme::linear},
+                         {Method::geodesic, Scheme::bspline},
+                         {Method::geodesic, Scheme::squad},
+                         {Method::quaternion, Scheme::catmull_rom},
+                         {Method::expmap, Scheme::bspline},
+                         {Method::euler, Scheme::catmull_rom},
+                         {Method::matrix, Scheme::catmull_rom},
+                         {Method::geodesic, Scheme::c2}};
 
 Options with_knots(Options o, Knots k) {
     o.knots = k;
@@ -92,7 +98,8 @@ TEST(Intent, OneAxisTurnsOfAnySizeAreFollowedByEveryGeodesicScheme) {
             const std::vector<Quat> got = run(c, st, {Method::geodesic, s});
             for (std::size_t n = 0; n < st.size(); ++n) {
                 const Quat want = quat::mul(start, quat::from_axis_angle(axis, angle * st[n] / 10.0));
-                EXPECT_LT(test::rotation_angle(got[n], want), 1e-9) << degrees << " " << static_cast<int>(s) << " " << st[n];
+                EXPECT_LT(test::rotation_angle(got[n], want), 1e-9)
+                    << degrees << " " << static_cast<int>(s) << " " << st[n];
             }
         }
     }
@@ -134,14 +141,18 @@ TEST(Intent, HoldsAreExactForEverySchemeAndArrivedAtWithZeroVelocity) {
             const Quat held(c.quats.data() + 8);
             double drift = 0.0;
             for (std::size_t n = 0; n < st.size(); ++n)
-                if (st[n] >= 15.0 && st[n] <= 26.0) drift = std::max(drift, test::rotation_angle(got[n], held.normalized()));
+                if (st[n] >= 15.0 && st[n] <= 26.0)
+                    drift = std::max(drift, test::rotation_angle(got[n], held.normalized()));
             EXPECT_LT(drift, 1e-12);
             if (o.scheme == Scheme::linear) continue;  // constant speed up to the hold, by definition
             // the speed 0.01 frame from the hold is a small fraction of the segment's mean speed
             const std::size_t into = 1500, out = 2600;  // st[1500] = 15, st[2600] = 26
-            const double mean_in = test::rotation_angle(got[700], got[1500]) / 8.0, mean_out = test::rotation_angle(got[2600], got[3100]) / 5.0;
-            EXPECT_LT(test::rotation_angle(got[into - 1], got[into]) / 0.01, 0.05 * mean_in) << static_cast<int>(o.method);
-            EXPECT_LT(test::rotation_angle(got[out], got[out + 1]) / 0.01, 0.05 * mean_out) << static_cast<int>(o.method);
+            const double mean_in = test::rotation_angle(got[700], got[1500]) / 8.0,
+                         mean_out = test::rotation_angle(got[2600], got[3100]) / 5.0;
+            EXPECT_LT(test::rotation_angle(got[into - 1], got[into]) / 0.01, 0.05 * mean_in)
+                << static_cast<int>(o.method);
+            EXPECT_LT(test::rotation_angle(got[out], got[out + 1]) / 0.01, 0.05 * mean_out)
+                << static_cast<int>(o.method);
         }
 }
 
@@ -175,7 +186,8 @@ Quat at_way_fraction(const Case& plain, const Options& o, std::size_t i, double 
     std::vector<double> way(1, 0.0);
     for (std::size_t m = 1; m < q.size(); ++m) way.push_back(way.back() + test::rotation_angle(q[m - 1], q[m]));
     const double want = fraction * way.back();
-    const std::size_t m = std::min<std::size_t>(std::upper_bound(way.begin(), way.end(), want) - way.begin(), q.size() - 1);
+    const std::size_t m =
+        std::min<std::size_t>(std::upper_bound(way.begin(), way.end(), want) - way.begin(), q.size() - 1);
     const double f = (want - way[m - 1]) / std::max(way[m] - way[m - 1], 1e-300);
     return quat::slerp(q[m - 1], q[m], std::clamp(f, 0.0, 1.0));
 }
@@ -201,8 +213,8 @@ TEST(Intent, ProgressIsTheFractionOfItsSegmentsWayDone) {
             // (2e-5 radians: the way is tabled by chords of 1/64 of a segment, short of its arc by a part in
             // about 10^5)
             EXPECT_LT(test::rotation_angle(got[n], at_way_fraction(plain, o, segment[n], c.progress[n])), 2e-5)
-                << method_names[static_cast<int>(o.method)] << " " << scheme_names[static_cast<int>(o.scheme)]
-                << " at " << st[n];
+                << method_names[static_cast<int>(o.method)] << " " << scheme_names[static_cast<int>(o.scheme)] << " at "
+                << st[n];
     }
     // an overshoot of a quarter past the next key: on along the segment's turn, as far as a quarter
     // of its way (way_speeds: the way over the segment's time)
@@ -232,7 +244,7 @@ TEST(Intent, ATimingByTheWayIsEvenAlongTheWay) {
         for (std::size_t m = 1; m < q.size(); ++m) speed.push_back(test::rotation_angle(q[m - 1], q[m]));
         const auto [lo, hi] = std::minmax_element(speed.begin(), speed.end());
         EXPECT_LT(*hi / *lo, 1.01) << method_names[static_cast<int>(o.method)] << " "
-                                    << scheme_names[static_cast<int>(o.scheme)];
+                                   << scheme_names[static_cast<int>(o.scheme)];
     }
 }
 
@@ -261,7 +273,8 @@ TEST(Intent, ACurveThatTurnsBackInItsSegmentIsTimedByItsParameter) {
     const double eul[5][3] = {{0, 0, 0}, {129, 38, 72}, {194, -14, 88}, {76, 44, 35}, {7, 7, 0}};
     for (int k = 0; k < 5; ++k) {
         const double d = pi / 180.0;
-        add_key(c, 1.0 + 24.0 * k, euler::to_quat(Vec3(eul[k][0] * d, eul[k][1] * d, eul[k][2] * d), euler::Order::XYZ));
+        add_key(c, 1.0 + 24.0 * k,
+                euler::to_quat(Vec3(eul[k][0] * d, eul[k][1] * d, eul[k][2] * d), euler::Order::XYZ));
     }
     std::vector<double> st, at;
     for (int m = 1; m < 96; ++m) {
@@ -301,7 +314,8 @@ TEST(Intent, ACycleIsSeamless) {
         // the angular velocity just before the seam is the one just after (the curve is C1 there)
         const Vec3 into = quat::to_rotvec(quat::mul(quat::conjugate(end[0]), end[1])) / h;
         const Vec3 out = quat::to_rotvec(quat::mul(quat::conjugate(start[0]), start[1])) / h;
-        EXPECT_LT((into - out).norm(), 1e-3 * into.norm() + 1e-6) << static_cast<int>(o.method) << " " << static_cast<int>(o.scheme);
+        EXPECT_LT((into - out).norm(), 1e-3 * into.norm() + 1e-6)
+            << static_cast<int>(o.method) << " " << static_cast<int>(o.scheme);
     }
 }
 
@@ -316,7 +330,8 @@ TEST(Intent, BadIntentIsAnInputErrorNamingIt) {
     c.turns = {0.0, 1.0, 0.0};
     EXPECT_THROW(
         try { resample(c.times.data(), c.quats.data(), 2, st, 1, {}, out, c.intent()); } catch (const InputError& e) {
-            EXPECT_NE(std::string(e.what()).find("turns[0] does not take key_quats[0] to the next key"), std::string::npos);
+            EXPECT_NE(std::string(e.what()).find("turns[0] does not take key_quats[0] to the next key"),
+                      std::string::npos);
             throw;
         },
         InputError);
@@ -387,7 +402,7 @@ TEST(Playback, PathProgressIsTheAngleTravelledAndComesBackFromAnOvershoot) {
     EXPECT_NEAR(*std::max_element(r.path_progress.begin(), r.path_progress.end() - 1), 1.25, 1e-9);
     const playback::Reading b = playback::read(kt, 2, pt.data(), bq.data(), bc.data(), 3, pt.size(), false);
     for (std::size_t p = 101; p + 1 < pt.size(); ++p) {  // the second half
-        EXPECT_NEAR(b.chord_progress[p], 1.0, 1e-12);     // the chord says done
+        EXPECT_NEAR(b.chord_progress[p], 1.0, 1e-12);  // the chord says done
         EXPECT_GT(b.path_progress[p], b.path_progress[p - 1]);  // Blender still moves
     }
     EXPECT_LT(b.path_progress[150], 0.95);
@@ -418,7 +433,9 @@ TEST(Playback, ALongPathReadsAsEachOfItsSegmentsAlone) {
             EXPECT_EQ(all.tracked[k], one.tracked[0]) << k;
             for (int c = 0; c < 3; ++c) EXPECT_EQ(all.turns[3 * k + c], one.turns[c]) << k;
             for (std::size_t p = 0; p + 1 < n; ++p) {  // the step angles come in bulk: 1e-15 apart
-                const auto near = [](double x, double y) { return std::isnan(x) ? std::isnan(y) : std::abs(x - y) < 1e-12; };
+                const auto near = [](double x, double y) {
+                    return std::isnan(x) ? std::isnan(y) : std::abs(x - y) < 1e-12;
+                };
                 EXPECT_TRUE(near(all.arc_progress[a + p], one.arc_progress[p])) << k << " " << p;
                 EXPECT_TRUE(near(all.chord_progress[a + p], one.chord_progress[p])) << k << " " << p;
                 EXPECT_TRUE(near(all.path_progress[a + p], one.path_progress[p])) << k << " " << p;
@@ -461,7 +478,7 @@ TEST(Tracks, ToChannelsKeepsEachKeysBranchAndContinuesFromIt) {
     ch.kind = tracks::Channels::euler;
     tracks::to_channels(q.data(), 37, ch, nullptr, keys, key_values, 1, out.data(), signs);
     EXPECT_NEAR(out[3 * 11 + 2], 11 * pi / 6.0, 1e-12);  // continuous from 0
-    EXPECT_NEAR(out[3 * 12 + 2], 6.0 * pi, 1e-12);        // the key's own branch
+    EXPECT_NEAR(out[3 * 12 + 2], 6.0 * pi, 1e-12);  // the key's own branch
     EXPECT_NEAR(out[3 * 36 + 2], 6.0 * pi + 4.0 * pi, 1e-9);  // and on from there
     EXPECT_EQ(signs[0], 1.0);
     // the jump onto the key's branch is where the continued value differs, and only there

@@ -30,7 +30,8 @@ TEST(Kernels, Transform4MatchesTheScalarProduct) {
             const double* m = chebyshev::transform_matrix(size, to_values);
             detail::transform4_avx2(m, size, in.data(), fast.data());
             chebyshev::apply<4>(m, size, in.data(), scalar.data());
-            for (std::size_t i = 0; i < in.size(); ++i) EXPECT_NEAR(fast[i], scalar[i], 1e-14) << size << ", row " << i / 4;
+            for (std::size_t i = 0; i < in.size(); ++i)
+                EXPECT_NEAR(fast[i], scalar[i], 1e-14) << size << ", row " << i / 4;
         }
     }
 }
@@ -73,7 +74,8 @@ TEST(Kernels, ChebyshevSeriesMatchesClenshawMadeUnitAndSignChained) {
                     EXPECT_NEAR(out[4 * l + k], q[k], 1e-14) << terms << " terms, " << lanes << " lanes, lane " << l;
                 }
             }
-            for (int k = 0; k < 4; ++k) EXPECT_EQ(prev[k], out[4 * (lanes - 1) + k]);  // the chain goes on from the last
+            for (int k = 0; k < 4; ++k)
+                EXPECT_EQ(prev[k], out[4 * (lanes - 1) + k]);  // the chain goes on from the last
         }
     }
 }

@@ -12,7 +12,7 @@ using Eigen::MatrixXd;
 
 namespace {
 double max_abs(const MatrixXd& m) { return m.cwiseAbs().maxCoeff(); }
-}
+}  // namespace
 
 TEST(MatrixFunctions, ExpHasTheLecturesProperties) {
     std::mt19937_64 rng(11);
@@ -27,7 +27,8 @@ TEST(MatrixFunctions, ExpHasTheLecturesProperties) {
         EXPECT_LT(max_abs(matrix::expm(3.0 * a) - matrix::expm(a) * matrix::expm(a) * matrix::expm(a)),
                   1e-10 * max_abs(matrix::expm(3.0 * a)));  // exp(alpha A) = exp(A)^alpha
         const MatrixXd b = 0.5 * a * a - 2.0 * a + id;  // a polynomial in A commutes with A
-        EXPECT_LT(max_abs(matrix::expm(a + b) - matrix::expm(a) * matrix::expm(b)), 1e-9 * max_abs(matrix::expm(a + b)));
+        EXPECT_LT(max_abs(matrix::expm(a + b) - matrix::expm(a) * matrix::expm(b)),
+                  1e-9 * max_abs(matrix::expm(a + b)));
         // exp(A)^-1 = exp(-A); det exp(A) = e^trace(A)
         EXPECT_LT(max_abs(matrix::expm(a) * matrix::expm(-a) - id), 1e-10);
         EXPECT_NEAR(matrix::expm(a).determinant(), std::exp(a.trace()), 1e-9 * std::exp(a.trace()));

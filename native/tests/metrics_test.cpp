@@ -34,7 +34,8 @@ TEST(Metrics, RotationAnglesInBulkMatchOneAtATime) {
     for (std::size_t n = 0; n <= 19; ++n) {
         std::vector<double> a(4 * n), b(4 * n), bulk(n, -1.0);
         for (std::size_t i = 0; i < n; ++i) {
-            Quat p(normal(rng), normal(rng), normal(rng), normal(rng)), d(normal(rng), normal(rng), normal(rng), normal(rng));
+            Quat p(normal(rng), normal(rng), normal(rng), normal(rng)),
+                d(normal(rng), normal(rng), normal(rng), normal(rng));
             p.normalize();
             const double scale[] = {1e-9, 1.0, so3::pi / 2, so3::pi - 1e-7};  // near 0, any, 90, near 180 degrees
             const so3::Vec3 v = d.tail<3>().normalized() * scale[i % 4];
@@ -45,7 +46,8 @@ TEST(Metrics, RotationAnglesInBulkMatchOneAtATime) {
         }
         metrics::rotation_angles(a.data(), b.data(), n, bulk.data());
         for (std::size_t i = 0; i < n; ++i) {
-            EXPECT_NEAR(bulk[i], metrics::rotation_angle(a.data() + 4 * i, b.data() + 4 * i), 1e-15) << n << " pairs, " << i;
+            EXPECT_NEAR(bulk[i], metrics::rotation_angle(a.data() + 4 * i, b.data() + 4 * i), 1e-15)
+                << n << " pairs, " << i;
             const Quat p(a.data() + 4 * i), q(b.data() + 4 * i);
             const double w = std::min(1.0, std::abs(quat::mul(quat::conjugate(p), q)[0]));
             if (i % 4 == 1) {
@@ -93,8 +95,9 @@ TEST(Metrics, ACornerIsTheTurnOfTheVelocityAtItsKeyNotTheAcceleration) {
         const double t = n / 4.0;
         frames.push_back(t);
         const double z = t <= 4.0 ? t * t / 20.0 : 0.8 + 0.1 * (t - 4.0), x = t <= 8.0 ? 0.0 : 0.3 * (t - 8.0);
-        const rotblend::quat::Quat r = rotblend::quat::mul(rotblend::quat::from_axis_angle(so3::Vec3(0, 0, 1), std::min(z, 1.2)),
-                                                           rotblend::quat::from_axis_angle(so3::Vec3(1, 0, 0), x));
+        const rotblend::quat::Quat r =
+            rotblend::quat::mul(rotblend::quat::from_axis_angle(so3::Vec3(0, 0, 1), std::min(z, 1.2)),
+                                rotblend::quat::from_axis_angle(so3::Vec3(1, 0, 0), x));
         q.insert(q.end(), r.data(), r.data() + 4);
     }
     const std::vector<double> keys = {0, 4, 8, 12};
@@ -158,7 +161,8 @@ TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
     }
     const std::vector<double> b = about_z(a_blender), r = about_z(a_rebaked);
     std::vector<double> kb;
-    for (double k : keys) kb.insert(kb.end(), b.begin() + 4 * static_cast<long>(k), b.begin() + 4 * static_cast<long>(k) + 4);
+    for (double k : keys)
+        kb.insert(kb.end(), b.begin() + 4 * static_cast<long>(k), b.begin() + 4 * static_cast<long>(k) + 4);
     metrics::CompareInput in;
     in.frames = frames.data(), in.blender = b.data(), in.rebaked = r.data(), in.S = S;
     in.key_frames = keys.data(), in.K = keys.size();
@@ -188,7 +192,8 @@ TEST(Metrics, LongCurvesAreEachMeasuredAsTheyAre) {
     const metrics::Comparison one = metrics::compare(in, false);
     for (const auto& [x, y] : {std::pair{&one.speed_blender.per_interval, &c.speed_blender.per_interval},
                                {&one.speed_rebaked.segment_ratio, &c.speed_rebaked.segment_ratio},
-                               {&one.corners_blender, &c.corners_blender}, {&one.turns_rebaked, &c.turns_rebaked},
+                               {&one.corners_blender, &c.corners_blender},
+                               {&one.turns_rebaked, &c.turns_rebaked},
                                {&one.hold_drift_blender, &c.hold_drift_blender},
                                {&one.key_fidelity_rebaked, &c.key_fidelity_rebaked},
                                {&one.deviation.degrees, &c.deviation.degrees}}) {

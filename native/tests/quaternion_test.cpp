@@ -17,7 +17,8 @@ TEST(Quaternion, ProductFormsAgreeAndComposeRotations) {
         const Quat p = test::random_quat(rng) * 1.7, q = test::random_quat(rng) * 0.4;
         EXPECT_LT((quat::mul(p, q) - quat::mul_scalar_vector(p, q)).norm(), 1e-14);
         EXPECT_NEAR(quat::norm(quat::mul(p, q)), quat::norm(p) * quat::norm(q), 1e-14);
-        EXPECT_LT((quat::to_matrix(quat::mul(p, q)) - quat::to_matrix(p) * quat::to_matrix(q)).cwiseAbs().maxCoeff(), 1e-14);
+        EXPECT_LT((quat::to_matrix(quat::mul(p, q)) - quat::to_matrix(p) * quat::to_matrix(q)).cwiseAbs().maxCoeff(),
+                  1e-14);
         EXPECT_LT((quat::mul(p, quat::reciprocal(p)) - quat::identity()).norm(), 1e-14);
         EXPECT_LT((quat::mul(quat::conjugate(p), p) - Quat(p.squaredNorm(), 0, 0, 0)).norm(), 1e-14);
         // Eigen's quaternion as oracle for the product (Eigen stores x y z w)
@@ -37,8 +38,12 @@ TEST(Quaternion, QAndMinusQAreTheSameRotation) {
 TEST(Quaternion, FromMatrixIsRobustForEveryRotation) {
     std::mt19937_64 rng(6);
     // near the identity, near pi about each axis (where the trace-only formula fails), and random
-    std::vector<Quat> cases = {quat::identity(), Quat(0, 1, 0, 0), Quat(0, 0, 1, 0), Quat(0, 0, 0, 1),
-                               Quat(1e-9, 1, 0, 0).normalized(), Quat(0, 1, 1, 1e-12).normalized(),
+    std::vector<Quat> cases = {quat::identity(),
+                               Quat(0, 1, 0, 0),
+                               Quat(0, 0, 1, 0),
+                               Quat(0, 0, 0, 1),
+                               Quat(1e-9, 1, 0, 0).normalized(),
+                               Quat(0, 1, 1, 1e-12).normalized(),
                                Quat(1e-13, 0.6, 0.8, 0).normalized()};
     for (int n = 0; n < 500; ++n) cases.push_back(test::random_quat(rng));
     for (const Quat& q : cases) {

@@ -37,7 +37,8 @@ std::vector<Quat> run(const Track& tr, const std::vector<double>& st, Options o)
     std::vector<double> out(4 * st.size());
     resample(tr.times.data(), tr.quats.data(), tr.times.size(), st.data(), st.size(), o, out.data());
     std::vector<Quat> r;
-    for (std::size_t s = 0; s < st.size(); ++s) r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
+    for (std::size_t s = 0; s < st.size(); ++s)
+        r.emplace_back(out[4 * s], out[4 * s + 1], out[4 * s + 2], out[4 * s + 3]);
     return r;
 }
 
@@ -144,7 +145,8 @@ TEST(Resample, GeodesicLinearIsSlerpAtConstantSpeed) {
     std::vector<double> st;
     for (int n = 0; n <= 100; ++n) st.push_back(0.1 * n);
     std::vector<double> out(4 * st.size());
-    resample(times, quats, 2, st.data(), st.size(), Options{Method::geodesic, Scheme::linear, Knots::time, {}}, out.data());
+    resample(times, quats, 2, st.data(), st.size(), Options{Method::geodesic, Scheme::linear, Knots::time, {}},
+             out.data());
     for (std::size_t s = 1; s < st.size(); ++s) {
         const double step = test::rotation_angle(Quat(&out[4 * s]), Quat(&out[4 * (s - 1)]));
         EXPECT_NEAR(step, 1.7 * so3::pi / 180.0, 1e-12);
@@ -169,15 +171,17 @@ TEST(Resample, AntipodalKeysAndOneKeyAreDefined) {
 // slerps extrapolate far past their arcs and left the first sample's norm 7.5e-12 off unit.
 TEST(Resample, VeryUnevenKnotsStillGiveUnitQuaternions) {
     const double kt[] = {2.25, 4.3125, 18.75};
-    const double kq[] = {7.25, 7.25, 7.25, 465.8125, 7.25, -29.0, -29.0, -3.189956675896514e-248,
-                         1.9378765246883106e-168, 7.25, 8.25, 8.25};
+    const double kq[] = {
+        7.25, 7.25, 7.25, 465.8125, 7.25, -29.0, -29.0, -3.189956675896514e-248, 1.9378765246883106e-168,
+        7.25, 8.25, 8.25};
     const double st[] = {8.25, 10.5625, 12.875, 15.1875, 17.5};
     for (bool simd : {true, false}) {
         Options o;
         o.simd = simd;
         double out[20];
         resample(kt, kq, 3, st, 5, o, out);
-        for (int s = 0; s < 5; ++s) EXPECT_NEAR(Quat(out + 4 * s).norm(), 1.0, 1e-13) << "sample " << s << ", simd " << simd;
+        for (int s = 0; s < 5; ++s)
+            EXPECT_NEAR(Quat(out + 4 * s).norm(), 1.0, 1e-13) << "sample " << s << ", simd " << simd;
     }
 }
 
@@ -293,7 +297,8 @@ TEST(Resample, ManyTracksMatchOneByOne) {
         resample_many(13, ko.data(), kt.data(), kq.data(), so.data(), st.data(), Options{}, nullptr, out.data());
         FAIL() << "no error";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("track 4: key_times[" + std::to_string(ko[4] + 1) + "]"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("track 4: key_times[" + std::to_string(ko[4] + 1) + "]"),
+                  std::string::npos)
             << e.what();
     }
 }
@@ -330,7 +335,8 @@ TEST(Resample, MovingPointsAreNeverFlippedSoNoSchemeJumps) {
 TEST(Resample, VectorKernelMatchesTheScalarPath) {
     if (!simd_available()) GTEST_SKIP() << "no AVX2/FMA here: only the scalar path runs";
     std::mt19937_64 rng(31);
-    for (int n = 0; n < 6; ++n) {  // pyramid, spherical-Bezier, slerp, B-spline and squad segments, smooth and wild keys
+    for (int n = 0; n < 6;
+         ++n) {  // pyramid, spherical-Bezier, slerp, B-spline and squad segments, smooth and wild keys
         const Track tr = random_track(rng, 12, n % 2 ? 2.9 : 0.6);
         std::vector<double> st;
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.0137) st.push_back(t);
@@ -344,15 +350,16 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
         if (n >= 3) std::shuffle(st.begin(), st.end(), rng);
         for (Scheme scheme : {Scheme::catmull_rom, Scheme::linear, Scheme::bspline, Scheme::squad})
             for (Knots k : {Knots::uniform, Knots::time})
-            for (Tangents tangents : {Tangents::scheme, Tangents::clamped}) {
-                Options o{Method::geodesic, scheme, k, euler::Order::XYZ, tangents};
-                const std::vector<Quat> fast = run(tr, st, o);
-                o.simd = false;
-                const std::vector<Quat> scalar = run(tr, st, o);
-                double worst = 0;
-                for (std::size_t s = 0; s < st.size(); ++s) worst = std::max(worst, (fast[s] - scalar[s]).cwiseAbs().maxCoeff());
-                EXPECT_LT(worst, 1e-14) << name(o) << ", track " << n;
-            }
+                for (Tangents tangents : {Tangents::scheme, Tangents::clamped}) {
+                    Options o{Method::geodesic, scheme, k, euler::Order::XYZ, tangents};
+                    const std::vector<Quat> fast = run(tr, st, o);
+                    o.simd = false;
+                    const std::vector<Quat> scalar = run(tr, st, o);
+                    double worst = 0;
+                    for (std::size_t s = 0; s < st.size(); ++s)
+                        worst = std::max(worst, (fast[s] - scalar[s]).cwiseAbs().maxCoeff());
+                    EXPECT_LT(worst, 1e-14) << name(o) << ", track " << n;
+                }
     }
 }
 
@@ -406,19 +413,22 @@ TEST(Resample, InputsBeyondWhatTheArithmeticHoldsAreRefused) {
     const double st[] = {0.5};
     double out[4];
     const double close[] = {0.0, 1e-14, 10.0};  // a gap under 1e-12 of the span
-    EXPECT_NE(message([&] { resample(close, q, 3, st, 1, Options{}, out); }).find("closer to the key before than 1e-12"),
-              std::string::npos);
+    EXPECT_NE(
+        message([&] { resample(close, q, 3, st, 1, Options{}, out); }).find("closer to the key before than 1e-12"),
+        std::string::npos);
     const double narrow[] = {0.0, 8.8e-320};  // a span of denormals
     EXPECT_NE(message([&] { resample(narrow, q, 2, st, 1, Options{}, out); }).find("at least 1e-9"), std::string::npos);
     const double t[] = {0.0, 1.0};
     const double far_turn[] = {0.0, 0.0, 2.0 * so3::pi * 1001.0};  // more than 1000 times round
     Intent spin;
     spin.turns = far_turn;
-    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, spin); }).find("at most 1000 turns"), std::string::npos);
+    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, spin); }).find("at most 1000 turns"),
+              std::string::npos);
     const double progress[] = {-5e245};
     Intent timing;
     timing.progress = progress;
-    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, timing); }).find("progress[0]"), std::string::npos);
+    EXPECT_NE(message([&] { resample(t, q, 2, st, 1, Options{}, out, timing); }).find("progress[0]"),
+              std::string::npos);
     // a key quaternion whose squared norm is denormal normalizes to unit norm
     const double tiny[8] = {1, 0, 0, 0, 0, 9.2e-159, 0, 3.7e-294};
     resample(t, tiny, 2, st, 1, Options{Method::quaternion, Scheme::linear, Knots::time, {}}, out);

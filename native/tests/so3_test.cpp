@@ -36,8 +36,8 @@ TEST(So3, ExpIsARotationAboutTheAxis) {
 
 TEST(So3, LogInvertsExpAtEveryAngle) {
     std::mt19937_64 rng(3);
-    for (double angle : {0.0, 1e-14, 1e-9, 1e-6, 1e-4, 0.1, 1.0, 2.5, 3.0, so3::pi - 1e-6, so3::pi - 1e-9,
-                         so3::pi - 1e-12}) {
+    for (double angle :
+         {0.0, 1e-14, 1e-9, 1e-6, 1e-4, 0.1, 1.0, 2.5, 3.0, so3::pi - 1e-6, so3::pi - 1e-9, so3::pi - 1e-12}) {
         for (int n = 0; n < 20; ++n) {
             const Vec3 w = angle * test::random_axis(rng);
             const Vec3 back = so3::log(so3::exp(w));

@@ -195,7 +195,8 @@ def test_the_intent_measures_turns_holds_and_corners():
 def test_a_series_filled_with_one_value_lists_as_tolist_does():
     from rotblend_addon.blender.compare import _as_list
     for v in (np.zeros(5), np.full(4, 2.5), np.array([0.0, -0.0, 0.0]), np.array([-0.0, -0.0]), np.array([1.0, 2.0]),
-              np.array(["linear"] * 3), np.array(["linear", "curve"]), np.zeros(0), np.array([None, 1.0], dtype=object)):
+              np.array(["linear"] * 3), np.array(["linear", "curve"]), np.zeros(0),
+              np.array([None, 1.0], dtype=object)):
         got = _as_list(v)
         assert json.dumps(got) == json.dumps(v.tolist()) and [type(x) for x in got] == [type(x) for x in v.tolist()]
 

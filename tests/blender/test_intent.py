@@ -336,7 +336,8 @@ def test_keys_on_every_frame_are_read_between_them_too():
     # motion capture style: LINEAR keys on every frame. Blender's Euler channels are not a great arc
     # between two frames (several move), so they are rebaked as slerp; a one-channel spin stays
     frames = [float(f) for f in range(1, 13)]
-    quats = [Quaternion(Rotation.from_euler("xyz", [0.3 * f, 0.2 * f, -0.1 * f]).as_quat()[[3, 0, 1, 2]]) for f in range(12)]
+    quats = [Quaternion(Rotation.from_euler("xyz", [0.3 * f, 0.2 * f, -0.1 * f]).as_quat()[[3, 0, 1, 2]])
+             for f in range(12)]
     mocap = scenes.keyed_object("mocap", "XYZ", frames, quats, interpolation="LINEAR", location=False)
     spin = keyed("spin", "XYZ", [(f, (0, 0, 0.4 * f)) for f in frames], interpolation="LINEAR", index=2)
     before = scenes.snapshot(spin.animation_data.action)

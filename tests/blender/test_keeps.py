@@ -203,7 +203,8 @@ def test_a_muted_channel_stays_muted_and_out_of_the_blend():
 def test_a_muted_channel_the_rebake_would_turn_is_refused():
     ob = scenes.keyed("m", "XYZ", MULTI)
     channels.of(ob).find("rotation_euler", index=0).mute = True
-    with pytest.raises(Refusal, match=r"m: rotation_euler\[0\] is muted, and the rebake of the other channels turns it"):
+    muted = r"m: rotation_euler\[0\] is muted, and the rebake of the other channels turns it"
+    with pytest.raises(Refusal, match=muted):
         run([ob])
 
 
@@ -256,8 +257,8 @@ def test_linked_duplicates_share_one_copy():
     r = run([a, b])
     assert a.animation_data.action == b.animation_data.action
     assert a.animation_data.action.name.endswith(".rotblend")
-    assert r["actions"]["copies"] == [{"action": a.animation_data.action.name, "original": r["targets"][0]["original_action"],
-                                       "owners": ["A", "B"]}]
+    assert r["actions"]["copies"] == [{"action": a.animation_data.action.name,
+                                       "original": r["targets"][0]["original_action"], "owners": ["A", "B"]}]
     pa, pb = scenes.playback([a, b], FRAMES)
     assert worst_deg(pa, pb) < 1e-6
     no_two_keys_on_a_frame(a.animation_data.action)
@@ -463,7 +464,8 @@ def test_an_elastic_turn_about_one_axis_is_kept_bit_for_bit(easing):
     one = scenes.keyed("one", "XYZ", keys, "ELASTIC", easing)
     two = scenes.keyed("two", "XYZ", [(f, (v[0], v[2], v[2])) for f, v in keys], "ELASTIC", easing)
     fc = channels.of(one).find("rotation_euler", index=0)
-    assert max(abs(fc.evaluate(f) - d(10)) for f in FRAMES[(FRAMES > 1) & (FRAMES < 20)]) > d(10)  # keyed still, it wobbles
+    inside = FRAMES[(FRAMES > 1) & (FRAMES < 20)]
+    assert max(abs(fc.evaluate(f) - d(10)) for f in inside) > d(10)  # keyed still, it wobbles
     before, keyed = scenes.playback([one, two], FRAMES), scenes.snapshot(one.animation_data.action)
     r = run([one, two])
     after = scenes.playback([one, two], FRAMES)

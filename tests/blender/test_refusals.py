@@ -177,7 +177,7 @@ def test_one_key_no_key_and_disjoint_keys_are_holds_kept_as_blender_plays_them()
     lone = arm.pose.bones["bone_QUATERNION"]
     for i in range(4):
         curve = channels.of(arm).find(lone.path_from_id("rotation_quaternion"), index=i)
-        for kp in list(curve.keyframe_points)[1:]:
+        for _ in list(curve.keyframe_points)[1:]:
             curve.keyframe_points.remove(curve.keyframe_points[1])
     kept = [one, disjoint, empty, arm]
     f = [x / 16 for x in range(-64, 46 * 16)]
@@ -237,7 +237,8 @@ def test_targets_refused_alone_are_listed_and_the_rest_baked():
     with pytest.raises(Refusal, match=r"driven: rotation_quaternion\[2\] has a driver.*\(and 1 more target refused\)"):
         bake.bake(native, [targets.Target(o) for o in (driven, muted)], BakeOptions())
     r = compare.compare(native, [targets.Target(o) for o in (good, driven)], BakeOptions())
-    assert [x["target"] for x in r["refused"]] == ["driven"] and any(n.startswith("refused: driven") for n in r["notes"])
+    assert [x["target"] for x in r["refused"]] == ["driven"]
+    assert any(n.startswith("refused: driven") for n in r["notes"])
 
 
 def test_the_sample_budget_refuses_the_bake_as_a_whole():

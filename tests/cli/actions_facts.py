@@ -1,6 +1,7 @@
-"""Run in Blender on a .blend (or with an input file as argument, imported as rotblend imports it): prints RESULT {json}: per object with animation, its active action, the
-actions of its NLA strips, and what it shows at every quarter frame of 1-40 (w x y z), each NLA track
-soloed in turn (the importer's tracks are muted; a track plays alone when soloed)."""
+"""Run in Blender on a .blend (or with an input file as argument, imported as rotblend imports it):
+prints RESULT {json}: per object with animation, its active action, the actions of its NLA strips,
+and what it shows at every quarter frame of 1-40 (w x y z), each NLA track soloed in turn (the
+importer's tracks are muted; a track plays alone when soloed)."""
 import json
 import os
 import sys

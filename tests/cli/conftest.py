@@ -30,7 +30,7 @@ def run_blender(script, *args, env=None, blend=None):
     cmd = [BLENDER, "-b", "--factory-startup"] + ([blend] if blend else []) + [
         "--python-exit-code", "1", "--python", os.path.join(HERE, script), "--", *args]
     p = subprocess.run(cmd, env=dict(ENV, **(env or {})), capture_output=True, text=True, timeout=600)
-    lines = [l for l in p.stdout.splitlines() if l.startswith("RESULT ")]
+    lines = [s for s in p.stdout.splitlines() if s.startswith("RESULT ")]
     if p.returncode != 0 or not lines:
         raise AssertionError(f"{script} exited {p.returncode}:\n{p.stdout[-4000:]}\n{p.stderr[-4000:]}")
     return json.loads(lines[-1][len("RESULT "):])

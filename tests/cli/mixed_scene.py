@@ -16,7 +16,8 @@ import scenes  # noqa: E402
 out = sys.argv[sys.argv.index("--") + 1]
 bpy.ops.wm.read_homefile(use_empty=True)
 d = math.radians
-multi = [(1, (0.0, 0.0, 0.0)), (10, (d(70), d(40), d(-20))), (20, (d(10), d(110), d(60))), (30, (d(-50), d(30), d(150)))]
+multi = [(1, (0.0, 0.0, 0.0)), (10, (d(70), d(40), d(-20))), (20, (d(10), d(110), d(60))),
+         (30, (d(-50), d(30), d(150)))]
 scenes.keyed("good", "XYZ", multi)
 driven = scenes.keyed("driven", "XYZ", multi)
 channels.of(driven).remove(channels.of(driven).find("rotation_euler", index=2))

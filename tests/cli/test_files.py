@@ -227,7 +227,8 @@ def test_a_file_saved_by_a_newer_blender_is_not_written_back_unless_asked(tmp_pa
     src, out = str(tmp_path / "in.blend"), str(tmp_path / "out.blend")
     run_blender("mixed_scene.py", src)
     data = bytearray(open(src, "rb").read())
-    m = re.match(rb"BLENDER[-_]?(?:\d\d-\d\d)?v(\d{3,4})", bytes(data[:24]))  # 3.4/4.3: BLENDER-v304; 5.x: BLENDER17-01v0502
+    # 3.4/4.3: BLENDER-v304; 5.x: BLENDER17-01v0502
+    m = re.match(rb"BLENDER[-_]?(?:\d\d-\d\d)?v(\d{3,4})", bytes(data[:24]))
     assert m, bytes(data[:24])
     digits = len(m.group(1))
     data[m.start(1):m.end(1)] = b"999".rjust(digits, b"0")  # as Blender 9.99 saved it

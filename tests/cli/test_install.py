@@ -108,7 +108,8 @@ def test_extension_zip_has_its_manifest_at_the_root():
     assert sorted(manifest["wheels"]) == sorted("./wheels/" + w for w in wheels) and wheels
     for w, inside in wheels.items():
         py = re.search(r"-cp3(\d+)-cp3\1-linux_x86_64\.whl$", w)[1]
-        assert {"rotblend/__init__.py", "rotblend/py.typed", f"rotblend/_core.cpython-3{py}-x86_64-linux-gnu.so"} <= set(inside)
+        module = f"rotblend/_core.cpython-3{py}-x86_64-linux-gnu.so"
+        assert {"rotblend/__init__.py", "rotblend/py.typed", module} <= set(inside)
         assert any(n.endswith(".dist-info/RECORD") for n in inside)
     assert manifest["schema_version"] == "1.0.0" and manifest["id"] == "rotblend" and manifest["type"] == "add-on"
     assert manifest["platforms"] and manifest["blender_version_min"] >= "4.2.0"
@@ -127,7 +128,8 @@ def test_the_zips_carry_a_module_for_this_blenders_python():
     with zipfile.ZipFile(legacy_zip()) as f:
         assert f"rotblend_addon/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in f.namelist()
     wheels = wheels_of(extension_zip())
-    assert f"rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in wheels[next(w for w in wheels if f"-cp{RUNNING}-" in w)]
+    running = next(w for w in wheels if f"-cp{RUNNING}-" in w)
+    assert f"rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so" in wheels[running]
 
 
 @pytest.mark.skipif(not RELEASE, reason="no release zip given (scripts/matrix.sh builds one on the host)")
@@ -151,14 +153,15 @@ def test_extension_zip_installs_with_blenders_own_command_and_bakes(tmp_path):
     installed = glob.glob(str(tmp_path / "user" / "**" / "blender_manifest.toml"), recursive=True)
     assert installed and "rotblend" in open(installed[0]).read()
     # a fresh Blender with those preferences: the extension enabled, the operator baking
-    p = subprocess.run(["blender", "-b", "--python-exit-code", "1", "--python", os.path.join(HERE, "bake_with_operator.py")],
-                       env=env, capture_output=True, text=True, timeout=300)
+    script = os.path.join(HERE, "bake_with_operator.py")
+    p = subprocess.run(["blender", "-b", "--python-exit-code", "1", "--python", script], env=env,
+                       capture_output=True, text=True, timeout=300)
     lines = [line for line in p.stdout.splitlines() if line.startswith("RESULT ")]
     assert p.returncode == 0 and lines, p.stdout[-3000:] + p.stderr[-3000:]
     r = json.loads(lines[-1][len("RESULT "):])
     # the package came from the extension's wheel for this Python, which Blender installed
-    assert r["module"] == "rotblend" and r["module_file"].startswith(str(tmp_path / "user")) and r["module_file"].endswith(
-        f"site-packages/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so"), r
+    assert r["module"] == "rotblend" and r["module_file"].startswith(str(tmp_path / "user")), r
+    assert r["module_file"].endswith(f"site-packages/rotblend/_core.cpython-{RUNNING}-x86_64-linux-gnu.so"), r
     assert r["bake"] == ["FINISHED"] and r["action"] == "obAction.rotblend" and r["keys"] == 21
 
 

@@ -2,11 +2,12 @@
 per-frame bake. Run in Blender's real UI under Xvfb (the operator needs a Graph Editor):
 
     xvfb-run -a -s "-screen 0 1600x1000x24" blender --factory-startup --python tests/gui/decimate.py
-(scripts/bench.sh runs it where xvfb-run is; tests/bench/fit_keys.py has the scenes.) For each scene: rotblend bakes a key every frame; Decimate
-thins a copy of that bake at several margins (in channel units, each channel on its own), rotblend fits
-the scene at several tolerances; for each, the keys (F-curve points of the rotation channels) and the
-largest angle at any frame between Blender's playback of the keys and the per-frame bake (read with
-fcurve.evaluate). Prints a table; asserts nothing."""
+(scripts/bench.sh runs it where xvfb-run is; tests/bench/fit_keys.py has the scenes.) For each scene:
+rotblend bakes a key every frame; Decimate thins a copy of that bake at several margins (in channel
+units, each channel on its own), rotblend fits the scene at several tolerances; for each, the keys
+(F-curve points of the rotation channels) and the largest angle at any frame between Blender's
+playback of the keys and the per-frame bake (read with fcurve.evaluate). Prints a table; asserts
+nothing."""
 import os
 import sys
 import traceback

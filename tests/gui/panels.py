@@ -253,7 +253,8 @@ STEPS = [(lambda: drawn["VIEW_3D"] > 0, scene), (lambda: True, graph_editor), (g
          (lambda: True, compare), (lambda: True, settings_change), (lambda: True, bake),
          (lambda: True, bake_again), (lambda: True, compare_then_undo_a_bake),
          (lambda: True, bake_from_the_panel), (bake_ended, bake_from_the_panel_done), (lambda: True, invalid),
-         (lambda: True, labels_and_range), (lambda: True, compare_in_range), (lambda: True, shoot), (lambda: True, bake_and_escape),
+         (lambda: True, labels_and_range), (lambda: True, compare_in_range), (lambda: True, shoot),
+         (lambda: True, bake_and_escape),
          (bake_ended, escaped), (lambda: True, quit)]
 state = {"step": 0, "since": dict(drawn), "t0": time.monotonic()}
 

@@ -54,8 +54,8 @@ def test_frames():
     assert list(frames.union_of_key_frames([[1, 5, 9], [1, 3]])) == [1, 3, 5, 9]
     assert list(frames.union_of_key_frames([])) == []
     same = np.array([1.0, 2.0, 4.0])  # channels keyed together: the frames once, as np.union1d gives them
-    for arrays in ([same, same.copy(), same], [np.array([2.0, 1.0]), np.array([2.0, 1.0])], [np.arange(3), np.arange(3)],
-                   [np.zeros(0, int), np.zeros(0, int)], [same, same[:2]]):
+    for arrays in ([same, same.copy(), same], [np.array([2.0, 1.0]), np.array([2.0, 1.0])],
+                   [np.arange(3), np.arange(3)], [np.zeros(0, int), np.zeros(0, int)], [same, same[:2]]):
         got, want = frames.union(*arrays), np.union1d(np.concatenate(arrays), [])
         assert got.tolist() == want.tolist() and got.dtype == np.concatenate(arrays).dtype and got is not arrays[0]
     keys = np.array([1.0, 10, 20, 30, 40])

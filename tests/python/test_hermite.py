@@ -137,8 +137,8 @@ def test_a_fit_checked_between_its_samples_plays_the_curve_there_too():
     got = played_bezier(t, q, checked)
     assert got.max() <= tolerance and checked["max_angle"] <= tolerance
     alone = rotblend.fit_keys(t[samples], q[samples], "QUATERNION", None, tolerance)
-    assert played_bezier(t, q, {k: v for k, v in alone.items() if k != "at"} | {"at": np.flatnonzero(samples)[alone["at"]]}
-                         ).max() > 10 * tolerance
+    at_samples = {k: v for k, v in alone.items() if k != "at"} | {"at": np.flatnonzero(samples)[alone["at"]]}
+    assert played_bezier(t, q, at_samples).max() > 10 * tolerance
     # keys at the samples alone cannot follow a frame that turns this fast: the nearest found, and
     # max_angle says how far it is, as Blender plays it
     coarse = rotblend.fit_keys(t, q, "QUATERNION", None, tolerance, checks=~samples)

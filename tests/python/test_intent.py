@@ -180,9 +180,9 @@ def test_keys_spanning_past_what_the_arithmetic_holds_are_a_clear_error(key_time
         rotblend.resample(key_times, kq, [0.0], method=method, scheme=scheme)
 
 
-@pytest.mark.parametrize("method,scheme,knots", [("geodesic", "catmull_rom", "time"), ("geodesic", "squad", "time"),
-                                                 ("geodesic", "c2", "time"), ("geodesic", "catmull_rom", "uniform"),
-                                                 ("quaternion", "catmull_rom", "time"), ("expmap", "catmull_rom", "time")])
+@pytest.mark.parametrize("method,scheme,knots", [
+    ("geodesic", "catmull_rom", "time"), ("geodesic", "squad", "time"), ("geodesic", "c2", "time"),
+    ("geodesic", "catmull_rom", "uniform"), ("quaternion", "catmull_rom", "time"), ("expmap", "catmull_rom", "time")])
 def test_a_run_takes_the_velocity_asked_for_where_it_meets_a_kept_segment(method, scheme, knots):
     # linear | curve | curve | linear: the runs' ends at keys 1 and 3 continue the velocities given
     # there (radians per frame, in each key's own frame), as scipy reads them off the curve on either side
@@ -203,7 +203,8 @@ def test_a_run_takes_the_velocity_asked_for_where_it_meets_a_kept_segment(method
     # and the scheme's speed there, as scheme_speeds gives it, is theirs
     speeds = rotblend.scheme_speeds(kt, wxyz(keys), method=method, scheme=scheme, knots=knots, kinds=kinds,
                                     velocities=velocities)
-    assert speeds[1, 1] == pytest.approx(np.linalg.norm(velocities[1]), rel=max(tol, 1e-4))  # its differences: first order
+    # its differences: first order
+    assert speeds[1, 1] == pytest.approx(np.linalg.norm(velocities[1]), rel=max(tol, 1e-4))
     assert speeds[3, 0] == pytest.approx(np.linalg.norm(velocities[3]), rel=max(tol, 1e-4))
     # without them, the key across the linear segment shapes the tangent: another velocity
     free = rot(rotblend.resample(kt, wxyz(keys), st, method=method, scheme=scheme, knots=knots, kinds=kinds))

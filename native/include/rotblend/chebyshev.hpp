@@ -89,7 +89,8 @@ template <int D>
 void derivative_coefficients(const double* c, int n, double* out) {
     for (int d = 0; d < D; ++d) out[D * n + d] = 0.0;
     for (int k = n; k >= 1; --k)
-        for (int d = 0; d < D; ++d) out[D * (k - 1) + d] = (k + 1 <= n ? out[D * (k + 1) + d] : 0.0) + 2.0 * k * c[D * k + d];
+        for (int d = 0; d < D; ++d)
+            out[D * (k - 1) + d] = (k + 1 <= n ? out[D * (k + 1) + d] : 0.0) + 2.0 * k * c[D * k + d];
     for (int d = 0; d < D; ++d) out[d] *= 0.5;
 }
 

@@ -20,10 +20,9 @@ inline Quat identity() { return {1.0, 0.0, 0.0, 0.0}; }
 
 // Product in components.
 inline Quat mul(const Quat& p, const Quat& q) {
-    return {p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3],
-            p[0] * q[1] + p[1] * q[0] + p[2] * q[3] - p[3] * q[2],
-            p[0] * q[2] - p[1] * q[3] + p[2] * q[0] + p[3] * q[1],
-            p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0]};
+    return {
+        p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3], p[0] * q[1] + p[1] * q[0] + p[2] * q[3] - p[3] * q[2],
+        p[0] * q[2] - p[1] * q[3] + p[2] * q[0] + p[3] * q[1], p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0]};
 }
 
 // Product in the scalar/vector form: (a1, v1)(a2, v2) = (a1 a2 - v1.v2, a1 v2 + a2 v1 + v1 x v2).
@@ -43,9 +42,11 @@ inline Mat3 to_matrix(const Quat& q) {
     const double s = 2.0 / q.squaredNorm();
     const double w = q[0], x = q[1], y = q[2], z = q[3];
     Mat3 r;
+    // clang-format off: the matrix by rows
     r << 1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y),
          s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x),
          s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y);
+    // clang-format on
     return r;
 }
 
@@ -159,7 +160,9 @@ inline double rotation_angle(const Quat& a, const Quat& b) {
 // The angular velocity (a rotation vector's rate, in q0's own frame) at unit quaternion q0 from those
 // on one side of it: q1 dt1 frames away and q2 dt2 (the same side, farther), with r(t) = log(q0^-1
 // q(t)) taken as w t + c t^2 through both (second order); from q1 alone, its chord's.
-inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1) { return to_rotvec(mul(conjugate(q0), q1)) / dt1; }
+inline Vec3 body_velocity(const Quat& q0, const Quat& q1, double dt1) {
+    return to_rotvec(mul(conjugate(q0), q1)) / dt1;
+}
 // To second order from two samples on one side, dt1 nearer than dt2: (r1 dt2^2 - r2 dt1^2) / (dt1 dt2
 // (dt2 - dt1)), written with t = dt1 / dt2 so that no product of the times overflows (frames 1e193
 // apart gave inf / inf).

@@ -114,8 +114,8 @@ void validate_track(const double* key_times, const double* key_quats, std::size_
                     std::size_t S, std::size_t key_base = 0, std::size_t sample_base = 0, std::string_view where = "");
 // The same for an Intent: finite turns, known kinds, progress finite or NaN, velocities finite or NaN
 // rows.
-void validate_intent(const Intent& intent, const double* key_quats, std::size_t K, std::size_t S, std::size_t key_base = 0,
-                     std::size_t sample_base = 0, std::string_view where = "");
+void validate_intent(const Intent& intent, const double* key_quats, std::size_t K, std::size_t S,
+                     std::size_t key_base = 0, std::size_t sample_base = 0, std::string_view where = "");
 
 // The angular speed of the scheme's curve, timed by the scheme (the intent's progress is not used),
 // on each side of each key: out (K x 2) radians per frame into and out of key k, NaN where key k has

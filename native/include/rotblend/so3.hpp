@@ -20,9 +20,11 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
 
 inline Mat3 hat(const Vec3& w) {
     Mat3 m;
+    // clang-format off: the matrix by rows
     m << 0.0, -w.z(), w.y(),
          w.z(), 0.0, -w.x(),
          -w.y(), w.x(), 0.0;
+    // clang-format on
     return m;
 }
 

@@ -20,8 +20,7 @@ using so3::Vec3;
 
 // Each set of angles the equivalent one closest to the previous; the first closest to `compatible`
 // (3 angles) where given.
-inline void quats_to_eulers(const double* q, std::size_t n, euler::Order order, const double* compatible,
-                            double* out) {
+inline void quats_to_eulers(const double* q, std::size_t n, euler::Order order, const double* compatible, double* out) {
     for (std::size_t s = 0; s < n; ++s) {
         const Quat x = Eigen::Map<const Quat>(q + 4 * s);
         const double* prev = s ? out + 3 * (s - 1) : compatible;
@@ -106,10 +105,8 @@ inline Quat played_rotation(const double* v, const Channels& ch) {
             if (!(n > 1e-150 && n < 1e150)) n = q.stableNorm();
             return n > 0.0 ? Quat(q / n) : quat::identity();
         }
-        case Channels::axis_angle:
-            return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
-        case Channels::euler:
-            break;
+        case Channels::axis_angle: return quat::from_axis_angle(Vec3(v[1], v[2], v[3]), v[0]);
+        case Channels::euler: break;
     }
     return euler::to_quat(Vec3(v[0], v[1], v[2]), ch.order);
 }
@@ -132,8 +129,7 @@ inline Quat played_rotation(const double* v, const Channels& ch) {
 // plays neither rotation: a bake holds the continued value up to the sample instead.
 inline void to_channels(const double* q, std::size_t n, const Channels& ch, const double* compatible,
                         const std::size_t* keys, const double* key_values, std::size_t J, double* out,
-                        double* key_signs = nullptr, const double* reference = nullptr,
-                        double* continued = nullptr) {
+                        double* key_signs = nullptr, const double* reference = nullptr, double* continued = nullptr) {
     const int C = ch.count();
     const int first = euler::axes(ch.order).i;
     so3::Mat3 r;  // an Euler sample's matrix, its angles and whether they are at gimbal lock
@@ -144,13 +140,14 @@ inline void to_channels(const double* q, std::size_t n, const Channels& ch, cons
         double* o = out + C * s;
         while (j < J && keys[j] < s) ++j;
         const bool at_key = j < J && keys[j] == s;
-        const double* near = at_key                                         ? key_values + C * j
+        const double* near = at_key                                    ? key_values + C * j
                              : reference && ch.kind == Channels::euler ? reference + C * s
-                             : s                                      ? out + C * (s - 1)
-                                                                      : compatible;
+                             : s                                       ? out + C * (s - 1)
+                                                                       : compatible;
         if (ch.kind == Channels::quaternion) {
             const Quat x = Eigen::Map<const Quat>(q + 4 * s);
-            const Quat y = s || compatible ? quat::aligned(x, Eigen::Map<const Quat>(s ? out + 4 * (s - 1) : compatible)) : x;
+            const Quat y =
+                s || compatible ? quat::aligned(x, Eigen::Map<const Quat>(s ? out + 4 * (s - 1) : compatible)) : x;
             if (at_key && key_signs) key_signs[j] = y.dot(Eigen::Map<const Quat>(near)) < 0.0 ? -1.0 : 1.0;
             Eigen::Map<Quat> to(o);
             to = y;
