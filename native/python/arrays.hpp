@@ -13,10 +13,6 @@
 #include <utility>
 #include <vector>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "rotblend/errors.hpp"
 #include "rotblend/euler.hpp"
 #include "rotblend/quaternion.hpp"
@@ -112,26 +108,8 @@ inline py::array_t<double> out_mat(const Eigen::MatrixXd& m) {
     return a;
 }
 
-// A (rows, cols) array for a native result. A large one (4 MB or more) starts on a 2 MB boundary and,
-// on Linux, asks for huge pages, so that the kernel backs all of it with 2 MB pages: 1,000,000
-// resampled rotations fault in 16 pages rather than 8,000. numpy asks for huge pages too, but its
-// blocks seldom start on a boundary, and the faults of the 4 KB pages at their ends can cost as much
-// as the work (docs/benchmarks.md).
-inline py::array_t<double> rows_array(py::ssize_t rows, py::ssize_t cols) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    constexpr std::size_t huge = std::size_t{2} << 20;
-    const std::size_t bytes = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) * sizeof(double);
-    if (bytes >= 2 * huge) {
-        const std::size_t whole = (bytes + huge - 1) / huge * huge;
-        void* p = nullptr;
-        if (posix_memalign(&p, huge, whole) != 0) throw std::bad_alloc();
-        madvise(p, whole, MADV_HUGEPAGE);  // advice: where the kernel has no huge page, 4 KB pages serve
-        const py::capsule owner(p, [](void* q) { std::free(q); });
-        return py::array_t<double>({rows, cols}, static_cast<double*>(p), owner);
-    }
-#endif
-    return py::array_t<double>({rows, cols});
-}
+// A (rows, cols) array for a native result.
+inline py::array_t<double> rows_array(py::ssize_t rows, py::ssize_t cols) { return py::array_t<double>({rows, cols}); }
 
 inline const double* optional_row(const py::object& obj, const char* name, int n, Array& keep) {
     if (obj.is_none()) return nullptr;

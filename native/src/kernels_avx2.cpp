@@ -342,38 +342,6 @@ void evaluate_bspline8(const BsplineSegment* const seg[kernel_lanes], const doub
     finish(r, lanes, prev, out);
 }
 
-// A Chebyshev series by Clenshaw's recurrence, b_k = 2 y b_{k+1} - b_{k+2} + c_k, per component: two
-// registers per component take turns as b_{k+1} and b_{k+2} (no copies), one group of lanes at a time
-// (eight accumulators and y fit in the registers).
-void evaluate_chebyshev8(const ChebyshevSegment& seg, const double x_in[kernel_lanes], int lanes, double prev[4],
-                         double* out) {
-    Q r;
-    for (int n = 0; n < G; ++n) {
-        const __m256d y = _mm256_fmsub_pd(_mm256_sub_pd(_mm256_loadu_pd(x_in + 4 * n), _mm256_set1_pd(seg.lo)),
-                                          _mm256_set1_pd(seg.scale), _mm256_set1_pd(1.0));
-        const __m256d y2 = _mm256_add_pd(y, y);
-        __m256d a[4], b[4];  // b_{k+1}, b_{k+2}
-        for (int k = 0; k < 4; ++k) a[k] = b[k] = _mm256_setzero_pd();
-        int t = seg.terms - 1;
-        for (; t >= 2; t -= 2) {
-            for (int k = 0; k < 4; ++k)
-                b[k] = _mm256_fmadd_pd(y2, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t][k]), b[k]));
-            for (int k = 0; k < 4; ++k)
-                a[k] = _mm256_fmadd_pd(y2, b[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[t - 1][k]), a[k]));
-        }
-        if (t == 1) {  // one term left: b_1 comes into b, so b_1 and b_2 are b and a
-            for (int k = 0; k < 4; ++k) {
-                b[k] = _mm256_fmadd_pd(y2, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[1][k]), b[k]));
-                r.c[k].g[n] = _mm256_fmadd_pd(y, b[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[0][k]), a[k]));
-            }
-        } else {
-            for (int k = 0; k < 4; ++k)
-                r.c[k].g[n] = _mm256_fmadd_pd(y, a[k], _mm256_sub_pd(_mm256_set1_pd(seg.c[0][k]), b[k]));
-        }
-    }
-    finish(r, lanes, prev, out);
-}
-
 // The angles between the rotations of eight pairs of unit quaternions (rows).
 inline void angles8(const double* a_rows, const double* b_rows, double* out) {
     Q a, b;
@@ -392,26 +360,6 @@ inline void angles8(const double* a_rows, const double* b_rows, double* out) {
 }
 
 }  // namespace
-
-void transform4_avx2(const double* matrix, int n, const double* in, double* out) {
-    const int m = n + 1;
-    int r = 0;
-    for (; r + 1 < m; r += 2) {  // two rows at once: two chains of fused multiply-adds
-        __m256d s0 = _mm256_setzero_pd(), s1 = _mm256_setzero_pd();
-        for (int j = 0; j < m; ++j) {
-            const __m256d row = _mm256_loadu_pd(in + 4 * j);
-            s0 = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), row, s0);
-            s1 = _mm256_fmadd_pd(_mm256_set1_pd(matrix[(r + 1) * m + j]), row, s1);
-        }
-        _mm256_storeu_pd(out + 4 * r, s0), _mm256_storeu_pd(out + 4 * r + 4, s1);
-    }
-    for (; r < m; ++r) {
-        __m256d s = _mm256_setzero_pd();
-        for (int j = 0; j < m; ++j)
-            s = _mm256_fmadd_pd(_mm256_set1_pd(matrix[r * m + j]), _mm256_loadu_pd(in + 4 * j), s);
-        _mm256_storeu_pd(out + 4 * r, s);
-    }
-}
 
 void rotation_angles_avx2(const double* a, const double* b, std::size_t n, double* out) {
     std::size_t i = 0;
@@ -436,11 +384,6 @@ void arc8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[ker
 void squad8_avx2(const PyramidSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes, double prev[4],
                  double* out) {
     evaluate8<Levels::squad>(seg, x, lanes, prev, out);
-}
-
-void chebyshev8_avx2(const ChebyshevSegment& seg, const double x[kernel_lanes], int lanes, double prev[4],
-                     double* out) {
-    evaluate_chebyshev8(seg, x, lanes, prev, out);
 }
 
 void bspline8_avx2(const BsplineSegment* const seg[kernel_lanes], const double x[kernel_lanes], int lanes,

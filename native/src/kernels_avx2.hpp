@@ -1,7 +1,7 @@
 // The vector kernels of the geodesic schemes, eight samples at once with AVX2 and FMA: the
 // Barry-Goldman pyramid of slerps (catmull_rom), its first level alone (a slerp: linear), Shoemake's
-// squad (squad), the cumulative B-spline (bspline), and a Chebyshev series for dense segments.
-// Internal to the engine: resample.cpp prepares
+// squad (squad) and the cumulative B-spline (bspline), and the angles between rotations. Internal to
+// the engine: resample.cpp prepares
 // one segment record per segment and calls these only where the processor has both (avx2_available).
 //
 // kernels_avx2.cpp is compiled with -mavx2 -mfma, so it includes nothing with inline functions that
@@ -56,22 +56,6 @@ struct BsplineSegment {
 // As pyramid8_avx2, for the cumulative B-spline.
 void bspline8_avx2(const BsplineSegment* const segs[kernel_lanes], const double x[kernel_lanes], int lanes,
                    double prev[4], double* out);
-
-// A dense segment's curve as a Chebyshev series (chebyshev.hpp): q(x) = sum_k c[k] T_k(y), y = (x - lo)
-// scale - 1, for k < terms; made unit and sign-chained as the other kernels' samples.
-constexpr int chebyshev_max_terms = 33;
-struct ChebyshevSegment {
-    double c[chebyshev_max_terms][4];
-    int terms;
-    double lo, scale;
-};
-
-// As pyramid8_avx2, every lane on the one segment.
-void chebyshev8_avx2(const ChebyshevSegment& seg, const double x[kernel_lanes], int lanes, double prev[4], double* out);
-
-// out = M in, for an (n + 1) x (n + 1) matrix M (row-major) and n + 1 rows of four: chebyshev.hpp's
-// transforms on a quaternion's components, one vector per row.
-void transform4_avx2(const double* matrix, int n, const double* in, double* out);
 
 // out[i] = the angle between the rotations of unit quaternions a + 4 i and b + 4 i, i < n, as
 // metrics::rotation_angle: 4 atan2(|p - q|, |p + q|), q = b's sign turned to a's.

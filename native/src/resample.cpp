@@ -140,15 +140,13 @@ bool resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
 #ifdef ROTBLEND_AVX2
     if (o.method == Method::geodesic && o.scheme != Scheme::c2 && o.simd && simd_available()) {
         if (o.scheme == Scheme::bspline) {
-            sample_avx2(keys, bspline_segments(keys), st, S, out, detail::bspline8_avx2, false);
+            sample_avx2(keys, bspline_segments(keys), st, S, out, detail::bspline8_avx2);
             return true;
         }
         std::vector<Arc> arc(keys.K + 1);
         for (long j = -1; j < static_cast<long>(keys.K); ++j) arc[j + 1] = Arc(keys.q(j), keys.q(j + 1), false);
         if (o.scheme == Scheme::catmull_rom) {
-            // dense segments through Chebyshev series: only the pyramid costs more per sample than they do
-            sample_avx2(keys, Pyramid(keys, arc, o.tangents).segments(), st, S, out, detail::pyramid8_avx2,
-                        o.dense_series);
+            sample_avx2(keys, Pyramid(keys, arc, o.tangents).segments(), st, S, out, detail::pyramid8_avx2);
             return true;
         }
         // a slerp on the arc of each segment at the sample's fraction of it, and for squad the inner arc
@@ -161,7 +159,7 @@ bool resample_plain(const Track& tr, const double* st, std::size_t S, const Opti
             const Arc& second = inner.empty() ? arc[i + 1] : inner[i];
             seg[i] = levels(keys, i, {arc[i + 1], second, arc[i + 1]}, {t1, t1, t1, t1, t1, t1}, {h, h, h, h, h, h});
         }
-        sample_avx2(keys, seg, st, S, out, inner.empty() ? detail::arc8_avx2 : detail::squad8_avx2, false);
+        sample_avx2(keys, seg, st, S, out, inner.empty() ? detail::arc8_avx2 : detail::squad8_avx2);
         return true;
     }
 #endif

@@ -363,9 +363,8 @@ TEST(Resample, VectorKernelMatchesTheScalarPath) {
     }
 }
 
-// Segments holding many samples go through a Chebyshev series of the kernel's curve: it follows the
-// scalar path as the kernel does, on smooth and wild keys (some of whose segments the series cannot
-// follow and the kernel keeps), with key times far from 0, whose rounding the series' nodes absorb.
+// Segments holding many samples (runs of eight through the kernel) follow the scalar path, on smooth
+// and wild keys, with key times far from 0.
 TEST(Resample, DenseSegmentsFollowTheScalarPath) {
     if (!simd_available()) GTEST_SKIP() << "no AVX2/FMA here: only the scalar path runs";
     std::mt19937_64 rng(47);
@@ -376,24 +375,18 @@ TEST(Resample, DenseSegmentsFollowTheScalarPath) {
         for (double t = tr.times.front() - 1; t < tr.times.back() + 1; t += 0.004) st.push_back(t);
         for (Knots k : {Knots::uniform, Knots::time}) {
             Options o{Method::geodesic, Scheme::catmull_rom, k, euler::Order::XYZ};
-            const std::vector<Quat> dense = run(tr, st, o);
-            o.dense_series = false;
             const std::vector<Quat> kernel = run(tr, st, o);
             o.simd = false;
             const std::vector<Quat> scalar = run(tr, st, o);
             double worst = 0;
-            std::size_t differ = 0;
             for (std::size_t s = 0; s < st.size(); ++s) {
-                worst = std::max(worst, (dense[s] - scalar[s]).cwiseAbs().maxCoeff());
-                differ += dense[s] != kernel[s];
-                EXPECT_NEAR(dense[s].norm(), 1.0, 1e-14);
+                worst = std::max(worst, (kernel[s] - scalar[s]).cwiseAbs().maxCoeff());
+                EXPECT_NEAR(kernel[s].norm(), 1.0, 1e-14);
                 if (s) {
-                    EXPECT_GE(dense[s].dot(dense[s - 1]), 0.0);
+                    EXPECT_GE(kernel[s].dot(kernel[s - 1]), 0.0);
                 }
             }
             EXPECT_LT(worst, 1e-14) << name(o) << ", steps up to " << max_step;
-            // the series ran: its rounding is not the kernel's
-            EXPECT_GT(differ, st.size() / 4) << name(o);
         }
     }
 }

@@ -1,5 +1,4 @@
 """rotblend.resample and resample_many against the independent reference (reference.py) and scipy."""
-import sys
 import threading
 
 import numpy as np
@@ -157,26 +156,6 @@ def test_resample_many_releases_the_gil():
     assert len(ticks) > 10_000
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="huge pages are asked for on Linux")
-def test_large_results_start_on_a_huge_page_and_hold_the_same_values():
-    times, q = keys(31, K=50)
-    samples = np.linspace(times[0], times[-1], 200_003)  # 6.4 MB of rotations: past the 4 MB where it starts
-    big = rotblend.resample(times, q, samples, method="geodesic", scheme="catmull_rom")
-    many = rotblend.resample_many([0, len(times)], times, q, [0, len(samples)], samples, scheme="catmull_rom")
-    eulers = rotblend.quats_to_eulers(big, "ZXY")
-    values, _, continued = rotblend.to_channels(big, "XYZ")
-    for a in (big, many, eulers, values, continued):
-        assert a.ctypes.data % (2 << 20) == 0 and a.flags.c_contiguous and a.flags.writeable
-    # the values a small result holds, which numpy allocates (to rounding: a segment with many samples
-    # is evaluated through its series)
-    part = slice(100_000, 100_100)
-    small = rotblend.resample(times, q, samples[part], method="geodesic", scheme="catmull_rom")
-    assert small.flags.owndata  # under 4 MB, numpy's own allocation
-    assert angle_between(big[part], small).max() < 1e-12
-    assert np.array_equal(many, big)
-    assert np.array_equal(eulers[part], rotblend.quats_to_eulers(big[part], "ZXY", compatible=eulers[part.start - 1]))
-
-
 BAD = [
     (dict(key_times=np.zeros((2, 2))), r"key_times: expected shape \(N,\), got \(2, 2\)"),
     (dict(key_quats=np.ones((3, 3))), r"key_quats: expected shape \(N, 4\), got \(3, 3\)"),
@@ -283,10 +262,9 @@ def test_key_steps_near_0_and_pi_stay_rotations_and_interpolating_schemes_hit_th
 @pytest.mark.parametrize("scheme", ["catmull_rom", "squad"])
 @pytest.mark.parametrize("spread", [40, 170])
 def test_dense_segments_and_large_tangents_match_the_reference(scheme, spread):
-    # 300 samples per segment: with AVX2 the native catmull_rom evaluates such segments through a
-    # Chebyshev series of its kernel's curve. Keys far from frame 0, up to `spread` degrees apart and
-    # unevenly timed: some tangents turn more than 180 degrees over a third of a segment, and the
-    # control points (squad's inner points) keep their key's sign along them
+    # 300 samples per segment, in runs of eight through the AVX2 kernel. Keys far from frame 0, up to
+    # `spread` degrees apart and unevenly timed: some tangents turn more than 180 degrees over a third
+    # of a segment, and the control points (squad's inner points) keep their key's sign along them
     rng = np.random.default_rng(spread)
     times = 500.0 + np.cumsum(np.r_[0.0, rng.uniform(0.5, 6.0, 9)])
     q = to_wxyz(Rotation.from_rotvec(np.cumsum(rng.normal(size=(10, 3)) * np.radians(spread) / np.sqrt(3), axis=0)))

@@ -91,9 +91,6 @@ struct Options {
     // with (Intent) is kept as asked. The other schemes and methods have no tangents to clamp.
     Tangents tangents = Tangents::scheme;
     bool simd = true;  // vector kernels where the processor has them (off: the scalar path, for tests)
-    // with simd, geodesic catmull_rom's segments of 256 samples or more through a Chebyshev series of
-    // the kernel's curve, within 2e-15 of it (off: every sample through the kernel, for tests)
-    bool dense_series = true;
 };
 
 // Whether this build and processor run the vector kernel (AVX2 and FMA; geodesic catmull_rom).
