@@ -70,7 +70,6 @@ def write_plan(native, plan, action, output, options, prepared):
                                  "fit_angle_deg": round(math.degrees(fitted.angle), 6)}, int(held.sum()), played
 
 
-
 def played_back(native, plan, action, output, samples, values, fine):
     """Blender's playback of the curves just written against the rebake, at the written samples and
     the points between them: the keys read back from Blender and played by its own evaluation, modelled
@@ -90,13 +89,11 @@ def played_back(native, plan, action, output, samples, values, fine):
             "points_per_frame": segments.SUBFRAMES, "bound_deg": write.SUBFRAME_BOUND}
 
 
-
 def bake(native, targets, options, progress=None, truth=None):
     """Bakes targets; returns the report. Raises Refusal (having changed nothing) where it must not.
     progress(phase, done, total) is called after each step (bake_steps). truth: compare.key_rotations
     read before the keys were thinned (--rekey): each curve is also measured against it."""
     return steps.drain(bake_steps(native, targets, options, truth), progress)
-
 
 
 def bake_steps(native, targets, options, truth=None):
@@ -215,7 +212,6 @@ def bake_steps(native, targets, options, truth=None):
     phases.done("report")
     yield "writing", 1, 1
     return report_mod.finish(report, phases)
-
 
 
 def keys_in(plan, action, output):

@@ -26,7 +26,6 @@ def written_samples(plan, output):
     return samples, values, held, fine
 
 
-
 @dataclass
 class Fitted:
     """The keys a plan's Output is written with where it writes samples (fit_of, fit_steps)."""

@@ -31,7 +31,6 @@ class Output:
 MOVES = 1e-7  # radians (or quaternion units): an unkeyed channel the rebake moves more than this is written
 
 
-
 def output_of(native, plan, quats, options):
     """The Output of a plan rebaked to quats; raises Refusal (nothing written yet) where writing it
     would change what the bake was not asked to: a muted channel, or one an NLA strip beneath plays."""
@@ -100,13 +99,11 @@ def output_of(native, plan, quats, options):
     return Output(prop, mode, values, continued, signs, modes, channels, new)
 
 
-
 def _signature(outputs):
     """What an owner's bake of one action writes, to tell which owners can share one copy."""
     return tuple(sorted((p.target.bone.name if p.target.bone else "", o.prop, o.mode, tuple(o.channels),
                          p.key_frames.tobytes(), p.samples.tobytes(), o.values.tobytes(), o.signs.tobytes())
                         for p, o in outputs))
-
 
 
 def owner_groups(plans, outputs):
@@ -127,7 +124,6 @@ def owner_groups(plans, outputs):
     return out
 
 
-
 def in_place_refusals(plans, outputs, in_place):
     """{plan index: Refusal} where a bake in place would put bakes that differ into one action: an
     action can only hold one bake, so every owner of it is refused (output_actions)."""
@@ -143,7 +139,6 @@ def in_place_refusals(plans, outputs, in_place):
     return out
 
 
-
 def writers(plans, groups):
     """Per plan whether it writes its action (output_actions), from owner_groups' `groups`: those of the
     first owner of each group of owners of an action; the others share what it writes. Nothing is
@@ -154,7 +149,6 @@ def writers(plans, groups):
             for n in owners[members[0]]:
                 writes[n] = True
     return writes
-
 
 
 def output_actions(plans, groups, in_place, report):
@@ -195,7 +189,6 @@ def output_actions(plans, groups, in_place, report):
                 else:
                     copies[-1]["beside"] = name
     return into
-
 
 
 def _use(anim_data, action, out):

@@ -58,7 +58,6 @@ class Plan:
         return segments.kind_names(self.kind_bits)
 
 
-
 def cycles(target, prop, curves):
     """Whether the target's rotation loops: every keyed rotation channel has a Cycles modifier that
     repeats (with or without offset). Raises Refusal where only some do, or where one mirrors."""
@@ -75,7 +74,6 @@ def cycles(target, prop, curves):
                 raise Refusal(f"{target.name}: {target.data_path(prop)}[{fc.array_index}] has a Cycles modifier that "
                               f"mirrors ({m.mode_before}, {m.mode_after}); rotblend bakes repeating loops only")
     return True
-
 
 
 def plan_target(native, target, options, action=None, budget=None, user=None):
@@ -220,11 +218,9 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                 velocities)
 
 
-
 def segment_modes(plan, same_channels, options):
     """Per segment how the plan is written (modes_of)."""
     return modes_of(plan.keep, plan.kinds, plan.span, plan.key_frames, same_channels, options)
-
 
 
 def modes_of(keep, kinds, span, key_frames, same_channels, options):
@@ -239,7 +235,6 @@ def modes_of(keep, kinds, span, key_frames, same_channels, options):
         keep[a:b] &= ~segments.sampled_segments(key_frames[a:b + 1], options.step)
     return np.where(keep & same_channels, segments.KEEP, np.where(kinds == segments.STILL, step, segments.SAMPLES)) \
         .astype(np.int8)
-
 
 
 def actions_of(owner):
@@ -258,7 +253,6 @@ def actions_of(owner):
 
 
 IN_A_STRIP = "in an NLA strip, not the active action: --all-actions or --action bakes it"
-
 
 
 def chosen_actions(targets, options, report):
@@ -290,14 +284,12 @@ def chosen_actions(targets, options, report):
     return out
 
 
-
 def prepare(native, targets, options, report):
     """Plans for every target with rotation keys, in each action chosen (the others are listed in
     report['skipped'], with why). A target that must not be baked is refused alone, with why, in
     report['refused']; raises Refusal, having changed nothing, where nothing at all can be baked, or the
     bake as a whole must not be (bad options, a named action none has, the sample budget)."""
     return steps.drain(prepare_steps(native, targets, options, report))
-
 
 
 def prepare_steps(native, targets, options, report):
@@ -361,7 +353,6 @@ def prepare_steps(native, targets, options, report):
     return plans
 
 
-
 def earlier_bake(target, action, options, edits):
     """(the action to bake, the earlier copy it replaces or None) for an action the target plays: an
     earlier rotblend copy (earlier.py) bakes its source again, unless its keys were edited since: then
@@ -380,7 +371,6 @@ def earlier_bake(target, action, options, edits):
                   f"keys are yours now; bake it in place to smooth them, or play '{source.name}' to bake that afresh")
 
 
-
 def unbaked_why(target, why, report):
     """Why a target is not baked, with what else turns it: its constraints, the actions of its NLA
     strips that are left out (report['actions']['left_out'])."""
@@ -395,11 +385,9 @@ def unbaked_why(target, why, report):
     return why
 
 
-
 def refuse(report, target, action, refusal):
     """Lists a target refused alone in report['refused'] (its line in the summary and the notes)."""
     report.setdefault("refused", []).append({"target": target, "action": action, "why": str(refusal)})
-
 
 
 def nothing_baked(report, others=0):

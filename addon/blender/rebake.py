@@ -9,7 +9,6 @@ def _offsets(arrays):
     return np.cumsum([0] + [len(a) for a in arrays])
 
 
-
 def resample(native, plans, options):
     """One native call for all plans: the rebaked rotations at each plan's samples, a list of (S, 4)
     arrays. Where Blender already plays a segment right, what it holds is Blender's own playback."""

@@ -4,6 +4,8 @@ get a key at each sample (a step gets one CONSTANT key), BEZIER with the rebake'
 in LINEAR segments) and more between where Blender would stray from the rebake (rotblend.hermite_keys),
 or, with a tolerance, the BEZIER keys the native fit chose (rotblend.fit_keys); a CONSTANT key holds
 before each jump between Euler angle sets (with_holds)."""
+from enum import IntEnum
+
 import numpy as np
 
 from ..core.frames import member, search
@@ -233,8 +235,14 @@ def _take(fit, at, keys):
         fit[name][at] = keys[name]
 
 
-# Pieces of the played curve between neighbouring points (rotblend.hermite_keys)
-CUBIC, LINE, NO_PIECE = 0, 1, 2
+class Piece(IntEnum):
+    """How the played curve between two neighbouring points is written (rotblend.hermite_keys'
+    pieces): BEZIER keys, LINEAR keys, or not written (no key added there)."""
+    CUBIC = 0
+    LINEAR = 1
+    NONE = 2
+
+
 SUBFRAME_BOUND = 0.01  # degrees: how far a bake with a key every step plays from the rebake at any instant
 
 
@@ -244,7 +252,8 @@ def pieces_of(samples, key_frames, modes, linear, held):
     LINEAR), none elsewhere and from a hold to its jump (with_holds: a CONSTANT key)."""
     seg = np.clip(segment_of(key_frames, samples[:-1]), 0, max(len(key_frames) - 2, 0))
     written = (np.asarray(modes)[seg] == SAMPLES) & ~held[:-1]
-    return np.where(written, np.where(np.asarray(linear)[seg], LINE, CUBIC), NO_PIECE).astype(np.uint8)
+    piece = np.where(np.asarray(linear)[seg], Piece.LINEAR, Piece.CUBIC)
+    return np.where(written, piece, Piece.NONE).astype(np.uint8)
 
 
 def hermite_keys(native, samples, values, modes, linear, key_frames, mode, fine, held, tolerance):

@@ -12,15 +12,32 @@ the F-curves'. A segment is
 - rebaked on the scheme's curve where they are BEZIER or an easing mode, travelled with Blender's own
   timing for the segment (timing 'keys') or the scheme's (timing 'scheme').
 """
+from enum import IntEnum
+
 import numpy as np
 
 from .frames import member, search, union
 
-# Blender's keyframe interpolation, as foreach_get reads it
-CONSTANT, LINEAR, BEZIER = 0, 1, 2
-ELASTIC = 7  # Blender's code for the ELASTIC easing
-# rotblend.resample's segment kinds
-CURVE, LINE, STILL = 0, 1, 2
+
+
+class Interpolation(IntEnum):
+    """A key's interpolation, Blender's code as foreach_get reads it (3 and up the easings, of them
+    ELASTIC named here)."""
+    CONSTANT = 0
+    LINEAR = 1
+    BEZIER = 2
+    ELASTIC = 7
+
+
+class Kind(IntEnum):
+    """A segment's kind, as rotblend.resample takes it."""
+    CURVE = 0
+    LINE = 1
+    STILL = 2
+
+
+CONSTANT, LINEAR, BEZIER, ELASTIC = Interpolation
+CURVE, LINE, STILL = Kind
 
 
 def governing(frames, channels):
@@ -157,10 +174,19 @@ def segment_of(frames, t):
 
 KEY_GAP = 0.0125  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
 
-# how a segment is written (the plan's modes, blender/write.py writes them; small integer codes, per
-# target an array of them: masks cost no Python step per segment): its old keys kept, one CONSTANT
-# key, the samples held CONSTANT, the samples
-KEEP, STEP, STEPS, SAMPLES = 0, 1, 2, 3
+
+
+class Mode(IntEnum):
+    """How a segment is written (the plan's modes, blender/write.py writes them; per target an array
+    of these codes: masks cost no Python step per segment): its old keys kept, one CONSTANT key, the
+    samples held CONSTANT, the samples."""
+    KEEP = 0
+    STEP = 1
+    STEPS = 2
+    SAMPLES = 3
+
+
+KEEP, STEP, STEPS, SAMPLES = Mode
 REBAKED = (STEP, STEPS, SAMPLES)
 
 

@@ -22,6 +22,7 @@ sys.path.insert(0, os.environ.get("ROTBLEND_ADDON_DIR", os.path.join(ROOT, "buil
 sys.path.insert(0, os.path.join(ROOT, "tests", "blender"))
 from rotblend_addon import native  # noqa: E402
 from rotblend_addon.blender import bake, compare, fit, importers, output, plan, rebake, targets, write  # noqa: E402
+from rotblend_addon.core import segments  # noqa: E402
 from rotblend_addon.core.options import BakeOptions  # noqa: E402
 import scenes  # noqa: E402
 
@@ -55,8 +56,8 @@ def played(plan, output, fine, samples, values, held, pieces, tolerance):
     r = rb.hermite_keys(samples, values, output.mode, ~fine | held | corners, corners, pieces, tolerance,
                         min_gap=0.0125)
     written = np.zeros(len(samples), bool)  # keys with a written piece on a side
-    written[:-1] |= pieces != write.NO_PIECE
-    written[1:] |= pieces != write.NO_PIECE
+    written[:-1] |= pieces != write.Piece.NONE
+    written[1:] |= pieces != write.Piece.NONE
     return int(written[r["at"]].sum()), math.degrees(r["max_angle"])
 
 
@@ -79,9 +80,10 @@ def row(name, build, extra, timing):
         if not (out.modes[a:b] == write.SAMPLES).any():
             continue
         samples, values, held, fine = fit.written_samples(p, out)
-        lin = ((p.kinds == 1) & ~p.as_blender)[a:b]
+        lin = ((p.kinds == segments.LINE) & ~p.as_blender)[a:b]
         pieces = write.pieces_of(samples, p.key_frames[a:b + 1], out.modes[a:b], np.ones_like(lin), held)
-        for acc, kind in ((linear, pieces), (hermite, np.where(pieces == write.LINE, write.CUBIC, pieces))):
+        cubic = np.where(pieces == write.Piece.LINEAR, write.Piece.CUBIC, pieces)
+        for acc, kind in ((linear, pieces), (hermite, cubic)):
             n, angle = played(p, out, fine, samples, values, held, kind, 1.0)
             acc[0] += n * values.shape[1]
             acc[1] = max(acc[1], angle)
