@@ -4,7 +4,6 @@
 #pragma once
 #include "arrays.hpp"
 
-#include <exception>
 #include <functional>
 #include <iterator>
 #include <limits>
@@ -79,15 +78,8 @@ public:
 
     // Waits for all; the list of their results (the first call makes it, any other returns it).
     py::list result() {
-        if (!error_ && !collected_) {
-            try {
-                wait(std::numeric_limits<double>::infinity());
-            } catch (...) {
-                error_ = std::current_exception();  // raised by every call
-            }
-        }
-        if (error_) std::rethrow_exception(error_);
         if (!collected_) {
+            wait(std::numeric_limits<double>::infinity());  // a case's error, at every call
             py::list out;
             for (std::size_t n = 0; n < cases_.size(); ++n) out.append(to_python_(std::move(results_[n]), cases_[n]));
             collected_ = std::move(out);
@@ -112,7 +104,6 @@ private:
     Run run_;
     ToPython to_python_;
     py::object collected_;
-    std::exception_ptr error_;
     std::unique_ptr<rotblend::BackgroundLoop> loop_;  // last: it starts once the members it uses are made
 };
 

@@ -79,12 +79,8 @@ bool BackgroundLoop::wait(double seconds) {
     else
         s.changed.wait_until(lock, until, over);
     if (s.finished < s.n) return false;  // time is up, or stopped
-    for (std::exception_ptr& e : s.errors)
-        if (e) {
-            const std::exception_ptr first = e;
-            for (std::exception_ptr& other : s.errors) other = nullptr;  // rethrown once
-            std::rethrow_exception(first);
-        }
+    for (const std::exception_ptr& e : s.errors)
+        if (e) std::rethrow_exception(e);
     return true;
 }
 

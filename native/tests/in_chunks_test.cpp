@@ -127,7 +127,7 @@ TEST(BackgroundLoop, WaitForSecondsReturnsBeforeTheEnd) {
     EXPECT_EQ(loop.done(), n);
 }
 
-TEST(BackgroundLoop, LowestItemsExceptionOnceAfterAllRan) {
+TEST(BackgroundLoop, LowestItemsExceptionAfterAllRan) {
     std::atomic<std::size_t> ran{0};
     rotblend::BackgroundLoop loop(64, [&](std::size_t i) {
         ++ran;
@@ -140,7 +140,7 @@ TEST(BackgroundLoop, LowestItemsExceptionOnceAfterAllRan) {
         EXPECT_EQ(std::string(e.what()), "item 7");
     }
     EXPECT_EQ(ran.load(), 64u);
-    EXPECT_TRUE(loop.wait(0.0));
+    EXPECT_THROW(loop.wait(0.0), std::runtime_error);  // at every call: nobody misses it
 }
 
 TEST(BackgroundLoop, StoppedOrDroppedItLeavesTheRestOut) {
