@@ -85,18 +85,7 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     if action is None:
         return None
     user = user or anim_data
-    prop, curves = read.rotation_curves(target, action, user)
-    muted = [fc is not None and read.muted(fc) for fc in curves]
-    curves = [None if m else fc for fc, m in zip(curves, muted)]  # a muted channel plays its property's value
-    for c, fc in enumerate(curves):
-        path = f"{target.data_path(prop)}[{c}]"
-        if anim_data.drivers.find(target.data_path(prop), index=c):
-            raise Refusal(f"{target.name}: {path} has a driver; rotblend bakes keys only (remove the driver, or "
-                          "leave this target out)")
-        others = [m.type for m in read.baked_modifiers(fc)]
-        if others and not options.bake_modifiers:
-            raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(others)}); "
-                          "turn on 'Bake Modifiers' to bake through them")
+    prop, curves, muted = bakeable_curves(target, action, user, options)
     cyclic = cycles(target, prop, curves)
     channel_values = read.ChannelValues(native, target, prop, curves)  # their keys read once
     keyed = [channel_values.key_frames(c) for c, fc in enumerate(curves)
@@ -168,13 +157,8 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     velocities, junction_speeds = timing.junction_velocities(native, target, channel_values, frames, codes,
                                                              as_blender | ~inside, short, key_quats, speeds)
     beneath = read.strip_channels(anim_data, target.data_path(prop), len(curves)) if user == anim_data else {}
-    alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
-    if alone and not keep.all():
-        c = alone[0]
-        raise Refusal(f"{target.name}: {target.data_path(prop)}[{c}] is {'muted' if muted[c] else 'not keyed'} in "
-                      f"action '{action.name}', and NLA track '{beneath[c][0]}' beneath animates it: Blender plays "
-                      "their channels together, which is no rotation of the action's own to mend; key every rotation "
-                      "channel in the action, or mute the track")
+    if not keep.all():
+        refuse_shared_channels(target, prop, action, curves, muted, beneath)
     # between the samples of every segment the bake writes, points every 1/16 frame: the curve is read
     # there too, so that the keys written play it at every instant (write.hermite_keys, the fit)
     same = options.output_mode != "QUATERNION" or mode == "QUATERNION"
@@ -187,20 +171,15 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
         samples, sample_values, blender_quats = frames, values, key_quats
     else:
         sample_values, blender_quats = path_values[at], path_quats[at]
-    fine = None
+    fine = probe_values = None
     if len(probes):  # Blender's playback there read once: the path's reading has done its work (kinds, turns)
         if budget is not None and len(samples) + len(probes) > budget:
             raise OverBudget(f"{target.name}: {len(samples) + len(probes):,} samples and points between them, "
                           f"where the played curve is checked, would pass the budget of {options.max_samples:,} for "
                           "the bake; use a larger step, fewer targets or a larger max_samples")
-        points = frames_mod.union(samples, probes)
-        fine = ~frames_mod.member(points, samples)
         probe_values = channel_values.at(probes)
-        sample_values = segments.interleaved(fine, sample_values, probe_values)
-        blender_quats = segments.interleaved(fine, blender_quats, read.channel_quats(native, mode, probe_values))
-        arc, blender_progress = (segments.interleaved(fine, x, np.full(len(probes), np.nan))
-                                 for x in (arc, blender_progress))
-        samples = points
+        samples, fine, sample_values, blender_quats, arc, blender_progress = with_probes(
+            native, mode, samples, probes, probe_values, sample_values, blender_quats, arc, blender_progress)
     # Blender's timing matters at samples inside a segment only: none where keys sit on every sample
     if timed_by_blender.any() and not frames_mod.member(samples, frames).all():
         if fine is not None:  # Blender's path as finely as the timing will be read: one arc length for both
@@ -216,6 +195,51 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
                 frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user, fine,
                 velocities)
+
+
+def bakeable_curves(target, action, user, options):
+    """The target's rotation property in `action` as `user` plays it, its channels' F-curves (None for
+    one not keyed or muted: it plays its property's value) and which are muted; raises Refusal for a
+    channel with a driver, or with F-curve modifiers unless the bake bakes through them."""
+    prop, curves = read.rotation_curves(target, action, user)
+    muted = [fc is not None and read.muted(fc) for fc in curves]
+    curves = [None if m else fc for fc, m in zip(curves, muted)]
+    drivers = target.owner.animation_data.drivers
+    for c, fc in enumerate(curves):
+        path = f"{target.data_path(prop)}[{c}]"
+        if drivers.find(target.data_path(prop), index=c):
+            raise Refusal(f"{target.name}: {path} has a driver; rotblend bakes keys only (remove the driver, or "
+                          "leave this target out)")
+        others = [m.type for m in read.baked_modifiers(fc)]
+        if others and not options.bake_modifiers:
+            raise Refusal(f"{target.name}: {path} has F-curve modifiers ({', '.join(others)}); "
+                          "turn on 'Bake Modifiers' to bake through them")
+    return prop, curves, muted
+
+
+def refuse_shared_channels(target, prop, action, curves, muted, beneath):
+    """Refusal where a channel the action leaves out (not keyed, or muted) is animated by an NLA track
+    beneath (`beneath`, read.strip_channels): Blender plays the two together, no rotation of the
+    action's own."""
+    alone = [c for c, fc in enumerate(curves) if fc is None and c in beneath]
+    if alone:
+        c = alone[0]
+        raise Refusal(f"{target.name}: {target.data_path(prop)}[{c}] is {'muted' if muted[c] else 'not keyed'} in "
+                      f"action '{action.name}', and NLA track '{beneath[c][0]}' beneath animates it: Blender plays "
+                      "their channels together, which is no rotation of the action's own to mend; key every rotation "
+                      "channel in the action, or mute the track")
+
+
+def with_probes(native, mode, samples, probes, probe_values, values, quats, arc, progress):
+    """The samples with the points between them (`probes`, where the played curve is checked) merged
+    in: (points, which are probes, and each of values, quaternions, arc and Blender's progress there;
+    the last two unknown, NaN, at the probes)."""
+    points = frames_mod.union(samples, probes)
+    fine = ~frames_mod.member(points, samples)
+    values = segments.interleaved(fine, values, probe_values)
+    quats = segments.interleaved(fine, quats, read.channel_quats(native, mode, probe_values))
+    arc, progress = (segments.interleaved(fine, x, np.full(len(probes), np.nan)) for x in (arc, progress))
+    return points, fine, values, quats, arc, progress
 
 
 def segment_modes(plan, same_channels, options):
