@@ -209,15 +209,15 @@ def test_fit_keys_many_gives_each_case_fit_keys_result():
 
 
 def test_fit_keys_many_waits_for_seconds_and_may_be_dropped_unread():
-    t, r = curve(3000, noise=0.01)
+    t, r = curve(20000, noise=0.01)
     case = dict(times=t, values=quats(r), mode="QUATERNION", tolerance=math.radians(0.01))
     pending = rotblend.fit_keys_many([case] * 6)
-    steps = 0
-    while not pending.wait(0.01):  # the progress between: done never falls, and ends at all
-        done = pending.done
-        assert 0 <= done < 6
+    steps, seen = 0, 0
+    while not pending.wait(0.001):  # the progress between: done never falls, and comes to all
+        assert seen <= pending.done <= 6  # a worker may end one after the wait
+        seen = pending.done
         steps += 1
-    assert steps > 0 and pending.done == 6  # each fit takes far longer than 10 ms
+    assert steps > 0 and pending.done == 6  # a wait returns after a fit, and each takes far longer than 1 ms
     assert len(pending.result()) == 6
     dropped = rotblend.fit_keys_many([case] * 6)  # still fitting when dropped: the fits begun end, no more
     del dropped
