@@ -6,10 +6,12 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "in_chunks.hpp"
+#include "rotblend/errors.hpp"
 
 namespace rotblend {
 
@@ -65,6 +67,8 @@ BackgroundLoop::BackgroundLoop(std::size_t n, std::function<void(std::size_t)> i
 BackgroundLoop::~BackgroundLoop() { stop(); }
 
 bool BackgroundLoop::wait(double seconds) {
+    if (!(seconds >= 0.0))
+        throw InputError("seconds: expected a time of 0 or more (got " + std::to_string(seconds) + ")");
     using clock = std::chrono::steady_clock;
     const clock::time_point until =
         seconds >= 1e9

@@ -219,6 +219,9 @@ def test_fit_keys_many_waits_for_seconds_and_may_be_dropped_unread():
         steps += 1
     assert steps > 0 and pending.done == 6  # a wait returns after a fit, and each takes far longer than 1 ms
     assert len(pending.result()) == 6
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="seconds: expected a time of 0 or more"):
+            pending.wait(bad)
     dropped = rotblend.fit_keys_many([case] * 6)  # still fitting when dropped: the fits begun end, no more
     del dropped
 

@@ -20,6 +20,7 @@ public:
     // Takes items on the caller's thread too until every item has run (true) or `seconds` have
     // passed (false, at the end of an item). Once all have run, rethrows the exception of the lowest
     // item that threw, as a serial loop would have (the other items ran all the same), at every call.
+    // InputError for a time below 0 or NaN.
     bool wait(double seconds);
     void wait();  // until every item has run
     std::size_t done() const;  // items that have run
