@@ -79,29 +79,34 @@ def samples_and_fits(native, plans, outputs, options, which=None):
 
 def fit_steps(native, plans, outputs, options, which=None):
     """samples_and_fits, as steps (core.steps): ("fitting", plans done, plans) as each is done; with a
-    tolerance, every plan's key every step first, then ("fitting", curves fitted, curves) as the fits
-    of all plans come in (rotblend.fit_keys_many: the core's workers and this thread)."""
+    tolerance, every plan's key every step first, then all plans' fits at once (rotblend.fit_keys_many:
+    the core's workers and this thread), a plan done when all its curves are."""
     which = [True] * len(plans) if which is None else which
     jobs = [n for n, w in enumerate(which) if w]
     out = [None] * len(plans)
     waiting = []  # (plan, its written_samples, its ToFit)
-    for done, n in enumerate(jobs):
+    finished = 0
+    for n in jobs:
         sampled = written_samples(plans[n], outputs[n])
         keys = fit_of(native, plans[n], outputs[n], options, sampled)
         if isinstance(keys, ToFit):
             waiting.append((n, sampled, keys))
         else:
             out[n] = sampled, keys
-            yield "fitting", done + 1, len(jobs)
+            finished += 1
+            yield "fitting", finished, len(jobs)
     curves = [c for _, _, keys in waiting for _, c in keys.curves]
+    counts = np.array([len(keys.curves) for _, _, keys in waiting], int)
+    spans = list(zip(np.cumsum(counts) - counts, np.cumsum(counts)))  # each plan's curves
     pending = native.fit_keys_many(curves)
-    if curves:
-        yield "fitting", 0, len(curves)  # begun; stopped between steps, the fits not begun are left out
+    if waiting:
+        yield "fitting", finished, len(jobs)  # begun; stopped between steps, the fits not begun are left out
     while not pending.wait(0.1):
-        yield "fitting", pending.done, len(curves)
+        ended = pending.ended()  # a plan is done when all its curves are
+        yield "fitting", finished + sum(bool(ended[a:b].all()) for a, b in spans), len(jobs)
     results = iter(pending.result())
     for n, sampled, keys in waiting:
         out[n] = sampled, keys.fitted([next(results) for _ in keys.curves])
-    if curves:
-        yield "fitting", len(curves), len(curves)
+    if waiting:
+        yield "fitting", len(jobs), len(jobs)
     return out

@@ -75,6 +75,12 @@ public:
         return loop_->wait(seconds);
     }
     std::size_t done() const { return loop_->done(); }
+    py::array_t<bool> ended() const {
+        const std::vector<char> e = loop_->ended();
+        py::array_t<bool> out(static_cast<py::ssize_t>(e.size()));
+        std::copy(e.begin(), e.end(), out.mutable_data());
+        return out;
+    }
 
     // Waits for all; the list of their results (the first call makes it, any other returns it).
     py::list result() {
@@ -93,6 +99,7 @@ public:
             .def("wait", &Pending::wait, py::arg("seconds"),
                  "Takes cases on this thread too until all have run (True) or `seconds` have passed (False).")
             .def_property_readonly("done", &Pending::done, "How many cases have run.")
+            .def("ended", &Pending::ended, "(N,) booleans: which cases have run.")
             .def("__len__", [](const Pending& p) { return p.cases_.size(); })
             .def("result", &Pending::result,
                  "Waits for all (letting other Python threads run); the list of results, one per case.");

@@ -25,6 +25,7 @@ struct BackgroundLoop::State {
     std::mutex mutex;
     std::condition_variable changed;
     std::size_t finished = 0, running = 0;  // under the mutex
+    std::vector<char> ended;                // under the mutex
     std::vector<std::exception_ptr> errors;
 
     // Runs items until none is left, `until` has passed, or the loop stops.
@@ -46,7 +47,7 @@ struct BackgroundLoop::State {
             {
                 std::lock_guard<std::mutex> lock(mutex);
                 --running;
-                if (i < n) ++finished;
+                if (i < n) ++finished, ended[i] = 1;
             }
             changed.notify_all();
             if (i >= n || std::chrono::steady_clock::now() >= until) return;
@@ -59,6 +60,7 @@ BackgroundLoop::BackgroundLoop(std::size_t n, std::function<void(std::size_t)> i
     state_->n = n;
     state_->item = std::move(item);
     state_->errors.resize(n);
+    state_->ended.assign(n, 0);
     detail::Workers& workers = detail::Workers::get();
     for (std::size_t w = 1; w < workers.cores() && w <= n; ++w)
         workers.post([state = state_] { state->take(std::chrono::steady_clock::time_point::max()); });
@@ -93,6 +95,11 @@ void BackgroundLoop::wait() { wait(std::numeric_limits<double>::infinity()); }
 std::size_t BackgroundLoop::done() const {
     std::lock_guard<std::mutex> lock(state_->mutex);
     return state_->finished;
+}
+
+std::vector<char> BackgroundLoop::ended() const {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    return state_->ended;
 }
 
 void BackgroundLoop::stop() {

@@ -3,6 +3,7 @@
 // items beside them, each run once, by a worker or by its waiting caller.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <memory>
@@ -112,6 +113,7 @@ TEST(BackgroundLoop, WorkersStartAtOnceAndTheCallerJoins) {
     EXPECT_EQ(loop.done() > 0, workers);
     loop.wait();
     EXPECT_EQ(loop.done(), n);
+    EXPECT_EQ(loop.ended(), std::vector<char>(n, 1));
     EXPECT_TRUE(loop.wait(0.0));  // again: all have run
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(runs[i].load(), 1) << "item " << i;
     EXPECT_EQ(off_caller.load(), workers);
@@ -121,8 +123,10 @@ TEST(BackgroundLoop, WaitForSecondsReturnsBeforeTheEnd) {
     constexpr std::size_t n = 400;
     rotblend::BackgroundLoop loop(n, [](std::size_t) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); });
     EXPECT_FALSE(loop.wait(0.01));  // 800 ms of items, at most a core's few ms past the 10
+    const std::vector<char> ended = loop.ended();
     const std::size_t some = loop.done();
     EXPECT_LT(some, n);
+    EXPECT_LE(static_cast<std::size_t>(std::count(ended.begin(), ended.end(), 1)), some);  // read just before
     EXPECT_TRUE(loop.wait(60.0));
     EXPECT_EQ(loop.done(), n);
 }

@@ -83,7 +83,7 @@ def test_compare_many_gives_each_case_compares_result():
     pending = rotblend.compare_many(cases)
     assert len(pending) == len(cases) and 0 <= pending.done <= len(cases)
     got = pending.result()
-    assert len(got) == len(cases) and pending.done == len(cases) and pending.wait(0.0)
+    assert len(got) == len(cases) and pending.done == len(cases) and pending.wait(0.0) and pending.ended().all()
     for case, r in zip(cases, got):
         assert _same(r, rotblend.compare(**case))
     assert pending.result() is got  # collected again: the same list (the series moved into it once)

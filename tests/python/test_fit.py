@@ -201,6 +201,8 @@ def test_fit_keys_many_gives_each_case_fit_keys_result():
     assert len(pending) == len(cases) and 0 <= pending.done <= len(cases)
     got = pending.result()
     assert pending.done == len(cases) and pending.wait(0.0) and pending.result() is got
+    ended = pending.ended()
+    assert ended.dtype == bool and ended.shape == (len(cases),) and ended.all()
     for case, r in zip(cases, got):  # bit for bit, whichever thread fitted it
         alone = rotblend.fit_keys(**case)
         assert r.keys() == alone.keys()
@@ -214,7 +216,8 @@ def test_fit_keys_many_waits_for_seconds_and_may_be_dropped_unread():
     pending = rotblend.fit_keys_many([case] * 6)
     steps, seen = 0, 0
     while not pending.wait(0.001):  # the progress between: done never falls, and comes to all
-        assert seen <= pending.done <= 6  # a worker may end one after the wait
+        ended = pending.ended()
+        assert seen <= ended.sum() <= pending.done <= 6  # a worker may end one after the wait
         seen = pending.done
         steps += 1
     assert steps > 0 and pending.done == 6  # a wait returns after a fit, and each takes far longer than 1 ms

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <vector>
 
 namespace rotblend {
 
@@ -23,7 +24,8 @@ public:
     // InputError for a time below 0 or NaN.
     bool wait(double seconds);
     void wait();  // until every item has run
-    std::size_t done() const;  // items that have run
+    std::size_t done() const;          // items that have run
+    std::vector<char> ended() const;  // per item, whether it has run
     // Items not begun are left out; returns once those running have ended.
     void stop();
 
