@@ -134,7 +134,8 @@ if(ROTBLEND_TESTS)
   add_executable(rotblend_tests tests/so3_test.cpp tests/quaternion_test.cpp tests/euler_test.cpp
                  tests/matrix_functions_test.cpp tests/resample_test.cpp tests/intent_test.cpp tests/playback_test.cpp
                  tests/metrics_test.cpp tests/fit_test.cpp tests/c2_test.cpp
-                 tests/in_chunks_test.cpp tests/hermite_test.cpp tests/clamped_tangent_test.cpp)
+                 tests/in_chunks_test.cpp tests/hermite_test.cpp tests/clamped_tangent_test.cpp
+                 tests/arc_length_test.cpp)
   target_link_libraries(rotblend_tests PRIVATE rotblend_core GTest::gtest_main)
   target_include_directories(rotblend_tests PRIVATE src)  # the AVX2 kernels' and in_chunks' own headers
   include(GoogleTest)

@@ -4,11 +4,15 @@
 // parameter runs at the speed its keys give it, not evenly along its way; Blender's timing is a
 // fraction of its own path's way, so the rebake, to keep it, must be placed by its own way too.
 //
-// The way is tabled at `intervals` even steps of the parameter U in [0, 1], each step's turn the angle
-// between its ends (a chord: within a small step it is the arc, to third order). Between two table
-// points the parameter is guessed by a cubic Hermite and put on the curve itself (regula falsi on the
-// chord from the step's start), so the curve's speed along the way follows the timing's between the
-// table points too, with no kink at them.
+// The way is tabled at `intervals` even steps of the parameter U in [0, 1]. A step's turn is not the
+// angle between its ends (the chord, short of the arc by a term in the curvature squared times the
+// step cubed) but that angle corrected by the step's own curvature term, read off the chords to the
+// step's midpoint (Richardson: the two half-chords' sum is short by a quarter as much). Between two
+// table points the parameter is guessed by a cubic Hermite and put on the curve itself (regula falsi
+// on the chord from the step's start, corrected by the same term), so the curve's speed along the way
+// follows the timing's between the table points too, and does not jump at them: a chord alone grows
+// slower than the arc towards the step's end, by a fraction of the curvature squared times the step
+// squared, which a rebake at Blender's timing plays as a kink in its speed at every table point.
 //
 // A curve that turns back on its way inside the segment (a cusp: a spline loops before a key the
 // motion reverses at) is no way to travel at a timing's speed: its parameter slows through the cusp,
@@ -27,11 +31,21 @@ namespace rotblend::detail {
 class ArcLength {
 public:
     // curve(U) -> Quat for U in [0, 1]
+    // (the curve is evaluated at the 2 intervals + 1 even points of U: the table points and the steps'
+    // midpoints)
     template <class Curve>
-    ArcLength(Curve&& curve, std::size_t intervals) : q_(intervals + 1), s_(intervals + 1, 0.0) {
-        for (std::size_t m = 0; m <= intervals; ++m)
-            q_[m] = curve(static_cast<double>(m) / static_cast<double>(intervals));
-        for (std::size_t m = 1; m <= intervals; ++m) s_[m] = s_[m - 1] + quat::rotation_angle(q_[m - 1], q_[m]);
+    ArcLength(Curve&& curve, std::size_t intervals) : q_(intervals + 1), s_(intervals + 1, 0.0), bend_(intervals, 0.0) {
+        const double half = 0.5 / static_cast<double>(intervals);
+        for (std::size_t m = 0; m <= intervals; ++m) q_[m] = curve(2.0 * half * static_cast<double>(m));
+        for (std::size_t m = 1; m <= intervals; ++m) {
+            const quat::Quat mid = curve(half * static_cast<double>(2 * m - 1));
+            const double chord = quat::rotation_angle(q_[m - 1], q_[m]);
+            const double halves = quat::rotation_angle(q_[m - 1], mid) + quat::rotation_angle(mid, q_[m]);
+            // chord ~ arc - c arc^3, halves ~ arc - c arc^3 / 4: the arc is (4 halves - chord) / 3
+            const double arc = std::max(chord, (4.0 * halves - chord) / 3.0);
+            if (chord > 1e-12) bend_[m - 1] = (arc - chord) / (chord * chord * chord);
+            s_[m] = s_[m - 1] + arc;
+        }
         for (std::size_t m = 1; m < intervals && !back_; ++m)  // two steps more than 90 degrees apart
             back_ = step(m - 1).dot(step(m)) < 0.0;
     }
@@ -66,7 +80,8 @@ public:
         // square root of the parameter's distance from it, which no cubic guesses
         double a = lo, b = hi, g_a = -want, g_b = step - want;
         for (int it = 0, side = 0; it < 8; ++it) {
-            const double g = quat::rotation_angle(q_[m], curve(u)) - want;
+            const double chord = quat::rotation_angle(q_[m], curve(u));
+            const double g = chord * (1.0 + bend_[m] * chord * chord) - want;
             if (std::abs(g) < 1e-7) return u;
             if (g < 0.0) {
                 a = u, g_a = g;
@@ -94,6 +109,7 @@ private:
 
     std::vector<quat::Quat> q_;
     std::vector<double> s_;
+    std::vector<double> bend_;  // per step: arc = chord (1 + bend chord^2) within it
     bool back_ = false;
 };
 

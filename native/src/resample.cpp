@@ -370,12 +370,13 @@ void way_speeds(const double* kt, const double* kq, std::size_t K, const Options
     const Track tr(kt, kq, K, shape);
     const double nan = std::numeric_limits<double>::quiet_NaN();
     std::fill(out, out + 2 * K, nan);
-    // every curve segment at the even steps of its time resample_segments tables its way at, ends included
+    // every curve segment at the even steps of its time resample_segments tables its way at, and their
+    // midpoints, ends included
     std::vector<double> st;
     std::vector<std::size_t> curve, base;
     for (std::size_t k = 0; k + 1 < K; ++k) {
         if (tr.kind[tr.first[k]] != Kind::curve) continue;
-        const std::size_t N = way_intervals * (tr.first[k + 1] - tr.first[k]);
+        const std::size_t N = 2 * way_intervals * (tr.first[k + 1] - tr.first[k]);  // and the steps' midpoints
         curve.push_back(k);
         base.push_back(st.size());
         for (std::size_t m = 0; m <= N; ++m)
@@ -389,7 +390,8 @@ void way_speeds(const double* kt, const double* kq, std::size_t K, const Options
     for (std::size_t c = 0; c < curve.size(); ++c) {
         const std::size_t k = curve[c], N = way_intervals * (tr.first[k + 1] - tr.first[k]);
         const detail::ArcLength way(
-            [&](double U) { return Quat(q.data() + 4 * (base[c] + static_cast<std::size_t>(std::lround(U * N)))); }, N);
+            [&](double U) { return Quat(q.data() + 4 * (base[c] + static_cast<std::size_t>(std::lround(U * 2 * N)))); },
+            N);
         if (way.turns_back()) {  // timed by its parameter (resample_segments): its speeds at the keys are the scheme's
             out[2 * k + 1] = natural[2 * k + 1], out[2 * (k + 1)] = natural[2 * (k + 1)];
         } else {
