@@ -98,18 +98,28 @@ def keyed_corners(plan):
     return keyed
 
 
+def way_ratios(m):
+    """(K-1,) per key segment, the rebake's way over Blender's path (the angles each turns through
+    inside it; 1 where Blender's stands still)."""
+    blender, rebaked = (np.asarray(m[f"speed_{n}"]["segment_way"], float) for n in ("blender", "rebaked"))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(blender > 1e-9, rebaked / blender, 1.0)
+
+
 def rougher(plan, m):
     """Where the rebake plays rougher than Blender where it changes Blender's playback: the key frames
     whose corner (the turn of the angular velocity across the key, over intervals 1/16 frame long) is
     sharper, but for keyed corners (keyed_corners), and the segments (their first key frame) whose
-    largest acceleration is larger."""
+    largest acceleration is larger. Over a way longer than Blender's path the bar is Blender's
+    acceleration scaled by the ratio of the two (way_ratios): the same easing on a longer way
+    accelerates as much more, and flattening it to meet Blender's would lose the animator's timing."""
     changed = ~np.asarray(plan.as_blender, bool)
     at_key = changed_keys(plan) & ~keyed_corners(plan)
     factor, margin = ROUGHER
+    bar = factor * np.maximum(way_ratios(m), 1.0) * m["speed_blender"]["segment_acceleration"] + margin
     with np.errstate(invalid="ignore"):
         corner = at_key & (np.asarray(m["corners_rebaked"]) > factor * np.asarray(m["corners_blender"]) + margin)
-        accel = changed & (m["speed_rebaked"]["segment_acceleration"] >
-                           factor * m["speed_blender"]["segment_acceleration"] + margin)
+        accel = changed & (m["speed_rebaked"]["segment_acceleration"] > bar)
     return plan.key_frames[corner].tolist(), plan.key_frames[:-1][accel].tolist()
 
 
@@ -163,6 +173,8 @@ def series(plan, m):
         "corners_rebaked_deg_per_frame": m["corners_rebaked"],
         "segment_acceleration_blender": m["speed_blender"]["segment_acceleration"],
         "segment_acceleration_rebaked": m["speed_rebaked"]["segment_acceleration"],
+        "segment_way_blender_deg": m["speed_blender"]["segment_way"],
+        "segment_way_rebaked_deg": m["speed_rebaked"]["segment_way"],
         "key_fidelity_blender_deg": m["key_fidelity_blender"],
         "key_fidelity_rebaked_deg": m["key_fidelity_rebaked"],
         "long_way_segments_at": m.get("long_way_segments", ()),

@@ -19,6 +19,7 @@ py::dict speed_dict(rotblend::metrics::Speed&& sp, const double* key_frames) {
     d["max_acceleration"] = sp.max_acceleration;
     d["segment_ratio"] = to_numpy(std::move(sp.segment_ratio));
     d["segment_acceleration"] = to_numpy(std::move(sp.segment_acceleration));
+    d["segment_way"] = to_numpy(std::move(sp.segment_way));
     d["worst_segment_ratio"] = sp.worst_segment_ratio;
     d["worst_segment_frame"] = worst_frame;
     return d;
@@ -144,6 +145,7 @@ Blender normalizes when it builds the matrix); key_frames (K,) increasing. Retur
 deviation {per_frame, max, mean, frame_of_max}; speed_blender and speed_rebaked {per_interval (degrees
 per frame), max_acceleration, segment_ratio (max/min speed per key segment, 1 = constant),
 segment_acceleration (the largest acceleration inside each key segment, its keys' corners apart),
+segment_way (the angle in degrees each key segment turns through),
 worst_segment_ratio, worst_segment_frame}; and where given: key_fidelity_blender / _rebaked (angle at
 each key to key_quats), min_norm of raw_quats (S, 4), long_way_segments (key frames k whose raw keys
 k, k+1 have a negative dot product), euler_jumps (frames where raw_eulers (S, 3) move > 180 degrees);

@@ -46,13 +46,16 @@ Speed speed(const double* frames, const double* quats, std::size_t S, const doub
     }
     // intervals [frames[s], frames[s+1]] that lie inside key segment [key_frames[k], key_frames[k+1]]
     const double eps = 1e-9;
-    if (K >= 2) out.segment_ratio.assign(K - 1, 0.0), out.segment_acceleration.assign(K - 1, 0.0);
+    if (K >= 2)
+        out.segment_ratio.assign(K - 1, 0.0), out.segment_acceleration.assign(K - 1, 0.0),
+            out.segment_way.assign(K - 1, 0.0);
     std::size_t s = 0;
     for (std::size_t k = 0; k + 1 < K; ++k) {
         double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
         while (s + 1 < S && frames[s] < key_frames[k] - eps) ++s;
         std::size_t n = s, count = 0;
         for (; n + 1 < S && frames[n + 1] <= key_frames[k + 1] + eps; ++n, ++count) {
+            out.segment_way[k] += out.per_interval[n] * (frames[n + 1] - frames[n]);
             lo = std::min(lo, out.per_interval[n]);
             hi = std::max(hi, out.per_interval[n]);
             if (count)  // the pair of intervals n - 1, n: both inside the segment

@@ -85,6 +85,10 @@ TEST(Metrics, SpeedRatioIsPerKeySegment) {
     ASSERT_EQ(s.segment_acceleration.size(), 2u);
     EXPECT_NEAR(s.segment_acceleration[0], 0.2 * 180 / so3::pi, 1e-9);
     EXPECT_NEAR(s.segment_acceleration[1], 0.0, 1e-9);
+    // each segment's way: the angle its intervals turn through, 0.4 and 0.2 radians
+    ASSERT_EQ(s.segment_way.size(), 2u);
+    EXPECT_NEAR(s.segment_way[0], 0.4 * 180 / so3::pi, 1e-9);
+    EXPECT_NEAR(s.segment_way[1], 0.2 * 180 / so3::pi, 1e-9);
 }
 
 TEST(Metrics, ACornerIsTheTurnOfTheVelocityAtItsKeyNotTheAcceleration) {

@@ -230,3 +230,44 @@ def test_a_corner_the_animator_keyed_linear_is_no_roughness():
             assert not compare.keyed_corners(p).any()
             sharper = dict(m, corners_rebaked=np.asarray(m["corners_rebaked"]) * 0 + 2 * inner[1].max() + 1)
             assert compare.rougher(p, sharper)[0] == frames  # every key, the ends too (0 at each for Blender)
+
+
+def test_over_a_longer_way_the_bar_is_blenders_acceleration_scaled_by_the_ratio():
+    # multi-axis BEZIER keys: the rebake's great arcs are shorter or longer than Blender's bulging path
+    from rotblend_addon import native
+    from rotblend_addon.blender import compare, plan, targets
+    from rotblend_addon.core.options import BakeOptions
+    frames, quats = scenes.key_rotations()
+    scenes.keyed_object("large", "QUATERNION", frames, quats, "BEZIER", location=False)
+    rb, options = native.load(), BakeOptions()
+    plans = plan.prepare(rb, targets.from_names(["large"]), options, {"skipped": [], "actions": {}})
+    _, pending = compare.analyse(rb, plans, options)
+    p, m = plans[0], pending.result()[0]
+    # each segment's way, against the sum of the angles between the samples inside it (numpy)
+    for who, quats_at in (("blender", p.blender_quats), ("rebaked", rebake_of(rb, p, options))):
+        u = quats_at / np.linalg.norm(quats_at, axis=1, keepdims=True)  # Blender's raw channels are not unit
+        turn = np.degrees(2 * np.arccos(np.clip(np.abs(np.sum(u[1:] * u[:-1], axis=1)), 0, 1)))
+        seg = np.searchsorted(p.key_frames, p.samples[:-1], side="right") - 1
+        want = np.bincount(seg, turn, minlength=len(frames) - 1)
+        assert m[f"speed_{who}"]["segment_way"] == pytest.approx(want, rel=1e-6, abs=1e-6)
+    ratio = compare.way_ratios(m)
+    assert (ratio != 1).any()
+    changed = ~np.asarray(p.as_blender, bool)
+    accel = m["speed_blender"]["segment_acceleration"]
+    factor, margin = compare.ROUGHER
+    # the same easing on each way: Blender's acceleration times the ratio where it is longer, 4% over
+    scaled = dict(m, speed_rebaked=dict(m["speed_rebaked"], segment_acceleration=np.maximum(ratio, 1) * accel * 1.04))
+    assert compare.rougher(p, scaled)[1] == []
+    beyond = dict(m, speed_rebaked=dict(m["speed_rebaked"],
+                                        segment_acceleration=np.maximum(ratio, 1) * accel * factor + 2 * margin))
+    assert compare.rougher(p, beyond)[1] == p.key_frames[:-1][changed].tolist()
+    # measured against Blender's own acceleration alone (no way ratio), the longer ways are rougher
+    longer = changed & (ratio > 1.1)
+    assert longer.any()
+    unscaled = dict(scaled, speed_blender=dict(m["speed_blender"], segment_way=m["speed_rebaked"]["segment_way"]))
+    assert set(p.key_frames[:-1][longer]) <= set(compare.rougher(p, unscaled)[1])
+
+
+def rebake_of(rb, p, options):
+    from rotblend_addon.blender import rebake
+    return rebake.resample(rb, [p], options)[0]

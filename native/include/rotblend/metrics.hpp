@@ -25,6 +25,9 @@ struct Speed {
     std::vector<double> segment_ratio;
     // per key segment: the largest acceleration between two intervals inside it (a key's corner apart)
     std::vector<double> segment_acceleration;
+    // per key segment: the angle (degrees) the curve turns through inside it, the sum of its sample
+    // intervals' turns (its way: a rebake's over Blender's says how much farther it goes)
+    std::vector<double> segment_way;
     double worst_segment_ratio = 1.0;
     std::size_t worst_segment = 0;
 };
