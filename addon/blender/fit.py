@@ -97,7 +97,8 @@ def fit_steps(native, plans, outputs, options, which=None):
             yield "fitting", finished, len(jobs)
     curves = [c for _, _, keys in waiting for _, c in keys.curves]
     counts = np.array([len(keys.curves) for _, _, keys in waiting], int)
-    spans = list(zip(np.cumsum(counts) - counts, np.cumsum(counts)))  # each plan's curves
+    ends = np.cumsum(counts)
+    spans = list(zip(ends - counts, ends))  # each plan's curves
     pending = native.fit_keys_many(curves)
     if waiting:
         yield "fitting", finished, len(jobs)  # begun; stopped between steps, the fits not begun are left out
