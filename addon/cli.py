@@ -3,6 +3,8 @@
     rotblend bake INPUT -o OUTPUT.blend [options] [--in-place] [--ghost] [--strict] [--allow-downgrade]
                   [--report REPORT.json]
     rotblend compare INPUT [options] [--report REPORT.json] [--plot PLOT.png] [--plot-targets N]
+    rotblend bake|compare IN... -o OUTDIR/ [options] [--jobs N] [--resume] [--timeout SECONDS]
+                  [--scheduler ADDRESS]   (batch.py)
 
 options: --method M --scheme S --knots K --tangents T --timing T --quaternion-turns Q --order O --step N
          --tolerance DEG --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME
@@ -31,8 +33,11 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def _common(p):
-    p.add_argument("input", help=".blend, .bvh, .glb or .gltf")
+def _common(p, many=False):
+    if many:  # a batch (batch.py)
+        p.add_argument("inputs", nargs="+", metavar="IN", help=".blend, .bvh, .glb or .gltf files, folders, globs")
+    else:
+        p.add_argument("input", help=".blend, .bvh, .glb or .gltf")
     p.add_argument("--method", default="geodesic", choices=list(opts.METHODS))
     p.add_argument("--scheme", default="catmull_rom", choices=list(opts.SCHEMES))
     p.add_argument("--knots", default="time", choices=list(opts.KNOTS))
@@ -195,13 +200,18 @@ def _run(args, options, guard):
 
 
 def main(argv):
+    return run(argv)[0]
+
+
+def run(argv):
+    """The command line's work for argv: (exit status, the report where there is one, else None)."""
     args = parser().parse_args(argv)
     try:
         options = _options(args)
         _check_paths(args)
     except (opts.OptionError, files.PathError) as e:
         print(f"rotblend: error: {e}", file=sys.stderr)
-        return 2
+        return 2, None
     from .blender import importers
     from .core import report as report_mod
     from .core.checks import Refusal
@@ -214,16 +224,72 @@ def main(argv):
         stopped = guard.stopped()  # an error a signal caused on its way out is the interruption still
         if stopped:
             print(f"rotblend: {stopped}", file=sys.stderr)
-            return stopped.exit_status
+            return stopped.exit_status, None
         if not isinstance(e, (Refusal, opts.OptionError, importers.ImportFailed, KeyError, ValueError, OSError,
                               ImportError, RuntimeError)):
             raise
         print(f"rotblend: error: {e.args[0] if isinstance(e, KeyError) else e}", file=sys.stderr)
-        return 2
+        return 2, None
     if args.command == "compare":
         print("\n".join(report_mod.compare_lines(report)))
     for note in report.get("notes", []):
         print(f"note: {note}")
     print(report_mod.summary_line(report) if args.command == "bake" else
           f"rotblend: compared {len(report['targets'])} targets in {report['totals']['seconds']:.2f} s")
+    return 0, report
+
+
+DIGESTS = {"bake": ("keys_read", "keys_written", "worst_subframe_deg", "worst_subframe_frame"),
+           "compare": ("targets", "max_deviation_deg", "worst_target", "rougher")}
+
+
+def digest(command, report):
+    """What a batch's summary keeps of a run's report (DIGESTS[command])."""
+    if command == "bake":
+        t = report["totals"]
+        played = t.get("subframe") or {}
+        return dict(zip(DIGESTS[command], (t["keys_read"], t["keys_written"], played.get("max_angle_deg"),
+                                           played.get("frame"))))
+    targets = report["targets"]
+    worst = max(targets, key=lambda x: x["compare"]["max_deviation_deg"], default=None)
+    rougher = sum(len(x["compare"]["rougher_corners_at"]) + len(x["compare"]["rougher_acceleration_at"])
+                  for x in targets)
+    return dict(zip(DIGESTS[command], (len(targets), worst and worst["compare"]["max_deviation_deg"],
+                                       worst and worst["target"], rougher)))
+
+
+def serve(results):
+    """A batch's worker (batch.py starts it): runs the command line once for each line of standard
+    input (a JSON list of its arguments), each from an empty scene, and writes one JSON line for each
+    to the file descriptor `results`: {"status": its exit status, "said": what it printed, "digest":
+    digest() of its report, or null}. Ends with standard input, or after a run a signal stopped."""
+    import io
+    import json
+    import traceback
+
+    import bpy
+
+    with open(results, "w") as out:
+        for line in sys.stdin:
+            bpy.ops.wm.read_homefile(use_empty=True)
+            said = io.StringIO()
+            with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+                try:
+                    status, report = run(json.loads(line))
+                except SystemExit as e:  # argparse's own exit
+                    status, report = (e.code if isinstance(e.code, int) else 2), None
+                except Exception:  # a fault of rotblend's own: this file fails, the next is baked
+                    traceback.print_exc()
+                    status, report = 3, None
+            command = json.loads(line)[0]
+            out.write(json.dumps({"status": status, "said": said.getvalue(),
+                                  "digest": report and digest(command, report)}, default=_plain) + "\n")
+            out.flush()
+            if status >= 128:
+                break
     return 0
+
+
+def _plain(x):
+    """A NumPy number as the Python number it holds, for json.dumps."""
+    return x.item() if hasattr(x, "item") else str(x)

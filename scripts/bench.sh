@@ -11,6 +11,8 @@ echo "== rotblend.resample against scipy"
 python3 native/bench/resample_vs_scipy.py
 echo "== bake against bpy.ops.nla.bake"
 blender -b --factory-startup --python tests/bench/bake_vs_nla.py -- "$@" 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
+echo "== a motion library in one command against a shell loop of single bakes"
+python3 tests/bench/batch.py
 echo "== a large rig: 300 bones keyed on every frame of 2,000 (open, bake, compare with its plot)"
 blender -b --factory-startup --python tests/bench/large_rig.py -- --profile 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
 echo "== smooth at every instant: Blender against the rebake, and the keys' playback between samples"

@@ -5,8 +5,8 @@
 set -euo pipefail
 
 packages=(blender cmake g++ make pybind11-dev libeigen3-dev python3-dev python3-venv python3-numpy python3-scipy
-          python3-pytest python3-hypothesis python3-matplotlib python3-pyflakes libgtest-dev libbenchmark-dev xvfb
-          xauth)
+          python3-pytest python3-hypothesis python3-matplotlib python3-pyflakes python3-distributed libgtest-dev
+          libbenchmark-dev xvfb xauth)
 
 # the sanitizer build and the fuzz harnesses (scripts/test.sh): clang and its runtime libraries
 if [ "${ROTBLEND_SANITIZE:-1}" != 0 ]; then
