@@ -7,8 +7,6 @@ ROTBLEND_ADDON_DIR), and the inputs and OUTDIR at the same paths (a shared file 
 same Python and Dask as here: each worker is checked for Blender and the add-on before the first task.
 Ctrl-C stops the files being baked on every worker, and the tasks not started end at once; when
 the batch ends, so do the Blenders it started on the workers."""
-import socket
-import sys
 import threading
 import time
 import uuid
@@ -20,35 +18,39 @@ _stopped = set()  # on a worker: the batches Ctrl-C stopped (a cluster outlives 
 _lock = threading.Lock()
 
 
-def _on_host(addon_dir, blender):
-    """Run on every worker before the first task: the add-on on its path, and what the host lacks."""
-    import os
-    import shutil
-    if addon_dir not in sys.path:
-        sys.path.insert(0, addon_dir)
-    lacks = []
-    if not os.path.isdir(os.path.join(addon_dir, "rotblend_addon")):
-        lacks.append(f"no built add-on in {addon_dir}")
-    if shutil.which(blender) is None:
-        lacks.append(f"no Blender ({blender})")
-    return socket.gethostname(), lacks
+def _sent(addon_dir):
+    """The functions a cluster runs: (check, bake, on_hosts), made here as local functions so that
+    Dask sends them as code (a local function has no name for pickle to find it by, so Dask's
+    cloudpickle sends it by value): the scheduler and the workers need not import rotblend_addon to
+    read a task. On a worker each imports this module by name, whose state stays from task to task."""
+    def reach():  # the worker's own rotblend_addon, from the add-on's folder there
+        import sys
+        if addon_dir not in sys.path:
+            sys.path.insert(0, addon_dir)
 
+    def check(blender):  # on every worker before the first task: what the host lacks
+        import os
+        import shutil
+        import socket
+        reach()
+        lacks = []
+        if not os.path.isdir(os.path.join(addon_dir, "rotblend_addon")):
+            lacks.append(f"no built add-on in {addon_dir}")
+        if shutil.which(blender) is None:
+            lacks.append(f"no Blender ({blender})")
+        return socket.gethostname(), lacks
 
-def _bake_on_host(token, path, output, argv, timeout, blender, addon_dir):
-    """A task of batch `token` (sent as code): the worker's own copy of this module, imported by name,
-    bakes it, so that its Blenders stay from task to task."""
-    if addon_dir not in sys.path:
-        sys.path.insert(0, addon_dir)
-    from rotblend_addon import cluster
-    return cluster.bake_here(token, path, output, argv, timeout, blender, addon_dir)
+    def bake(token, path, output, argv, timeout, blender):  # a task of batch `token`: one file
+        reach()
+        from rotblend_addon import cluster
+        return cluster.bake_here(token, path, output, argv, timeout, blender, addon_dir)
 
+    def on_hosts(what, token):  # on every worker: interrupt_here or end_here
+        reach()
+        from rotblend_addon import cluster
+        getattr(cluster, what)(token)
 
-def _on_hosts(what, token, addon_dir):
-    """Run on every worker (sent as code): interrupt_here or end_here of its own copy of this module."""
-    if addon_dir not in sys.path:
-        sys.path.insert(0, addon_dir)
-    from rotblend_addon import cluster
-    getattr(cluster, what)(token)
+    return check, bake, on_hosts
 
 
 def bake_here(token, path, output, argv, timeout, blender, addon_dir):
@@ -84,16 +86,15 @@ class ClusterBatch(batch.Batch):
     def __init__(self, address, *args):
         super().__init__(*args)
         try:
-            import cloudpickle
             from distributed import Client
         except ImportError as e:
             raise batch.BatchError(f"--scheduler needs Dask's distributed (python3-distributed): {e}") from None
-        cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the tasks go as code, not by name
+        self.check, self.bake, self.on_hosts = _sent(self.addon_dir)
         try:
             self.client = Client(address, timeout=10)
         except (OSError, TimeoutError) as e:
             raise batch.BatchError(f"--scheduler {address}: no Dask scheduler there ({e})") from None
-        hosts = self.client.run(_on_host, self.addon_dir, self.blender)
+        hosts = self.client.run(self.check, self.blender)
         if not hosts:
             self.client.close()
             raise batch.BatchError(f"--scheduler {address}: the cluster has no workers")
@@ -106,22 +107,22 @@ class ClusterBatch(batch.Batch):
         token, outputs, futures = uuid.uuid4().hex, dict(self.jobs), {}
         while not self.todo.empty():
             path = self.todo.get()
-            futures[self.client.submit(_bake_on_host, token, path, outputs[path], self.argvs[path], self.timeout,
-                                       self.blender, self.addon_dir, pure=False)] = path
+            futures[self.client.submit(self.bake, token, path, outputs[path], self.argvs[path], self.timeout,
+                                       self.blender, pure=False)] = path
         pending, stopped = set(futures), False
         try:
             while pending:
                 if self.stop is not None and not stopped:
                     # the files being baked stop; the tasks still queued end at once (bake_here)
                     stopped = True
-                    self.client.run(_on_hosts, "interrupt_here", token, self.addon_dir)
+                    self.client.run(self.on_hosts, "interrupt_here", token)
                 for f in [f for f in pending if f.done()]:
                     pending.discard(f)
                     self.done(futures[f], self._record(f, futures[f], outputs[futures[f]]))
                 time.sleep(0.05)
         finally:
             try:  # no Blender stays on the cluster once the batch ends
-                self.client.run(_on_hosts, "end_here", token, self.addon_dir)
+                self.client.run(self.on_hosts, "end_here", token)
             finally:
                 self.client.close()
 
