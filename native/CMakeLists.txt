@@ -25,7 +25,7 @@ set(ROTBLEND_WARNINGS -Wall -Wextra)
 # The rotation math: header-only pieces plus the compiled engine.
 add_library(rotblend_core STATIC src/resample.cpp src/validate.cpp src/playback.cpp src/matrix_functions.cpp
             src/metrics.cpp src/fcurve.cpp src/fit.cpp src/hermite.cpp src/c2_spline.cpp src/tracks.cpp
-            src/background_loop.cpp)
+            src/background_loop.cpp src/smooth.cpp)
 target_include_directories(rotblend_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rotblend_core PUBLIC Eigen3::Eigen)
 # errno is never read: lets sin and cos of one angle become one sincos call.
@@ -43,7 +43,8 @@ target_link_libraries(rotblend_core PUBLIC Threads::Threads)
 if(ROTBLEND_PYTHON)
 # The binding: module.cpp and one file per area (python/bind_*.cpp), sharing python/arrays.hpp.
 set(ROTBLEND_BINDING_SOURCES python/module.cpp python/bind_math.cpp python/bind_tracks.cpp python/bind_compare.cpp
-    python/bind_resample.cpp python/bind_playback.cpp python/bind_keys.cpp)
+    python/bind_resample.cpp python/bind_playback.cpp python/bind_keys.cpp
+    python/bind_smooth.cpp)
 # `import rotblend` for the Python that CMake found (scripts, tests, pipelines without Blender): the
 # package python/rotblend, staged with its compiled module _core in build/python/rotblend, and what
 # `pip install .` (pyproject.toml, scikit-build-core) installs.
@@ -135,7 +136,7 @@ if(ROTBLEND_TESTS)
                  tests/matrix_functions_test.cpp tests/resample_test.cpp tests/intent_test.cpp tests/playback_test.cpp
                  tests/metrics_test.cpp tests/fit_test.cpp tests/c2_test.cpp
                  tests/in_chunks_test.cpp tests/hermite_test.cpp tests/clamped_tangent_test.cpp
-                 tests/arc_length_test.cpp)
+                 tests/arc_length_test.cpp tests/smooth_test.cpp)
   target_link_libraries(rotblend_tests PRIVATE rotblend_core GTest::gtest_main)
   target_include_directories(rotblend_tests PRIVATE src)  # the AVX2 kernels' and in_chunks' own headers
   include(GoogleTest)

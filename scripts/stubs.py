@@ -116,7 +116,8 @@ def package_stubs(module, rotations):
         params = [(p, "ArrayLike | Rotation" if p in quats else kind, d) for p, kind, d in params]
         if gives:
             returns = f"{returns} | Rotation" if quats else returns
-        lines.append(def_line(n, params, returns, extra=("*", "scalar_first: bool = ...")))
+        star = () if any(p == "*" for p, _, _ in params) else ("*",)  # one "*" only: after it, keywords
+        lines.append(def_line(n, params, returns, extra=(*star, "scalar_first: bool = ...")))
     return "\n".join(lines) + "\n"
 
 

@@ -5,7 +5,7 @@
 # differ from run to run). So every run makes the same executions, and a test never fails by chance
 # (a long run, with the defaults, explores further: docs/development.md).
 set(ROTBLEND_FUZZ_RUNS 100000 CACHE STRING "Executions of each harness in the test suite")
-foreach(name resample resample_many playback fit compare fcurve to_channels)
+foreach(name resample resample_many playback fit compare fcurve to_channels smooth)
   add_executable(fuzz_${name} ${name}_fuzz.cpp)
   target_link_libraries(fuzz_${name} PRIVATE rotblend_core)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -127,6 +127,15 @@ inline void check_increasing(const Array& a, const char* name) {
                              std::to_string(n - 1) + "]");
 }
 
+// (N,) booleans, or none (an empty vector) for None.
+inline std::vector<unsigned char> optional_mask(const py::object& obj, const char* name, py::ssize_t n) {
+    if (obj.is_none()) return {};
+    const auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
+    if (!a || a.ndim() != 1 || a.shape(0) != n)
+        throw InputError(std::string(name) + ": expected (" + std::to_string(n) + ",) booleans");
+    return std::vector<unsigned char>(a.data(), a.data() + n);
+}
+
 // (N, 4) rows as unit quaternions; a zero row is an error naming it.
 inline Array unit_quats(const py::handle& obj, const char* name, py::ssize_t rows) {
     const Array a = as_array(obj, name, {rows, 4});
@@ -171,5 +180,6 @@ void bind_compare(py::module_& m);
 void bind_resample(py::module_& m);
 void bind_playback(py::module_& m);
 void bind_keys(py::module_& m);
+void bind_smooth(py::module_& m);
 
 }  // namespace rotblend::python

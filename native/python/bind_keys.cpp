@@ -10,15 +10,6 @@ namespace rotblend::python {
 
 namespace {
 
-// (N,) booleans, or null for None.
-std::vector<unsigned char> optional_mask(const py::object& obj, const char* name, py::ssize_t n) {
-    if (obj.is_none()) return {};
-    const auto a = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(obj);
-    if (!a || a.ndim() != 1 || a.shape(0) != n)
-        throw InputError(std::string(name) + ": expected (" + std::to_string(n) + ",) booleans");
-    return std::vector<unsigned char>(a.data(), a.data() + n);
-}
-
 // A dict of keys as fit_keys and hermite_keys give them (fit::Keys, hermite::Keys): the keys' indexes,
 // their handles (values and frames, keys x C), which are aligned, the largest angle measured.
 template <class Keys>

@@ -52,4 +52,5 @@ PYBIND11_MODULE(_core, m) {
     rp::bind_resample(m);
     rp::bind_keys(m);
     rp::bind_playback(m);
+    rp::bind_smooth(m);
 }

@@ -66,9 +66,11 @@ def test_the_package_stubs_give_the_rotation_taking_functions_scalar_first():
     assert set(defs) == set(ROTATIONS)
     for name, node in defs.items():
         _, params, _ = stubs.parameters(getattr(_core, name).__doc__)
-        assert [a.arg for a in node.args.args] == [p for p, _, _ in params]
-        assert [a.arg for a in node.args.kwonlyargs] == ["scalar_first"]
-        for a in node.args.args:
+        names = [p for p, _, _ in params]
+        star = names.index("*") if "*" in names else len(names)  # the module's own keyword-only ones, then ours
+        assert [a.arg for a in node.args.args] == names[:star]
+        assert [a.arg for a in node.args.kwonlyargs] == names[star + 1:] + ["scalar_first"]
+        for a in node.args.args + node.args.kwonlyargs:
             assert ("Rotation" in ast.unparse(a.annotation)) == (a.arg in ROTATIONS[name][0]), (name, a.arg)
 
 

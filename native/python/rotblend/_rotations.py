@@ -13,6 +13,8 @@ ROTATIONS = {
     "resample": (("key_quats",), True),
     "resample_many": (("key_quats",), True),
     "slerp": (("a", "b"), True),
+    "smooth": (("quats",), True),
+    "jitter": (("quats",), False),
     "quat_mul": (("p", "q"), True),
     "rotation_angles": (("a", "b"), False),
     "scheme_speeds": (("key_quats",), False),
