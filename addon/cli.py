@@ -7,7 +7,8 @@
                   [--scheduler ADDRESS]   (batch.py)
 
 options: --method M --scheme S --knots K --tangents T --timing T --quaternion-turns Q --order O --step N
-         --tolerance DEG --frame-start A --frame-end B --objects NAME,... --bones NAME,... --action NAME
+         --tolerance DEG --smooth HZ --smooth-sigma FRAMES --smooth-order N --frame-start A --frame-end B
+         --objects NAME,... --bones NAME,... --action NAME
          --all-actions --output-mode KEEP|QUATERNION --bake-modifiers --bvh-rotate-mode MODE --rekey N
          --max-samples N
          (--objects, --bones and --action repeat; in a NAME,... list \\, is a comma of a name)
@@ -55,6 +56,14 @@ def _common(p, many=False):
     p.add_argument("--tolerance", type=float, default=0.0, metavar="DEG",
                    help="write the fewest BEZIER keys with which Blender plays the rebake within DEG degrees at "
                         "every step (default 0: a key every step)")
+    p.add_argument("--smooth", type=float, default=0.0, metavar="HZ",
+                   help="smooth captured motion on the rotations themselves: a Butterworth low-pass at HZ, run "
+                        "forward and back, over every frame of the range but steps, holds and its ends (default 0: "
+                        "none)")
+    p.add_argument("--smooth-sigma", type=float, default=0.0, metavar="FRAMES",
+                   help="smooth with a Gaussian FRAMES wide instead of a Butterworth")
+    p.add_argument("--smooth-order", type=int, default=4, choices=opts.SMOOTH_ORDERS,
+                   help="the Butterworth's order (default 4)")
     p.add_argument("--max-samples", type=int, default=opts.MAX_SAMPLES,
                    help=f"refuse a bake of more samples than this, all targets together (default {opts.MAX_SAMPLES:,})")
     p.add_argument("--frame-start", type=float)
@@ -114,7 +123,8 @@ def _options(args):
     options = opts.BakeOptions(method=args.method, scheme=args.scheme, knots=args.knots, tangents=args.tangents,
                                timing=args.timing, quaternion_turns=args.quaternion_turns, order=args.order,
                                frame_start=args.frame_start, frame_end=args.frame_end, step=args.step,
-                               tolerance=args.tolerance,
+                               tolerance=args.tolerance, smooth=args.smooth, smooth_sigma=args.smooth_sigma,
+                               smooth_order=args.smooth_order,
                                output_mode=args.output_mode, bake_modifiers=args.bake_modifiers,
                                in_place=getattr(args, "in_place", False), ghost=getattr(args, "ghost", False),
                                strict=getattr(args, "strict", False),

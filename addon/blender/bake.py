@@ -149,6 +149,8 @@ def bake_steps(native, targets, options, truth=None):
             extra["modifiers_baked"] = baked_away
         if fitted:
             extra["fit"] = fitted
+        if options.smoothing:
+            extra["smoothed"] = compare.smoothed(native, p, baked[n], options)
         if played:
             extra["subframe"] = played
         if held:

@@ -21,6 +21,24 @@ def analyse(native, plans, options, all_cores=False):
     return rebaked, native.compare_many([metrics_case(p, q) for p, q in zip(plans, rebaked)], all_cores)
 
 
+def smoothed(native, plan, rebaked, options):
+    """What a smoothing bake takes out of a target, over its steps (core.smoothing; not the points
+    between them): how far it moves Blender's curve (RMS and largest angle, degrees, and the frame of
+    the largest), and the jitter of both (rotblend.jitter, degrees per frame^2; what it keeps, a
+    step's jump, a hold, left out)."""
+    between, kept = rebake.smoothing_points(plan, options)
+    at = ~between
+    angles = np.degrees(native.rotation_angles(plan.blender_quats[at], rebaked[at]))
+    worst = int(np.argmax(angles)) if len(angles) else 0
+    out = {"rms_deg": round(float(np.sqrt(np.mean(angles ** 2))), 6) if len(angles) else 0.0,
+           "max_deg": round(float(angles[worst]), 6) if len(angles) else 0.0,
+           "frame_of_max": float(plan.samples[at][worst]) if len(angles) else None}
+    for name, q in (("blender", plan.blender_quats), ("rebaked", rebaked)):
+        out[f"jitter_{name}"] = round(math.degrees(native.jitter(plan.samples[at], q[at], kept[at])), 6) \
+            if at.sum() >= 3 else None
+    return out
+
+
 def segment_counts(plan):
     """How many key segments the bake kept as Blender plays them, and why, and how many it rebaked."""
     keep = np.asarray(plan.keep, dtype=bool)
@@ -276,6 +294,8 @@ def compare(native, targets, options, truth=None):
             if truth and p.target.name in truth else {}
         if fitted is not None:
             extra["fit"] = fitted
+        if options.smoothing:
+            extra["smoothed"] = smoothed(native, p, q, options)
         span = [float(p.key_frames[p.span[0]]), float(p.key_frames[p.span[1]])]
         report["targets"].append(entry(p, m, keys_written=0, action=p.action.name, series=series(p, m), frames=span,
                                        **extra))
@@ -283,7 +303,7 @@ def compare(native, targets, options, truth=None):
                if frames_mod.member(p.samples, p.key_frames).all()]
     notes = report.setdefault("notes", [])
     notes += [f"refused: {x['why']}" for x in report.get("refused", [])]
-    if on_keys:
+    if on_keys and not options.smoothing:
         notes.append(f"{len(on_keys)} of {len(plans)} targets have a key on every sampled frame, where both curves "
                      "agree by construction: sample between the keys (step 0.25) to see sub-frame motion (motion "
                      "blur), or thin the keys out (rekey) to see how they blend")

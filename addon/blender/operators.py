@@ -180,6 +180,15 @@ def draw_keys(layout, s):
     layout.prop(s, "tolerance")
 
 
+def draw_smooth(layout, s):
+    layout.prop(s, "smooth_filter")
+    if s.smooth_filter == "BUTTERWORTH":
+        layout.prop(s, "smooth")
+        layout.prop(s, "smooth_order")
+    elif s.smooth_filter == "GAUSSIAN":
+        layout.prop(s, "smooth_sigma")
+
+
 def draw_range(layout, s):
     layout.prop(s, "use_frame_range")
     col = layout.column(align=True)
@@ -201,8 +210,8 @@ def draw_output(layout, s):
 
 
 # the options as the sidebar's subpanels and the redo panel show them, in this order
-SECTIONS = (("Path", draw_path), ("Timing", draw_timing), ("Keys", draw_keys), ("Range", draw_range),
-            ("Output", draw_output))
+SECTIONS = (("Path", draw_path), ("Timing", draw_timing), ("Keys", draw_keys), ("Smooth", draw_smooth),
+            ("Range", draw_range), ("Output", draw_output))
 
 
 def settings_problem(s):

@@ -10,6 +10,7 @@ import numpy as np
 from ..core import frames as frames_mod
 from ..core import segments, steps
 from ..core.checks import Kept, OverBudget, Refusal, check_key_values
+from ..core.options import OptionError
 from . import earlier, read, timing
 from .targets import EULER_MODES, GHOST
 
@@ -46,6 +47,8 @@ class Plan:
     #                      checked, not keys of a bake with a key every step (None: there are none)
     velocities: object = None  # (K, 3) where the rebake continues a kept segment's motion (junction_velocities)
     replaces: object = None  # the earlier rotblend copy of `action` that `user` plays, which the bake replaces
+    origin: float = 0.0  # the frame the steps count from: the samples are origin + n * step, and the keys
+    fps: float = 24.0  # the scene's frames a second
 
     @property
     def sample_count(self):
@@ -148,6 +151,10 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
     keep |= bare
     as_blender = keep.copy()
     keep &= ends_kept | ~inside
+    if options.smoothing:  # smoothed: every segment that moves, but a step and one its channels disagree on
+        keep &= segments.kind_is(bits, "hold") | segments.kind_is(bits, "constant") | \
+            segments.kind_is(bits, "mixed") | ~inside
+        as_blender &= keep  # each rebaked, then smoothed
     # to the scheme a kept curve is a neighbour, as one beyond the range is; where it meets a rebaked
     # curve, the rebake continues its motion
     codes[bare & (codes == segments.CURVE)] = segments.LINE
@@ -194,7 +201,12 @@ def plan_target(native, target, options, action=None, budget=None, user=None):
                 blender_quats, order, bits, codes, reading["turns"], progress, keep,
                 as_blender | ~inside, reading["tracked"], cyclic, span, muted, beneath,
                 frames_mod.partial_segments(frames, span, options.frame_start, options.frame_end), mode, user, fine,
-                velocities)
+                velocities, origin=origin, fps=frame_rate(bpy.context.scene))
+
+
+def frame_rate(scene):
+    """The scene's frames a second."""
+    return scene.render.fps / scene.render.fps_base
 
 
 def bakeable_curves(target, action, user, options):
@@ -321,6 +333,11 @@ def prepare_steps(native, targets, options, report):
     options.check()
     if not targets:
         raise Refusal("Nothing to bake: select objects, or pose bones in pose mode")
+    fps = frame_rate(bpy.context.scene)
+    if options.smooth > 0 and options.smooth >= fps / (2 * options.step):
+        raise OptionError(f"smooth: {options.smooth:g} Hz is at or above the Nyquist frequency, "
+                          f"{fps / (2 * options.step):g} Hz, of a key every {options.step:g} frames at the scene's "
+                          f"{fps:g} fps")
     actions = chosen_actions(targets, options, report)
     plans, budget = [], options.max_samples
     in_range = " in the frame range" if options.frame_start is not None or options.frame_end is not None else ""

@@ -3,7 +3,7 @@ that the panel shows."""
 import math
 
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ..core import options as opts
 
@@ -18,6 +18,10 @@ def _scene_range(self, context):
     if self.use_frame_range and context is not None and context.scene is not None:
         self.frame_start, self.frame_end = context.scene.frame_start, context.scene.frame_end
 
+
+SMOOTH_FILTERS = [("NONE", "None", "No smoothing: the keys' rotations as they are"),
+                  ("BUTTERWORTH", "Butterworth", "A Butterworth low-pass at a cutoff, run forward and back (no lag)"),
+                  ("GAUSSIAN", "Gaussian", "A Gaussian of a width in frames")]
 
 ACTIONS = [("ACTIVE", "Active Action", "Bake each target's active action"),
            ("ALL", "All Actions", "Bake each target's active action and the actions of its NLA strips"),
@@ -55,6 +59,15 @@ def bake_properties():
                                    soft_max=math.radians(1.0), precision=3, step=1, subtype="ANGLE",
                                    description="Write the fewest Bezier keys with which Blender plays the rebake "
                                                "this close at every instant (0: a key every step)"),
+        "smooth_filter": EnumProperty(name="Smooth", items=SMOOTH_FILTERS, default="NONE",
+                                      description="Smooth captured motion on the rotations themselves, every frame "
+                                                  "of the range but steps, holds and its ends"),
+        "smooth": FloatProperty(name="Cutoff", default=6.0, min=0.01, soft_max=30.0, precision=2, unit="NONE",
+                                description="The Butterworth's cutoff, Hz (below half the keys a second)"),
+        "smooth_order": IntProperty(name="Order", default=4, min=min(opts.SMOOTH_ORDERS), max=max(opts.SMOOTH_ORDERS),
+                                    description="The Butterworth's order, run forward and back"),
+        "smooth_sigma": FloatProperty(name="Width", default=2.0, min=0.01, soft_max=20.0, precision=2,
+                                      description="The Gaussian's width (sigma), frames"),
         "in_place": BoolProperty(name="In Place", default=False,
                                  description="Overwrite the original action (off: bake into a copy and keep the "
                                              "original with a fake user)"),
@@ -85,6 +98,8 @@ def to_options(p):
         frame_start=p.frame_start if p.use_frame_range else None,
         frame_end=p.frame_end if p.use_frame_range else None,
         step=p.step, tolerance=math.degrees(p.tolerance), in_place=p.in_place, output_mode=p.output_mode,
+        smooth=p.smooth if p.smooth_filter == "BUTTERWORTH" else 0.0, smooth_order=p.smooth_order,
+        smooth_sigma=p.smooth_sigma if p.smooth_filter == "GAUSSIAN" else 0.0,
         bake_modifiers=p.bake_modifiers, ghost=p.ghost, strict=p.strict, all_actions=p.bake_actions == "ALL",
         actions=(p.action,) if p.bake_actions == "NAMED" else ())
 

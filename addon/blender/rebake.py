@@ -1,8 +1,9 @@
 """The rebake: every plan's rotations at its samples in one native call (rotblend.resample_many over
-all targets end to end), with Blender's own playback where it already plays a segment right."""
+all targets end to end), with Blender's own playback where it already plays a segment right; and,
+in a smoothing bake, those rotations smoothed (rotblend.smooth)."""
 import numpy as np
 
-from ..core import segments
+from ..core import segments, smoothing
 
 
 def _offsets(arrays):
@@ -29,5 +30,27 @@ def resample(native, plans, options):
         blender = (seg >= 0) & (seg < len(p.key_frames) - 1)
         blender[blender] = p.as_blender[seg[blender]]
         r[blender] = p.blender_quats[blender] / np.linalg.norm(p.blender_quats[blender], axis=1, keepdims=True)
-        out.append(r)
+        out.append(smoothed(native, p, r, options) if options.smoothing else r)
     return out
+
+
+def smoothed(native, plan, rotations, options):
+    """The plan's rotations smoothed over its steps, the points between them following, what the
+    animator set kept (core.smoothing)."""
+    between, kept = smoothing_points(plan, options)
+    if (~between & ~kept).sum() < 2:
+        return rotations
+    filter_ = dict(options.smoothing, fps=plan.fps) if "cutoff_hz" in options.smoothing else options.smoothing
+    return native.smooth(plan.samples, rotations, keep=kept, between=between, **filter_)
+
+
+STILL = 1e-6  # radians: a segment turning less holds still (quaternion keys of one rotation, of either sign)
+
+
+def smoothing_points(plan, options):
+    """(between, kept) of the plan's points for rotblend.smooth (core.smoothing.points): what the plan
+    keeps stays, and so does a segment that turns through nothing (a hold keyed with quaternions of
+    either sign, which the rebake plays still)."""
+    still = np.linalg.norm(plan.turns, axis=1) < STILL
+    return smoothing.points(plan.samples, plan.fine, plan.origin, options.step, plan.key_frames, plan.keep | still,
+                            segments.kind_is(plan.kind_bits, "constant"), plan.span)

@@ -63,6 +63,7 @@ OUTPUT_MODES = {  # identifier: (label, description)
 MIN_STEP = 0.02  # frames: Blender 4.0+ merges keys closer than 0.01 when an F-curve updates
 MAX_SAMPLES = 10_000_000  # per bake, all targets together: about 1 GB of working arrays
 MAX_TOLERANCE = 10.0  # degrees: beyond this a fit no longer plays the rebake, it replaces it
+SMOOTH_ORDERS = (1, 2, 3, 4)  # the Butterworth's order, run forward and back
 
 
 class OptionError(ValueError):
@@ -91,6 +92,16 @@ class BakeOptions:
     max_samples: int = MAX_SAMPLES  # refuse a bake of more samples than this, all targets together
     strict: bool = False  # refuse the whole bake where one target must be refused (else: bake the rest, and say so)
     tolerance: float = 0.0  # degrees: write the fewest BEZIER keys playing the rebake this close; 0: every step
+    smooth: float = 0.0  # Hz: smooth the rotations with a Butterworth low-pass at this cutoff (rotblend.smooth); 0: not
+    smooth_sigma: float = 0.0  # frames: smooth them with a Gaussian this wide instead; 0: not
+    smooth_order: int = 4  # the Butterworth's order
+
+    @property
+    def smoothing(self):
+        """rotblend.smooth's filter keywords but the frame rate (cutoff_hz and order, or sigma); None: none."""
+        if self.smooth > 0:
+            return {"cutoff_hz": self.smooth, "order": self.smooth_order}
+        return {"sigma": self.smooth_sigma} if self.smooth_sigma > 0 else None
 
     def check(self):
         for name, allowed in (("method", METHODS), ("scheme", SCHEMES), ("knots", KNOTS), ("tangents", TANGENTS),
@@ -105,7 +116,7 @@ class BakeOptions:
             raise OptionError("ghost: plays the original action, which baking in place overwrites; bake into a "
                               "new action to have a ghost")
         for name, unit in (("step", "frames"), ("frame_start", "frames"), ("frame_end", "frames"),
-                           ("tolerance", "degrees")):
+                           ("tolerance", "degrees"), ("smooth", "Hz"), ("smooth_sigma", "frames")):
             value = getattr(self, name)
             if value is not None and not math.isfinite(value):
                 raise OptionError(f"{name}: must be a finite number of {unit} (got {value})")
@@ -115,6 +126,13 @@ class BakeOptions:
         if not 0.0 <= self.tolerance <= MAX_TOLERANCE:
             raise OptionError(f"tolerance: must be 0 (a key every step) to {MAX_TOLERANCE:g} degrees (got "
                               f"{self.tolerance})")
+        for name, unit in (("smooth", "Hz: the cutoff"), ("smooth_sigma", "frames: the Gaussian's width")):
+            if getattr(self, name) < 0:
+                raise OptionError(f"{name}: must be 0 (none) or above, in {unit} (got {getattr(self, name)})")
+        if self.smooth > 0 and self.smooth_sigma > 0:
+            raise OptionError("smooth: a Butterworth cutoff (smooth) or a Gaussian (smooth_sigma), not both")
+        if self.smooth_order not in SMOOTH_ORDERS:
+            raise OptionError(f"smooth_order: 1 to 4 (got {self.smooth_order})")
         if not self.max_samples >= 1:
             raise OptionError(f"max_samples: must be 1 or more (got {self.max_samples})")
         if self.actions and self.all_actions:

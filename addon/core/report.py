@@ -47,6 +47,14 @@ def finish(report, phases):
         worst, who = max(played, key=lambda p: p[0]["max_angle_deg"])
         report["totals"]["subframe"] = {"max_angle_deg": worst["max_angle_deg"], "target": who,
                                         "frame": worst["frame"], "points_per_frame": worst["points_per_frame"]}
+    smoothed = [(x["smoothed"], x["target"]) for x in t if x.get("smoothed")]
+    if smoothed:  # what smoothing took out: its worst instant, and the jitter of all targets before and after
+        worst, who = max(smoothed, key=lambda p: p[0]["max_deg"])
+        jitters = [(s["jitter_blender"], s["jitter_rebaked"]) for s, _ in smoothed if s["jitter_blender"] is not None]
+        report["totals"]["smoothed"] = {
+            "targets": len(smoothed), "max_deg": worst["max_deg"], "target": who, "frame": worst["frame_of_max"],
+            "jitter_blender": max((j[0] for j in jitters), default=None),
+            "jitter_rebaked": max((j[1] for j in jitters), default=None)}
     fitted = [x["fit"] for x in t if "key_frames" in x.get("fit", {})]
     if fitted:  # a comparison with a tolerance: what the fit alone would write
         report["totals"]["fit"] = {"key_frames": sum(f["key_frames"] for f in fitted),
@@ -62,6 +70,11 @@ def summary_line(report):
     fit, played = s.get("fit"), s.get("subframe")
     if fit:
         parts.append(f"{fit['keys_every_step']:,} with a key every step, tolerance {fit['tolerance_deg']:g} degrees")
+    smoothed = s.get("smoothed")
+    if smoothed:
+        parts.append(f"smoothed {smoothed['targets']}, moved up to {smoothed['max_deg']:.3g} degrees (worst: "
+                     f"{smoothed['target']}, frame {smoothed['frame']:g}), the most jitter "
+                     f"{smoothed['jitter_blender']:.3g} -> {smoothed['jitter_rebaked']:.3g} degrees/frame^2")
     if played:
         parts.append(f"Blender plays them within {played['max_angle_deg']:.3g} degrees of the rebake at every "
                      f"1/{played['points_per_frame']} frame (worst: {played['target']}, frame {played['frame']:g})")
@@ -113,6 +126,15 @@ def compare_lines(report, count=10):
         lines.append(f"at --tolerance {tolerance:g}: {sum(f['key_frames'] for f in fits):,} key frames where a key "
                      f"every step has {sum(f['samples'] for f in fits):,}, the fitted curves within "
                      f"{max(f['fit_angle_deg'] for f in fits):.3g} degrees of the rebake")
+    smoothed = [t for t in report["targets"] if t.get("smoothed")]
+    if smoothed:  # what smoothing takes out, per target: the most moved first
+        lines += ["", f"{'smoothed':{w}} {'rms':>7} {'max':>7} {'at':>7} {'jitter':>7} {'->':>2} {'after':>7}",
+                  f"{'':{w}} {'(deg)':>7} {'(deg)':>7} {'(frame)':>7} {'(deg/frame^2)':>18}"]
+        for t in sorted(smoothed, key=lambda t: -t["smoothed"]["max_deg"])[:count]:
+            m = t["smoothed"]
+            lines.append(f"{t['target']:{w}} {m['rms_deg']:7.3f} {m['max_deg']:7.2f} "
+                         f"{num(m['frame_of_max'], 7, 'g')} {num(m['jitter_blender'], 7, '.3f')} {'->':>2} "
+                         f"{num(m['jitter_rebaked'], 7, '.3f')}")
     return lines
 
 

@@ -97,6 +97,25 @@ def test_refusals_exit_non_zero_with_one_line(tmp_path, data):
     assert status == 2 and "step: must be 0.02 frames or more" in text
 
 
+def test_cmu_smoothed_on_its_rotations_into_a_few_keys(tmp_path, data):
+    bvh, out, report = os.path.join(data, "cmu_131_01.bvh"), str(tmp_path / "s.blend"), str(tmp_path / "s.json")
+    status, text = run_cli("bake", bvh, "-o", out, "--report", report, "--smooth", "6", "--tolerance", "0.2")
+    r = json.load(open(report))
+    assert r["options"]["smooth"] == 6.0 and "smoothed 31" in text
+    moving = [t for t in r["targets"] if t["smoothed"]["max_deg"] > 0]
+    assert len(moving) >= 20  # the joints that never move are left as they are
+    assert all(t["smoothed"]["jitter_rebaked"] < t["smoothed"]["jitter_blender"] for t in moving)
+    assert r["totals"]["fit"]["keys"] < 0.5 * r["totals"]["fit"]["keys_every_step"]
+    assert r["totals"]["fit"]["max_angle_deg"] <= 0.2  # read back from Blender at every 1/16 frame
+    # at the clip's 120 fps its Nyquist frequency is 60 Hz: one line, exit 2, nothing written
+    for args, message in ((["--smooth", "70"], "at or above the Nyquist frequency, 60"),
+                          (["--smooth", "6", "--smooth-sigma", "2"], "not both"),
+                          (["--smooth-order", "5"], "invalid choice")):
+        status, text = run_cli("bake", bvh, "-o", str(tmp_path / "x.blend"), *args, check=False)
+        assert status == 2 and message in text and len(text.strip().splitlines()) == 1, text
+        assert not (tmp_path / "x.blend").exists()
+
+
 def png_size(path):
     with open(path, "rb") as f:
         head = f.read(24)

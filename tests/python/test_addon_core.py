@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", ".."))
-from addon.core import checks, frames, options, plot, report, segments  # noqa: E402  the source tree's, no bpy needed
+from addon.core import checks, frames, options, plot, report, segments, smoothing  # noqa: E402  the source tree's, no bpy needed
 
 
 def test_option_names_are_rotblends():
@@ -323,3 +323,25 @@ def test_key_rate_warps_take_each_sides_speed_and_a_timing_coming_back():
     # a single speed a key is both sides' (as before)
     one = segments.key_rate_warps(frames, path, progress, np.array([True, True]), speed[:, 1], way)
     assert one[0] == pytest.approx([1.0, 2.0])
+
+
+def test_a_smoothing_bake_filters_the_steps_and_keeps_what_the_animator_set():
+    # keys 0, 10 (a hold to 20), 20 (a step to 30), 30, 40.004 (off its frame, standing in for 40), 50;
+    # the range is keys 0 to 50; samples every frame, the points between them at 1/4 frames
+    key_frames = np.array([0.0, 10.0, 20.0, 30.0, 40.004, 50.0])
+    keep = np.array([False, True, True, False, False])  # the hold and the step are kept
+    steps = np.array([False, False, True, False, False])
+    grid = np.r_[np.arange(0.0, 40.0), 40.004, np.arange(41.0, 51.0)]
+    samples = np.union1d(grid, np.arange(0.0, 50.0, 0.25) + 0.125)
+    fine = ~np.isin(samples, grid)
+    between, kept = smoothing.points(samples, fine, 0.0, 1.0, key_frames, keep, steps, (0, 5))
+    assert np.array_equal(samples[~between], grid)  # the key off its frame stands in for frame 40
+    expect = (samples <= 20.0 + 1e-9) & (samples >= 10.0)  # the hold, with the key it ends on
+    expect |= (samples >= 20.0) & (samples < 30.0)  # the step, but the key it ends on (the next segment's)
+    expect |= (samples == 0.0) | (samples == 50.0)  # the range's ends
+    assert np.array_equal(kept, expect)
+    with pytest.raises(options.OptionError, match="not both"):
+        options.BakeOptions(smooth=6.0, smooth_sigma=2.0).check()
+    assert options.BakeOptions(smooth=6.0).smoothing == {"cutoff_hz": 6.0, "order": 4}
+    assert options.BakeOptions(smooth_sigma=2.0).smoothing == {"sigma": 2.0}
+    assert options.BakeOptions().smoothing is None
