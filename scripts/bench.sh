@@ -19,6 +19,8 @@ echo "== smooth at every instant: Blender against the rebake, and the keys' play
 for timing in keys scheme; do
   blender -b --factory-startup --python tests/bench/smoothness.py -- --timing "$timing" 2>&1 | grep -E "^(\||Blender [0-9])"
 done
+echo "== smoothing captured motion against Blender's own Butterworth and Gaussian (Blender 4.2+)"
+blender -b --factory-startup --python tests/bench/smoothing.py -- 2>&1 | grep -E "^(\||\(|Blender [0-9])"
 echo "== editable bakes: keys and error at a tolerance"
 blender -b --factory-startup --python tests/bench/fit_keys.py -- 2>&1 | grep -vE "^(Blender|Read prefs|Info:|	|Done in|[0-9.]+$)"
 if command -v xvfb-run >/dev/null; then
