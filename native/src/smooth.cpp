@@ -275,18 +275,19 @@ std::vector<double> rotations(const double* t, const double* q_in, std::size_t n
         const double s = std::min(1.0, d[at[j]] / r);
         move[j] = s * s * (3.0 - 2.0 * s) * raw[j];
     }
+    // point i's move: its sample's, or the samples' around it, interpolated in time (before the first
+    // sample or after the last, its move; with no sample at all, every point between: none)
+    auto move_at = [&](std::size_t i, std::size_t j) -> Vec3 {  // j: the first sample at or after i
+        if (m == 0) return Vec3::Zero();
+        if (j < m && at[j] == i) return move[j];
+        if (j == 0 || j == m) return move[j == 0 ? 0 : m - 1];
+        const double u = (t[i] - t[at[j - 1]]) / (t[at[j]] - t[at[j - 1]]);
+        return (1.0 - u) * move[j - 1] + u * move[j];
+    };
     std::vector<double> out(4 * n);
-    for (std::size_t i = 0, j = 0; i < n; ++i) {  // j: the first sample at or after point i
+    for (std::size_t i = 0, j = 0; i < n; ++i) {
         while (j < m && at[j] < i) ++j;
-        Vec3 v;
-        if (j < m && at[j] == i) {
-            v = move[j];
-        } else if (j == 0 || j == m) {  // before the first sample or after the last: its move
-            v = move[j == 0 ? 0 : m - 1];
-        } else {  // between two samples: their moves, interpolated in time
-            const double u = (t[i] - t[at[j - 1]]) / (t[at[j]] - t[at[j - 1]]);
-            v = (1.0 - u) * move[j - 1] + u * move[j];
-        }
+        const Vec3 v = move_at(i, j);
         const Eigen::Map<const Quat> given(q_in + 4 * i);
         const bool kept = (keep && keep[i]) || v.squaredNorm() == 0.0;
         if (kept && std::abs(given.squaredNorm() - 1.0) < 1e-15) {  // kept, and unit: as given

@@ -216,6 +216,10 @@ TEST(Smooth, BadInputIsNamed) {
     EXPECT_THROW(sm::rotations(frames(15).data(), q.data(), 15, f, nullptr, nullptr), rotblend::InputError);
     const std::vector<unsigned char> first(15, 0);  // with points kept (none here), too few is left as it is
     EXPECT_EQ(sm::rotations(frames(15).data(), q.data(), 15, f, first.data(), nullptr), q);
+    const std::vector<unsigned char> all(15, 1);  // every point between the samples: none to filter (a fuzz finding)
+    EXPECT_EQ(sm::rotations(frames(15).data(), q.data(), 15, f, first.data(), all.data()), q);
+    EXPECT_EQ(sm::rotations(frames(1).data(), q.data(), 1, f, all.data(), nullptr),
+              std::vector<double>(q.begin(), q.begin() + 4));
     EXPECT_THROW(sm::rotations(frames(16).data(), zero.data(), 16, f, nullptr, nullptr), rotblend::InputError);
 }
 

@@ -50,7 +50,9 @@ def test_butterworth_is_the_filter_built_from_scipy(order, cutoff):
     b, a = butter(order, cutoff / (120.0 / 2))
     pad = min(len(t) - 1, max(3 * (order + 1), int(np.ceil(3 * 120.0 / cutoff))))  # three periods of the cutoff
     out = rotblend.smooth(t, q, cutoff_hz=cutoff, fps=120.0, order=order)
-    assert angles_deg(out, oracle(q, lambda x: filtfilt(b, a, x, padlen=pad))).max() < 1e-8
+    # the two transfer functions agree to rounding, which a low cutoff's poles near 1 amplify along the
+    # curve (scipy 1.15 against 1.10: 1.5e-8 degrees at 1.5 Hz, order 4)
+    assert angles_deg(out, oracle(q, lambda x: filtfilt(b, a, x, padlen=pad))).max() < 1e-6
     assert np.allclose(np.linalg.norm(out, axis=1), 1.0, atol=1e-14)
     assert (np.einsum("ij,ij->i", out, q) >= 0).all()  # each on its input's side
 
